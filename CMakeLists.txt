@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled because Debian's PCL config needs MPI's C component found first.
+project(footholds VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Capture-point footholds from recorded point clouds")
+
+include(CTest)  # BUILD_TESTING, default ON
+option(FOOTHOLDS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(FOOTHOLDS_CAPTURE_ONLY "Build only the dependency-free capture core (and its tests)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(FOOTHOLDS_CCACHE ccache)
+if(FOOTHOLDS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${FOOTHOLDS_CCACHE}")
+  set(CMAKE_C_COMPILER_LAUNCHER "${FOOTHOLDS_CCACHE}")
+endif()
+
+include(GNUInstallDirs)
+include(cmake/FootholdsTarget.cmake)
+
+if(FOOTHOLDS_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+add_subdirectory(capture)
+if(NOT FOOTHOLDS_CAPTURE_ONLY)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(CLI11 2 REQUIRED)
+  add_subdirectory(terrain2d)
+  add_subdirectory(perception)
+  add_subdirectory(pipeline)
+  add_subdirectory(tools)
+endif()
+
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+# Installed package: find_package(footholds) then link footholds::capture (and the others).
+include(CMakePackageConfigHelpers)
+install(EXPORT footholdsTargets NAMESPACE footholds::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)
+configure_package_config_file(cmake/footholdsConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/footholdsConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/footholdsConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/footholdsConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/footholdsConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)

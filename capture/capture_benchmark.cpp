@@ -1,0 +1,136 @@
+// Enumeration benchmark (seed Algorithm 3), exact vs shooting, at resolution 0.01, on:
+//   Fig9     the seed's Fig. 9 state over a flat 2 m segment;
+//   Stairs   a 7-step staircase;
+//   Ridged   a 10,000-segment ridged terrain.
+// All limits of the default robot profile are checked. After the runs it prints, for each
+// terrain, the per-candidate cost and the ratio shooting / exact, both measured in this run.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "capture/enumerate.h"
+
+namespace footholds::capture {
+namespace {
+
+struct Scene {
+  const char* name;
+  State state;
+  Terrain terrain;
+};
+
+Terrain flat2m() { return {{{1.0, 0.0}, {3.0, 0.0}}}; }
+
+Terrain stairs7() {
+  Polyline p{{-0.5, 0.0}, {0.2, 0.0}};
+  double x = 0.2, z = 0.0;
+  for (int i = 0; i < 7; ++i) {
+    z += 0.15;
+    p.push_back({x, z});  // riser
+    x += 0.28;
+    p.push_back({x, z});  // tread
+  }
+  return {p};
+}
+
+Terrain ridged10k() {
+  Polyline p;
+  for (int i = 0; i <= 10000; ++i) p.push_back({-1.0 + 0.002 * i, (i % 2) ? 0.01 : 0.0});
+  return {p};
+}
+
+const std::vector<Scene>& scenes() {
+  static const std::vector<Scene> s = {
+      {"Fig9", {1.0, 0.8, 1.0, -0.4}, flat2m()},
+      {"Stairs", {0.0, 1.0, 2.0, 0.0}, stairs7()},
+      {"Ridged", {0.0, 1.0, 2.0, 0.0}, ridged10k()},
+  };
+  return s;
+}
+
+CaptureOptions robotOptions(Method m) {
+  CaptureOptions o;
+  o.method = m;
+  o.resolution = 0.01;
+  o.limits.com_height = Range{0.6, 1.1};
+  o.limits.leg_length = Range{0.0, 1.4};
+  o.limits.leg_force_g = Range{0.0, 3.0};
+  o.limits.friction = 0.8;
+  o.limits.max_slope = 30.0;
+  o.limits.edge_margin = 0.02;
+  o.limits.clearance = 0.3;
+  return o;
+}
+
+void BM_Enumerate(benchmark::State& st, const Scene* scene, Method method) {
+  const TerrainIndex terrain(scene->terrain);
+  const CaptureOptions opt = robotOptions(method);
+  std::vector<Candidate> out;
+  enumerateCandidates(terrain, scene->state, opt, out);  // warm the buffer
+  for (auto _ : st) {
+    enumerateCandidates(terrain, scene->state, opt, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  int feasible = 0;
+  for (const Candidate& c : out) feasible += c.feasible();
+  st.counters["candidates"] = static_cast<double>(out.size());
+  st.counters["feasible"] = feasible;
+  st.counters["per_candidate"] = benchmark::Counter(
+      static_cast<double>(out.size()), benchmark::Counter::kIsIterationInvariantRate |
+                                           benchmark::Counter::kInvert);
+}
+
+/// Console output plus a closing table of ratios, measured in the same run.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
+      const auto it = r.counters.find("candidates");
+      seconds_[r.benchmark_name()] = r.real_accumulated_time / static_cast<double>(r.iterations);
+      if (it != r.counters.end()) candidates_[r.benchmark_name()] = it->second.value;
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf("\n%-8s %12s %12s %14s %14s %10s\n", "terrain", "exact[us]", "shoot[us]",
+                "exact/cand[ns]", "shoot/cand[ns]", "shoot/exact");
+    for (const Scene& s : scenes()) {
+      const std::string e = std::string("Enumerate/") + s.name + "/exact";
+      const std::string h = std::string("Enumerate/") + s.name + "/shooting";
+      if (!seconds_.count(e) || !seconds_.count(h)) continue;
+      const double te = seconds_[e], th = seconds_[h];
+      std::printf("%-8s %12.2f %12.1f %14.1f %14.1f %10.0fx\n", s.name, te * 1e6, th * 1e6,
+                  te * 1e9 / std::max(1.0, candidates_[e]),
+                  th * 1e9 / std::max(1.0, candidates_[h]), th / te);
+    }
+  }
+
+ private:
+  std::map<std::string, double> seconds_, candidates_;
+};
+
+}  // namespace
+}  // namespace footholds::capture
+
+int main(int argc, char** argv) {
+  using namespace footholds::capture;
+  for (const Scene& s : scenes()) {
+    benchmark::RegisterBenchmark((std::string("Enumerate/") + s.name + "/exact").c_str(),
+                                 BM_Enumerate, &s, Method::kExact);
+    benchmark::RegisterBenchmark((std::string("Enumerate/") + s.name + "/shooting").c_str(),
+                                 BM_Enumerate, &s, Method::kShooting)
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,319 @@
+#include "capture/enumerate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "capture/error.h"
+#include "capture/exact.h"
+
+namespace footholds::capture {
+namespace {
+
+std::string show(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Everything about the problem that does not change from one candidate to the next.
+struct Context {
+  const TerrainIndex& terrain;
+  const Limits& limits;
+  ForwardFrame f;
+  double b_world = 0.0;
+  double tan_max_slope = kInf;
+
+  Context(const TerrainIndex& t, const State& s, double g, const Limits& l)
+      : terrain(t), limits(l), f(ForwardFrame::of(s, g)), b_world(s.vz / s.vx) {
+    if (l.max_slope && *l.max_slope < 90.0) tan_max_slope = std::tan(*l.max_slope * kPi / 180.0);
+  }
+};
+
+/// [min] of a u^2 + b u + c over [lo, hi].
+double quadraticMin(double a, double b, double c, double lo, double hi) {
+  auto q = [&](double u) { return (a * u + b) * u + c; };
+  double m = std::min(q(lo), q(hi));
+  if (a > 0.0) {
+    const double uv = -b / (2.0 * a);
+    if (uv > lo && uv < hi) m = std::min(m, q(uv));
+  }
+  return m;
+}
+
+/// Whether the CoM path z(x) = a u^2 + b u + z0 (u = x - x0) stays at least `margin` above
+/// every terrain segment between the CoM and the foothold.
+bool clearanceHolds(const Context& c, double a, double xb, double margin) {
+  const double x0 = c.f.x0;
+  const double z0 = c.f.z0;
+  const double b = c.b_world;
+  const double lo = std::min(x0, xb);
+  const double hi = std::max(x0, xb);
+  const double path_min = quadraticMin(a, b, z0, lo - x0, hi - x0);
+  if (path_min - c.terrain.maxHeightBound(lo, hi) >= margin) return true;  // quick accept
+  auto path = [&](double x) {
+    const double u = x - x0;
+    return (a * u + b) * u + z0;
+  };
+  return c.terrain.forEachOverlapping(lo, hi, [&](const TerrainSegment& s) {
+    if (s.vertical) return path(s.p1.x) - s.z_hi >= margin;
+    const double p = std::max(lo, s.x_lo) - x0;
+    const double q = std::min(hi, s.x_hi) - x0;
+    const double k = s.slope();
+    // path - segment = a u^2 + (b - k) u + (z0 - z1 - k (x0 - x1)).
+    const double c0 = z0 - s.p1.z - k * (x0 - s.p1.x);
+    return quadraticMin(a, b - k, c0, p, q) >= margin;
+  });
+}
+
+std::uint32_t violationsOf(const Context& c, const TerrainSegment& seg, double d, Point2 base,
+                           double a, double gamma) {
+  const Limits& L = c.limits;
+  std::uint32_t v = 0;
+  if (L.com_height && !L.com_height->contains(gamma)) v |= kComHeight;
+  if (L.leg_length) {
+    const double dz = c.f.z0 - base.z;
+    const double touchdown = std::sqrt(d * d + dz * dz);
+    if (!L.leg_length->contains(touchdown) || !L.leg_length->contains(gamma)) v |= kLegLength;
+  }
+  const double s_world = seg.slope();
+  const CapturedMotion m{a, 2.0 * a * d + c.f.b, gamma, d};
+  if (L.leg_force_g && !legForceWithin(m, *L.leg_force_g)) v |= kLegForce;
+  if (L.friction && !(frictionRatio(m, c.f.sigma * s_world) <= *L.friction)) v |= kFriction;
+  if (L.max_slope && std::fabs(s_world) > c.tan_max_slope) v |= kSlope;
+  if (L.edge_margin) {
+    const double e1 = std::hypot(base.x - seg.p1.x, base.z - seg.p1.z);
+    const double e2 = std::hypot(base.x - seg.p2.x, base.z - seg.p2.z);
+    if (std::min(e1, e2) < *L.edge_margin) v |= kEdge;
+  }
+  if (L.clearance && !clearanceHolds(c, a, base.x, *L.clearance)) v |= kClearance;
+  return v;
+}
+
+/// Grid indices [k0, k1] of a non-vertical segment (empty when k0 > k1), honouring the
+/// shared-vertex rule: a vertex that is a grid point belongs to the earlier segment.
+void gridRange(const ForwardFrame& f, double res, const TerrainSegment& s, double& k0, double& k1) {
+  const double t1 = f.distance(s.p1.x) / res;
+  const double t2 = f.distance(s.p2.x) / res;
+  k0 = std::max(1.0, std::ceil(std::min(t1, t2)));
+  k1 = std::floor(std::max(t1, t2));
+  if (s.start_owned_by_previous && t1 == std::floor(t1)) {
+    if (k0 == t1) k0 += 1.0;
+    if (k1 == t1) k1 -= 1.0;
+  }
+}
+
+/// The highest terrain point strictly below the CoM (vx = 0), or nullptr.
+const TerrainSegment* supportBelow(const TerrainIndex& t, const State& s, double& zb) {
+  const TerrainSegment* best = nullptr;
+  for (const TerrainSegment& seg : t.segments()) {
+    if (seg.vertical || s.x < seg.x_lo || s.x > seg.x_hi) continue;
+    const double z = seg.zAt(s.x);
+    if (z < s.z && (!best || z > zb)) {
+      best = &seg;
+      zb = z;
+    }
+  }
+  return best;
+}
+
+/// The candidate of a CoM at rest (vx = 0): the support point below it, checked statically.
+void atRest(const TerrainIndex& t, const State& s, const Limits& L, std::vector<Candidate>& out) {
+  double zb = 0.0;
+  const TerrainSegment* seg = supportBelow(t, s, zb);
+  if (!seg) return;
+  Candidate c;
+  c.x = s.x;
+  c.z = zb;
+  c.polyline = seg->polyline;
+  c.segment = seg->segment;
+  c.com_height = s.z - zb;
+  const double slope = seg->slope();
+  std::uint32_t v = 0;
+  if (L.com_height && !L.com_height->contains(c.com_height)) v |= kComHeight;
+  if (L.leg_length && !L.leg_length->contains(c.com_height)) v |= kLegLength;
+  if (L.leg_force_g && !L.leg_force_g->contains(1.0)) v |= kLegForce;
+  if (L.friction && !(std::fabs(slope) <= *L.friction)) v |= kFriction;
+  if (L.max_slope && *L.max_slope < 90.0 && std::fabs(slope) > std::tan(*L.max_slope * kPi / 180.0))
+    v |= kSlope;
+  if (L.edge_margin && std::min(std::hypot(s.x - seg->p1.x, zb - seg->p1.z),
+                                std::hypot(s.x - seg->p2.x, zb - seg->p2.z)) < *L.edge_margin)
+    v |= kEdge;
+  if (L.clearance && c.com_height < *L.clearance) v |= kClearance;
+  c.violations = v;
+  out.push_back(c);
+}
+
+}  // namespace
+
+Method parseMethod(const std::string& name) {
+  if (name == "exact") return Method::kExact;
+  if (name == "shooting") return Method::kShooting;
+  throw Error(ErrorKind::kUsage, "unknown method '" + name + "' (expected exact or shooting)");
+}
+
+const char* methodName(Method m) { return m == Method::kExact ? "exact" : "shooting"; }
+
+void CaptureOptions::validate() const {
+  FOOTHOLDS_REQUIRE(std::isfinite(gravity) && gravity > 0.0,
+                    "gravity must be a positive number (got " + show(gravity) + ")");
+  FOOTHOLDS_REQUIRE(std::isfinite(resolution) && resolution > 0.0,
+                    "resolution must be a positive number (got " + show(resolution) + ")");
+  FOOTHOLDS_REQUIRE(max_grid_points > 0, "max_grid_points must be positive");
+  limits.validate();
+  shooting.validate();
+}
+
+void validateState(const State& s) {
+  FOOTHOLDS_REQUIRE(
+      std::isfinite(s.x) && std::isfinite(s.z) && std::isfinite(s.vx) && std::isfinite(s.vz),
+      "state has a non-finite value (x " + show(s.x) + ", z " + show(s.z) + ", vx " + show(s.vx) +
+          ", vz " + show(s.vz) + ")");
+}
+
+std::uint32_t evaluateLimits(const TerrainIndex& terrain, const State& s, double g,
+                             const Limits& limits, const TerrainSegment& segment, Point2 base,
+                             double a) {
+  FOOTHOLDS_CHECK(s.vx != 0.0);
+  const Context c(terrain, s, g, limits);
+  const double d = c.f.distance(base.x);
+  const double gamma = a * d * d + (c.f.z0 + c.f.b * d - base.z);
+  return violationsOf(c, segment, d, base, a, gamma);
+}
+
+void enumerateCandidates(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
+                         std::vector<Candidate>& out) {
+  opt.validate();
+  validateState(s);
+  out.clear();
+  if (s.vx == 0.0) {
+    atRest(terrain, s, opt.limits, out);
+    return;
+  }
+  const Context c(terrain, s, opt.gravity, opt.limits);
+  const double res = opt.resolution;
+
+  double total = 0.0;
+  for (const TerrainSegment& seg : terrain.segments()) {
+    if (seg.vertical) continue;
+    double k0 = 0.0, k1 = 0.0;
+    gridRange(c.f, res, seg, k0, k1);
+    if (k1 >= k0) total += k1 - k0 + 1.0;
+  }
+  FOOTHOLDS_REQUIRE(total <= static_cast<double>(opt.max_grid_points),
+                    "resolution " + show(res) + " puts " + show(total) +
+                        " candidate positions on this terrain (more than " +
+                        std::to_string(opt.max_grid_points) + "); use a coarser resolution");
+
+  const bool exact = opt.method == Method::kExact;
+  for (const TerrainSegment& seg : terrain.segments()) {
+    if (seg.vertical) continue;
+    double k0d = 0.0, k1d = 0.0;
+    gridRange(c.f, res, seg, k0d, k1d);
+    const auto k0 = static_cast<long>(k0d);
+    const auto k1 = static_cast<long>(k1d);
+    for (long k = k0; k <= k1; ++k) {
+      const double d = static_cast<double>(k) * res;
+      const double x = c.f.worldX(d);
+      const double zb = seg.zAt(x);
+      Candidate cand;
+      if (exact) {
+        const std::optional<ExactCapture> cap = exactCurvature(c.f, d, zb);
+        if (!cap) continue;
+        cand.a = cap->a;
+        cand.com_height = cap->gamma;
+      } else {
+        const ShootingResult r =
+            shootingCurvature(s, {x, zb}, opt.gravity, opt.shooting, opt.limits.com_height);
+        if (!r.found) continue;
+        cand.a = r.value;
+        cand.com_height = r.value * d * d + (c.f.z0 + c.f.b * d - zb);
+        cand.iterations = r.iterations;
+      }
+      cand.x = x;
+      cand.z = zb;
+      cand.polyline = seg.polyline;
+      cand.segment = seg.segment;
+      cand.k = k;
+      cand.b = c.b_world;
+      cand.violations = violationsOf(c, seg, d, {x, zb}, cand.a, cand.com_height);
+      out.push_back(cand);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Candidate& l, const Candidate& r) {
+    if (l.k != r.k) return l.k < r.k;
+    if (l.polyline != r.polyline) return l.polyline < r.polyline;
+    return l.segment < r.segment;
+  });
+}
+
+std::optional<TerrainCapture> firstCapturePoint(const TerrainIndex& terrain, const State& s,
+                                                double a, const CaptureOptions& opt) {
+  opt.validate();
+  validateState(s);
+  FOOTHOLDS_REQUIRE(std::isfinite(a), "the path coefficient a must be finite");
+  if (s.vx == 0.0) {
+    double zb = 0.0;
+    const TerrainSegment* seg = supportBelow(terrain, s, zb);
+    if (!seg) return std::nullopt;
+    return TerrainCapture{{s.x, zb}, seg->polyline, seg->segment, 0};
+  }
+  const ForwardFrame f = ForwardFrame::of(s, opt.gravity);
+  std::optional<TerrainCapture> best;
+  double best_d = kInf;
+  if (opt.method == Method::kExact) {
+    for (const TerrainSegment& seg : terrain.segments()) {
+      if (seg.vertical) continue;
+      const SegmentCaptures caps = exactCapturesOnSegment(f, a, seg.p1, seg.p2);
+      if (caps.count > 0 && caps.d[0] < best_d) {
+        best_d = caps.d[0];
+        const double x = f.worldX(best_d);
+        best = TerrainCapture{{x, seg.zAt(x)}, seg.polyline, seg.segment, 0};
+      }
+    }
+    return best;
+  }
+  // Shooting: visit segments by their nearest forward distance; stop once none can be nearer.
+  std::vector<std::pair<double, const TerrainSegment*>> order;
+  for (const TerrainSegment& seg : terrain.segments()) {
+    if (seg.vertical) continue;
+    const double far = std::max(f.distance(seg.p1.x), f.distance(seg.p2.x));
+    if (far <= 0.0) continue;
+    order.emplace_back(std::max(0.0, std::min(f.distance(seg.p1.x), f.distance(seg.p2.x))), &seg);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& l, const auto& r) { return l.first < r.first; });
+  const ParabolaPath path = ParabolaPath::fromState(s, a);
+  for (const auto& [near, seg] : order) {
+    if (near > best_d) break;
+    const ShootingResult r =
+        shootingCapturePoint(path, s, seg->p1, seg->p2, opt.gravity, opt.shooting);
+    if (!r.found) continue;
+    const double d = f.distance(r.value);
+    if (d < best_d) {
+      best_d = d;
+      best = TerrainCapture{{r.value, r.z}, seg->polyline, seg->segment, r.iterations};
+    }
+  }
+  return best;
+}
+
+std::optional<TargetCurvature> targetCurvature(const State& s, Point2 target,
+                                               const CaptureOptions& opt) {
+  opt.validate();
+  validateState(s);
+  FOOTHOLDS_REQUIRE(std::isfinite(target.x) && std::isfinite(target.z), "target must be finite");
+  if (opt.method == Method::kExact) {
+    const std::optional<ExactCapture> cap = exactCurvature(s, target, opt.gravity);
+    if (!cap) return std::nullopt;
+    return TargetCurvature{cap->a, 0};
+  }
+  const ShootingResult r =
+      shootingCurvature(s, target, opt.gravity, opt.shooting, opt.limits.com_height);
+  if (!r.found) return std::nullopt;
+  return TargetCurvature{r.value, r.iterations};
+}
+
+}  // namespace footholds::capture

@@ -1,0 +1,89 @@
+// Seed Algorithm 3: enumerate the capture points and their parabolic CoM paths (seed
+// eq. (15)) on a polygonal terrain, on the candidate grid of shared/spec/INTERFACES.md, and
+// classify each against the limits of feasibility.h. Two methods: the exact solver (closed
+// forms, exact.h) and the seed's shooting method (shooting.h).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capture/feasibility.h"
+#include "capture/shooting.h"
+#include "capture/terrain_index.h"
+#include "capture/types.h"
+
+namespace footholds::capture {
+
+enum class Method { kExact, kShooting };
+
+/// Parses "exact" / "shooting". @throws Error (usage) for anything else.
+Method parseMethod(const std::string& name);
+const char* methodName(Method m);
+
+struct CaptureOptions {
+  double gravity = kDefaultGravity;  ///< [m/s^2], > 0
+  double resolution = 0.01;          ///< candidate grid step [m], > 0
+  Method method = Method::kExact;
+  Limits limits;             ///< unset limits are not checked
+  ShootingOptions shooting;  ///< used by Method::kShooting
+  /// Refuse problems whose grid holds more candidate positions than this (a guard against
+  /// a resolution that would run for hours).
+  long max_grid_points = 20'000'000;
+
+  /// Throws a usage Error naming the bad field.
+  void validate() const;
+};
+
+/// One capture point on the terrain (a foothold candidate).
+struct Candidate {
+  double x = 0.0, z = 0.0;       ///< foothold (pendulum base) [m]
+  int polyline = 0;              ///< terrain polyline index
+  int segment = 0;               ///< segment index in the polyline
+  long k = 0;                    ///< grid index: x = x0 + k * resolution * sign(vx)
+  double a = 0.0, b = 0.0;       ///< the capture path, seed eq. (15), world frame
+  double com_height = 0.0;       ///< gamma: CoM height above the foothold at rest [m]
+  std::uint32_t violations = 0;  ///< bit set of Violation
+  int iterations = 0;            ///< bisection steps (shooting method; 0 for exact)
+  [[nodiscard]] bool feasible() const { return violations == 0; }
+};
+
+/// Throws a usage Error unless the state is finite.
+void validateState(const State& s);
+
+/// Algorithm 3: all candidates, sorted by grid index k then polyline then segment, written
+/// into `out` (cleared first). Does not allocate when `out` already has the capacity (reuse
+/// the buffer across calls). vx = 0: the single terrain point below the CoM, at k = 0.
+/// @throws Error (usage) for invalid options, state, or a grid over max_grid_points.
+void enumerateCandidates(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
+                         std::vector<Candidate>& out);
+
+/// The violations of a capture at (xb, zb) on `segment` with path coefficient a: the checks of
+/// feasibility.h. Requires a valid capture (vx != 0, D > 0, H > 0, gamma > 0).
+std::uint32_t evaluateLimits(const TerrainIndex& terrain, const State& s, double g,
+                             const Limits& limits, const TerrainSegment& segment, Point2 base,
+                             double a);
+
+/// A capture point on the terrain found by Algorithm 1.
+struct TerrainCapture {
+  Point2 point;
+  int polyline = 0;
+  int segment = 0;
+  int iterations = 0;  ///< shooting method only
+};
+
+/// Algorithm 1: the first capture point along the motion for the parabola with coefficient a
+/// (a = 0: the straight path tangent to the velocity), ignoring the limits, or empty.
+std::optional<TerrainCapture> firstCapturePoint(const TerrainIndex& terrain, const State& s,
+                                                double a, const CaptureOptions& opt);
+
+/// Algorithm 2: the parabola coefficient a that makes `target` a capture point, or empty.
+struct TargetCurvature {
+  double a = 0.0;
+  int iterations = 0;
+};
+std::optional<TargetCurvature> targetCurvature(const State& s, Point2 target,
+                                               const CaptureOptions& opt);
+
+}  // namespace footholds::capture

@@ -1,0 +1,83 @@
+#include "capture/terrain_index.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "capture/error.h"
+
+namespace footholds::capture {
+
+TerrainIndex::TerrainIndex(const Terrain& terrain) : terrain_(terrain) {
+  for (std::size_t p = 0; p < terrain.size(); ++p) {
+    const Polyline& line = terrain[p];
+    const std::string where = "terrain[" + std::to_string(p) + "]";
+    FOOTHOLDS_REQUIRE(line.size() >= 2, where + " has " + std::to_string(line.size()) +
+                                            " vertex(es); a polyline needs at least 2");
+    for (std::size_t v = 0; v < line.size(); ++v) {
+      FOOTHOLDS_REQUIRE(std::isfinite(line[v].x) && std::isfinite(line[v].z),
+                        where + "[" + std::to_string(v) + "] has a non-finite coordinate");
+    }
+    for (std::size_t v = 0; v + 1 < line.size(); ++v) {
+      TerrainSegment s;
+      s.p1 = line[v];
+      s.p2 = line[v + 1];
+      s.polyline = static_cast<int>(p);
+      s.segment = static_cast<int>(v);
+      s.vertical = s.p1.x == s.p2.x;
+      s.start_owned_by_previous = v > 0 && line[v - 1].x != line[v].x;
+      s.x_lo = std::min(s.p1.x, s.p2.x);
+      s.x_hi = std::max(s.p1.x, s.p2.x);
+      s.z_hi = std::max(s.p1.z, s.p2.z);
+      segments_.push_back(s);
+    }
+  }
+  const std::size_t n = segments_.size();
+  by_x_.resize(n);
+  std::iota(by_x_.begin(), by_x_.end(), std::size_t{0});
+  std::stable_sort(by_x_.begin(), by_x_.end(), [&](std::size_t a, std::size_t b) {
+    return segments_[a].x_lo < segments_[b].x_lo;
+  });
+  x_lo_sorted_.resize(n);
+  x_hi_prefix_max_.resize(n);
+  double run = -kInf;
+  for (std::size_t i = 0; i < n; ++i) {
+    x_lo_sorted_[i] = segments_[by_x_[i]].x_lo;
+    run = std::max(run, segments_[by_x_[i]].x_hi);
+    x_hi_prefix_max_[i] = run;
+  }
+  // Sparse table: level k holds max z_hi over [i, i + 2^k).
+  if (n > 0) {
+    z_sparse_.emplace_back(n);
+    for (std::size_t i = 0; i < n; ++i) z_sparse_[0][i] = segments_[by_x_[i]].z_hi;
+    for (std::size_t k = 1; (std::size_t{1} << k) <= n; ++k) {
+      const std::size_t half = std::size_t{1} << (k - 1);
+      const std::vector<double>& prev = z_sparse_[k - 1];
+      std::vector<double> level(n - (std::size_t{1} << k) + 1);
+      for (std::size_t i = 0; i < level.size(); ++i) level[i] = std::max(prev[i], prev[i + half]);
+      z_sparse_.push_back(std::move(level));
+    }
+  }
+}
+
+std::pair<std::size_t, std::size_t> TerrainIndex::candidateRange(double lo, double hi) const {
+  // Segments before `first` all end before lo; segments from `last` on all start after hi.
+  const auto first = static_cast<std::size_t>(
+      std::lower_bound(x_hi_prefix_max_.begin(), x_hi_prefix_max_.end(), lo) -
+      x_hi_prefix_max_.begin());
+  const auto last = static_cast<std::size_t>(
+      std::upper_bound(x_lo_sorted_.begin(), x_lo_sorted_.end(), hi) - x_lo_sorted_.begin());
+  return {first, std::max(first, last)};
+}
+
+double TerrainIndex::maxHeightBound(double lo, double hi) const {
+  const auto [first, last] = candidateRange(lo, hi);
+  if (first >= last) return -kInf;
+  const std::size_t len = last - first;
+  std::size_t k = 0;
+  while ((std::size_t{2} << k) <= len) ++k;
+  return std::max(z_sparse_[k][first], z_sparse_[k][last - (std::size_t{1} << k)]);
+}
+
+}  // namespace footholds::capture

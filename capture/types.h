@@ -1,0 +1,43 @@
+// Plain value types of the 2D capture-point core, in the push plane.
+//
+// Conventions (shared/design/CAPTURE_MATH.md): horizontal coordinate x [m], height z [m],
+// gravity g along -z. A terrain is a list of polylines; a gap between polylines is ground that
+// was not seen. These types cross module boundaries, so they are plain structs of doubles.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+namespace footholds::capture {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+inline constexpr double kDefaultGravity = 9.81;  ///< [m/s^2]
+
+/// A point in the push plane: x [m] along the push, z [m] up.
+struct Point2 {
+  double x = 0.0;
+  double z = 0.0;
+};
+
+/// CoM state in the push plane: position (x, z) [m] and velocity (vx, vz) [m/s].
+struct State {
+  double x = 0.0;
+  double z = 0.0;
+  double vx = 0.0;
+  double vz = 0.0;
+};
+
+/// A terrain polyline: vertices in order. Vertical segments (risers) are terrain, never footholds.
+using Polyline = std::vector<Point2>;
+/// Polygonal terrain: polylines separated by gaps (unknown or missing ground).
+using Terrain = std::vector<Polyline>;
+
+/// A closed interval [lo, hi]; an infinite end is unbounded.
+struct Range {
+  double lo = -kInf;
+  double hi = kInf;
+  [[nodiscard]] bool contains(double v) const { return v >= lo && v <= hi; }
+};
+
+}  // namespace footholds::capture

@@ -1,0 +1,266 @@
+#include "pipeline/capture_io.h"
+
+#include <cmath>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
+
+#include "capture/error.h"
+#include "pipeline/files.h"
+
+namespace footholds::pipeline {
+namespace {
+
+using capture::Range;
+using nlohmann::json;
+
+/// Reads typed values out of a JSON document, naming the key path in every error.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void malformed(const std::string& key, const std::string& what) const {
+    throw Error(ErrorKind::kInput, source_ + ": " + key + " " + what);
+  }
+  [[noreturn]] void invalid(const std::string& key, const std::string& what) const {
+    throw Error(ErrorKind::kUsage, source_ + ": " + key + " " + what);
+  }
+
+  void onlyKeys(const json& obj, const std::string& where,
+                std::initializer_list<const char*> allowed) const {
+    for (const auto& item : obj.items()) {
+      bool ok = false;
+      for (const char* k : allowed) ok = ok || item.key() == k;
+      if (!ok) invalid(where + item.key(), "is not a known key");
+    }
+  }
+
+  const json& object(const json& parent, const char* key, const std::string& where) const {
+    const json& v = parent.at(key);
+    if (!v.is_object()) malformed(where + key, "must be an object");
+    return v;
+  }
+
+  double number(const json& v, const std::string& key) const {
+    if (!v.is_number()) malformed(key, "must be a number");
+    return v.get<double>();
+  }
+  double number(const json& parent, const char* key, const std::string& where) const {
+    if (!parent.contains(key)) malformed(where + key, "is missing");
+    return number(parent.at(key), where + key);
+  }
+  std::optional<double> optionalNumber(const json& parent, const char* key,
+                                       const std::string& where) const {
+    if (!parent.contains(key) || parent.at(key).is_null()) return std::nullopt;
+    return number(parent.at(key), where + key);
+  }
+  /// [lo, hi], either end null for unbounded; the whole range null or absent for unchecked.
+  std::optional<Range> optionalRange(const json& parent, const char* key,
+                                     const std::string& where) const {
+    if (!parent.contains(key) || parent.at(key).is_null()) return std::nullopt;
+    const json& v = parent.at(key);
+    const std::string name = where + key;
+    if (!v.is_array() || v.size() != 2) malformed(name, "must be [min, max]");
+    Range r;
+    r.lo = v[0].is_null() ? -capture::kInf : number(v[0], name + "[0]");
+    r.hi = v[1].is_null() ? capture::kInf : number(v[1], name + "[1]");
+    return r;
+  }
+
+ private:
+  std::string source_;
+};
+
+json rangeJson(const Range& r) {
+  return json::array({std::isfinite(r.lo) ? json(r.lo) : json(nullptr),
+                      std::isfinite(r.hi) ? json(r.hi) : json(nullptr)});
+}
+
+json limitsJson(const capture::Limits& l) {
+  json j = json::object();
+  if (l.com_height) j["com_height"] = rangeJson(*l.com_height);
+  if (l.leg_length) j["leg_length"] = rangeJson(*l.leg_length);
+  if (l.leg_force_g) j["leg_force_g"] = rangeJson(*l.leg_force_g);
+  if (l.friction) j["friction"] = *l.friction;
+  if (l.max_slope) j["max_slope"] = *l.max_slope;
+  if (l.edge_margin) j["edge_margin"] = *l.edge_margin;
+  if (l.clearance) j["clearance"] = *l.clearance;
+  return j;
+}
+
+json pointJson(const std::optional<capture::TerrainCapture>& c, bool shooting) {
+  if (!c) return nullptr;
+  json j = {
+      {"x", c->point.x}, {"z", c->point.z}, {"polyline", c->polyline}, {"segment", c->segment}};
+  if (shooting) j["iterations"] = c->iterations;
+  return j;
+}
+
+}  // namespace
+
+CaptureProblem parseCaptureProblem(const std::string& text, const std::string& source) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw Error(ErrorKind::kInput, source + ": malformed JSON: " + what);
+  }
+  const Reader rd(source);
+  if (!doc.is_object()) rd.malformed("the document", "must be a JSON object");
+  rd.onlyKeys(doc, "",
+              {"gravity", "state", "terrain", "resolution", "limits", "shooting", "method"});
+  CaptureProblem p;
+  capture::CaptureOptions& o = p.options;
+  if (auto g = rd.optionalNumber(doc, "gravity", "")) o.gravity = *g;
+  if (!doc.contains("state")) rd.malformed("state", "is missing");
+  const json& st = rd.object(doc, "state", "");
+  rd.onlyKeys(st, "state.", {"x", "z", "vx", "vz"});
+  p.state = {rd.number(st, "x", "state."), rd.number(st, "z", "state."),
+             rd.number(st, "vx", "state."), rd.number(st, "vz", "state.")};
+
+  if (!doc.contains("terrain")) rd.malformed("terrain", "is missing");
+  const json& terrain = doc.at("terrain");
+  if (!terrain.is_array()) rd.malformed("terrain", "must be a list of polylines");
+  for (std::size_t i = 0; i < terrain.size(); ++i) {
+    const std::string name = "terrain[" + std::to_string(i) + "]";
+    const json& line = terrain[i];
+    if (!line.is_array()) rd.malformed(name, "must be a list of [x, z] vertices");
+    capture::Polyline poly;
+    poly.reserve(line.size());
+    for (std::size_t j = 0; j < line.size(); ++j) {
+      const std::string vname = name + "[" + std::to_string(j) + "]";
+      const json& v = line[j];
+      if (!v.is_array() || v.size() != 2) rd.malformed(vname, "must be [x, z]");
+      poly.push_back({rd.number(v[0], vname + "[0]"), rd.number(v[1], vname + "[1]")});
+    }
+    p.terrain.push_back(std::move(poly));
+  }
+
+  if (auto r = rd.optionalNumber(doc, "resolution", "")) o.resolution = *r;
+  if (doc.contains("method") && !doc.at("method").is_null()) {
+    if (!doc.at("method").is_string()) rd.malformed("method", "must be a string");
+    try {
+      o.method = capture::parseMethod(doc.at("method").get<std::string>());
+    } catch (const Error& e) {
+      throw Error(e.kind(), source + ": method: " + e.what());
+    }
+  }
+  if (doc.contains("limits") && !doc.at("limits").is_null()) {
+    const json& l = rd.object(doc, "limits", "");
+    rd.onlyKeys(l, "limits.",
+                {"com_height", "leg_length", "leg_force_g", "friction", "max_slope", "edge_margin",
+                 "clearance"});
+    o.limits.com_height = rd.optionalRange(l, "com_height", "limits.");
+    o.limits.leg_length = rd.optionalRange(l, "leg_length", "limits.");
+    o.limits.leg_force_g = rd.optionalRange(l, "leg_force_g", "limits.");
+    o.limits.friction = rd.optionalNumber(l, "friction", "limits.");
+    o.limits.max_slope = rd.optionalNumber(l, "max_slope", "limits.");
+    o.limits.edge_margin = rd.optionalNumber(l, "edge_margin", "limits.");
+    o.limits.clearance = rd.optionalNumber(l, "clearance", "limits.");
+  }
+  if (doc.contains("shooting") && !doc.at("shooting").is_null()) {
+    const json& s = rd.object(doc, "shooting", "");
+    rd.onlyKeys(s, "shooting.",
+                {"dt", "position_tolerance", "velocity_tolerance", "horizon", "max_iterations",
+                 "com_height_search"});
+    capture::ShootingOptions& so = o.shooting;
+    if (auto v = rd.optionalNumber(s, "dt", "shooting.")) so.dt = *v;
+    if (auto v = rd.optionalNumber(s, "position_tolerance", "shooting."))
+      so.position_tolerance = *v;
+    if (auto v = rd.optionalNumber(s, "velocity_tolerance", "shooting."))
+      so.velocity_tolerance = *v;
+    if (auto v = rd.optionalNumber(s, "horizon", "shooting.")) so.horizon = *v;
+    if (auto v = rd.optionalNumber(s, "max_iterations", "shooting.")) {
+      if (*v != std::floor(*v) || std::fabs(*v) > 1e9)
+        rd.invalid("shooting.max_iterations", "must be a whole number");
+      so.max_iterations = static_cast<int>(*v);
+    }
+    if (auto r = rd.optionalRange(s, "com_height_search", "shooting.")) so.com_height_search = *r;
+  }
+  // Value checks name the field; prefix them with the source.
+  try {
+    o.validate();
+    capture::validateState(p.state);
+    const capture::TerrainIndex check(p.terrain);
+  } catch (const Error& e) {
+    throw Error(e.kind(), source + ": " + e.what());
+  }
+  return p;
+}
+
+CaptureProblem loadCaptureProblem(const std::string& path) {
+  return parseCaptureProblem(readFile(path), path);
+}
+
+CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRequest& request) {
+  const capture::TerrainIndex index(problem.terrain);
+  CaptureReport r;
+  capture::enumerateCandidates(index, problem.state, problem.options, r.candidates);
+  r.straight_path = capture::firstCapturePoint(index, problem.state, 0.0, problem.options);
+  if (request.curvature) {
+    r.capture_point =
+        capture::firstCapturePoint(index, problem.state, *request.curvature, problem.options);
+  }
+  if (request.target) {
+    r.target = capture::targetCurvature(problem.state, *request.target, problem.options);
+  }
+  return r;
+}
+
+std::string captureResultJson(const CaptureProblem& problem, const CaptureRequest& request,
+                              const CaptureReport& report) {
+  const capture::CaptureOptions& o = problem.options;
+  const bool shooting = o.method == capture::Method::kShooting;
+  json doc;
+  doc["schema"] = "footholds.capture/1";
+  doc["method"] = capture::methodName(o.method);
+  doc["gravity"] = o.gravity;
+  doc["state"] = {{"x", problem.state.x},
+                  {"z", problem.state.z},
+                  {"vx", problem.state.vx},
+                  {"vz", problem.state.vz}};
+  doc["resolution"] = o.resolution;
+  doc["limits"] = limitsJson(o.limits);
+  if (shooting) {
+    const capture::ShootingOptions& s = o.shooting;
+    doc["shooting"] = {{"dt", s.dt},
+                       {"position_tolerance", s.position_tolerance},
+                       {"velocity_tolerance", s.velocity_tolerance},
+                       {"horizon", s.horizon},
+                       {"max_iterations", s.max_iterations},
+                       {"com_height_search", rangeJson(s.com_height_search)}};
+  }
+  json cands = json::array();
+  int feasible = 0;
+  for (const capture::Candidate& c : report.candidates) {
+    json v = json::array();
+    for (int i = 0; i < capture::kViolationCount; ++i)
+      if (c.violations & (1u << i)) v.push_back(capture::violationName(i));
+    json j = {
+        {"x", c.x},       {"z", c.z}, {"polyline", c.polyline},     {"segment", c.segment},
+        {"a", c.a},       {"b", c.b}, {"com_height", c.com_height}, {"feasible", c.feasible()},
+        {"violations", v}};
+    if (shooting) j["iterations"] = c.iterations;
+    feasible += c.feasible() ? 1 : 0;
+    cands.push_back(std::move(j));
+  }
+  doc["candidates"] = std::move(cands);
+  doc["straight_path"] = pointJson(report.straight_path, shooting);
+  if (request.curvature) {
+    doc["curvature"] = *request.curvature;
+    doc["capture_point"] = pointJson(report.capture_point, shooting);
+  }
+  if (request.target) {
+    json t = {{"x", request.target->x}, {"z", request.target->z}};
+    t["a"] = report.target ? json(report.target->a) : json(nullptr);
+    if (shooting && report.target) t["iterations"] = report.target->iterations;
+    doc["target"] = t;
+  }
+  doc["summary"] = {{"candidates", report.candidates.size()}, {"feasible", feasible}};
+  return doc.dump(2) + "\n";
+}
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,48 @@
+// The capture problem file and its result (shared/spec/INTERFACES.md, `footholds capture`):
+// parsing with validation that names the bad field, solving, and the footholds.capture/1
+// result document.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capture/enumerate.h"
+#include "capture/types.h"
+
+namespace footholds::pipeline {
+
+struct CaptureProblem {
+  capture::State state;
+  capture::Terrain terrain;
+  capture::CaptureOptions options;  ///< gravity, resolution, limits, shooting, method
+};
+
+/// Parses a problem document. `source` names it in messages.
+/// @throws Error: input (malformed JSON, wrong structure or types, missing fields) or usage
+/// (invalid values: non-positive resolution, min > max, unknown keys, ...).
+CaptureProblem parseCaptureProblem(const std::string& text, const std::string& source);
+
+/// readFile + parseCaptureProblem.
+CaptureProblem loadCaptureProblem(const std::string& path);
+
+/// Optional extra queries of the capture command.
+struct CaptureRequest {
+  std::optional<double> curvature;        ///< --curvature A: Algorithm 1 for that path
+  std::optional<capture::Point2> target;  ///< --target X,Z: Algorithm 2 for that point
+};
+
+struct CaptureReport {
+  std::vector<capture::Candidate> candidates;
+  std::optional<capture::TerrainCapture> straight_path;  ///< a = 0, limits ignored
+  std::optional<capture::TerrainCapture> capture_point;  ///< for request.curvature
+  std::optional<capture::TargetCurvature> target;        ///< for request.target
+};
+
+CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRequest& request);
+
+/// The footholds.capture/1 document (pretty-printed JSON, trailing newline).
+std::string captureResultJson(const CaptureProblem& problem, const CaptureRequest& request,
+                              const CaptureReport& report);
+
+}  // namespace footholds::pipeline

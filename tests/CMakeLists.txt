@@ -1,0 +1,47 @@
+# Unit tests per module (mirroring the source folders), CLI integration tests, and a test
+# that an outside project can find_package(footholds) after install.
+
+# The capture core's suites link the core alone: it must stand without third-party libraries.
+add_executable(capture_tests
+  capture/polynomial_test.cpp
+  capture/lip_test.cpp
+  capture/exact_test.cpp
+  capture/shooting_test.cpp
+  capture/feasibility_test.cpp
+  capture/enumerate_test.cpp
+  capture/property_test.cpp)
+target_link_libraries(capture_tests PRIVATE footholds::capture GTest::gtest_main)
+target_include_directories(capture_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(capture_tests DISCOVERY_TIMEOUT 60)
+
+# Replaces the global operator new to count allocations: its own executable.
+add_executable(capture_no_alloc_test capture/no_alloc_test.cpp)
+target_link_libraries(capture_no_alloc_test PRIVATE footholds::capture GTest::gtest_main)
+gtest_discover_tests(capture_no_alloc_test DISCOVERY_TIMEOUT 60)
+
+if(NOT FOOTHOLDS_CAPTURE_ONLY)
+  add_executable(pipeline_tests pipeline/capture_io_test.cpp)
+  target_link_libraries(pipeline_tests PRIVATE footholds::pipeline GTest::gtest_main
+    nlohmann_json::nlohmann_json)
+  target_compile_definitions(pipeline_tests PRIVATE
+    FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(pipeline_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(cli_tests tools/cli_test.cpp)
+  target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(cli_tests PRIVATE
+    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
+    FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(cli_tests footholds)
+  gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+  # Install into a scratch prefix, then configure and build a consumer against it.
+  add_test(NAME install.find_package_footholds
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+  set_tests_properties(install.find_package_footholds PROPERTIES TIMEOUT 300)
+endif()

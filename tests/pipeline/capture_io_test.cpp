@@ -1,0 +1,111 @@
+#include "pipeline/capture_io.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "capture/error.h"
+
+namespace footholds::pipeline {
+namespace {
+
+const char* kMinimal = R"({"state": {"x": 0, "z": 1, "vx": 1, "vz": 0},
+                           "terrain": [[[-1, 0], [2, 0]]]})";
+
+std::string withField(const std::string& field) {
+  return std::string(R"({"state": {"x": 0, "z": 1, "vx": 1, "vz": 0},
+                        "terrain": [[[-1, 0], [2, 0]]], )") +
+         field + "}";
+}
+
+void expectError(const std::string& text, ErrorKind kind, const std::string& fragment) {
+  try {
+    parseCaptureProblem(text, "p.json");
+    FAIL() << "expected an error for " << text;
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("p.json: ", 0), 0u) << e.what();
+  }
+}
+
+TEST(CaptureProblem, DefaultsAndParsing) {
+  const CaptureProblem p = parseCaptureProblem(kMinimal, "p.json");
+  EXPECT_DOUBLE_EQ(p.options.gravity, 9.81);
+  EXPECT_DOUBLE_EQ(p.options.resolution, 0.01);
+  EXPECT_EQ(p.options.method, capture::Method::kExact);
+  EXPECT_FALSE(p.options.limits.com_height);
+  ASSERT_EQ(p.terrain.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.terrain[0][1].x, 2.0);
+  EXPECT_DOUBLE_EQ(p.state.z, 1.0);
+}
+
+TEST(CaptureProblem, LimitsWithOpenEndsAndNulls) {
+  const CaptureProblem p = parseCaptureProblem(
+      withField(R"("limits": {"com_height": [0.6, null], "friction": null, "max_slope": 20})"),
+      "p.json");
+  ASSERT_TRUE(p.options.limits.com_height);
+  EXPECT_DOUBLE_EQ(p.options.limits.com_height->lo, 0.6);
+  EXPECT_EQ(p.options.limits.com_height->hi, capture::kInf);
+  EXPECT_FALSE(p.options.limits.friction);
+  EXPECT_DOUBLE_EQ(*p.options.limits.max_slope, 20.0);
+}
+
+TEST(CaptureProblem, MalformedInputIsAnInputError) {
+  expectError("{\"state\": ", ErrorKind::kInput, "malformed JSON");
+  expectError("[1, 2]", ErrorKind::kInput, "must be a JSON object");
+  expectError(R"({"terrain": []})", ErrorKind::kInput, "state is missing");
+  expectError(R"({"state": {"x": 0, "z": 1, "vx": 1}, "terrain": []})", ErrorKind::kInput,
+              "state.vz is missing");
+  expectError(R"({"state": {"x": "0", "z": 1, "vx": 1, "vz": 0}, "terrain": []})",
+              ErrorKind::kInput, "state.x must be a number");
+  expectError(R"({"state": {"x": 0, "z": 1, "vx": 1, "vz": 0}, "terrain": [[[0, 0, 1]]]})",
+              ErrorKind::kInput, "terrain[0][0] must be [x, z]");
+}
+
+TEST(CaptureProblem, InvalidValuesAreUsageErrors) {
+  expectError(withField(R"("resolution": -0.01)"), ErrorKind::kUsage,
+              "resolution must be a positive number (got -0.01)");
+  expectError(withField(R"("limits": {"com_height": [1.1, 0.6]})"), ErrorKind::kUsage,
+              "limits.com_height has min 1.1 > max 0.6");
+  expectError(withField(R"("method": "euler")"), ErrorKind::kUsage, "unknown method 'euler'");
+  expectError(withField(R"("resolutoin": 0.01)"), ErrorKind::kUsage,
+              "resolutoin is not a known key");
+  expectError(withField(R"("limits": {"frction": 0.5})"), ErrorKind::kUsage,
+              "limits.frction is not a known key");
+  expectError(withField(R"("shooting": {"dt": 0})"), ErrorKind::kUsage, "shooting.dt");
+  expectError(withField(R"("shooting": {"max_iterations": 2.5})"), ErrorKind::kUsage,
+              "shooting.max_iterations must be a whole number");
+  expectError(withField(R"("gravity": -9.81)"), ErrorKind::kUsage, "gravity");
+  expectError(R"({"state": {"x": 0, "z": 1, "vx": 1, "vz": 0}, "terrain": [[[0, 0]]]})",
+              ErrorKind::kUsage, "terrain[0] has 1 vertex(es)");
+}
+
+TEST(CaptureResult, DocumentEchoesWhatWasUsed) {
+  const CaptureProblem p = parseCaptureProblem(
+      withField(R"("limits": {"com_height": [0.6, null], "leg_length": [0.0, 1.4]})"), "p.json");
+  CaptureRequest req;
+  req.curvature = 0.0;
+  req.target = capture::Point2{0.3, 0.0};
+  const CaptureReport r = solveCaptureProblem(p, req);
+  const nlohmann::json doc = nlohmann::json::parse(captureResultJson(p, req, r));
+  EXPECT_EQ(doc["schema"], "footholds.capture/1");
+  EXPECT_EQ(doc["method"], "exact");
+  EXPECT_EQ(doc["limits"].size(), 2u);  // limits not checked are left out
+  EXPECT_TRUE(doc["limits"]["com_height"][1].is_null());
+  EXPECT_EQ(doc["candidates"].size(), r.candidates.size());
+  EXPECT_EQ(doc["summary"]["candidates"], r.candidates.size());
+  EXPECT_FALSE(doc.contains("shooting"));
+  // --curvature 0 is the straight path.
+  EXPECT_DOUBLE_EQ(doc["capture_point"]["x"].get<double>(),
+                   doc["straight_path"]["x"].get<double>());
+  EXPECT_TRUE(doc["target"]["a"].is_number());
+  for (const auto& c : doc["candidates"]) {
+    EXPECT_EQ(c["feasible"].get<bool>(), c["violations"].empty());
+    EXPECT_FALSE(c.contains("iterations"));
+  }
+}
+
+}  // namespace
+}  // namespace footholds::pipeline

@@ -1,0 +1,177 @@
+// Integration tests of the footholds binary: exit codes, one-line errors, outputs.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+using nlohmann::json;
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/footholds_cli_XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+
+  Outcome run(const std::string& args) {
+    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
+    const std::string cmd = std::string(FOOTHOLDS_CLI) + " " + args + " >" + out + " 2>" + err;
+    const int status = std::system(cmd.c_str());
+    Outcome r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  /// An error run: the documented code, nothing on stdout, one stderr line naming `what`.
+  void expectError(const Outcome& r, int code, const std::string& what) {
+    EXPECT_EQ(r.code, code) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_EQ(r.err.rfind("footholds: error: ", 0), 0u) << r.err;
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+  }
+
+  std::string dir_;
+  const std::string sample_ =
+      std::string(FOOTHOLDS_SOURCE_DIR) + "/datasets/capture/fig9_uneven.json";
+};
+
+constexpr double g = 9.81;
+
+TEST_F(Cli, SampleProblemMatchesTheClosedForms) {
+  const Outcome r = run("capture " + sample_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json d = json::parse(r.out);
+  EXPECT_EQ(d["schema"], "footholds.capture/1");
+  EXPECT_EQ(d["method"], "exact");
+  // Fig. 9 state (1.0, 0.8), (1.0, -0.4); the straight path lands on the tread at z = 0.08:
+  // seed eq. (11).
+  const double k = -0.4, x0 = 1.0, z0 = 0.8, vx = 1.0;
+  const double xi =
+      x0 + k * vx * vx / (2 * g) + vx * std::sqrt((z0 - 0.08) / g + std::pow(k * vx / (2 * g), 2));
+  EXPECT_NEAR(d["straight_path"]["x"].get<double>(), xi, 1e-9);
+  EXPECT_DOUBLE_EQ(d["straight_path"]["z"].get<double>(), 0.08);
+  // Each candidate's a is Algorithm 2's closed form (CAPTURE_MATH.md).
+  int feasible = 0;
+  for (const json& c : d["candidates"]) {
+    const double D = c["x"].get<double>() - x0;
+    const double H = z0 + k * D - c["z"].get<double>();
+    const double a = (2 * H / (D * D)) * (vx * vx * H / (g * D * D) - 1);
+    EXPECT_NEAR(c["a"].get<double>(), a, 1e-9 * std::max(1.0, std::fabs(a)));
+    EXPECT_NEAR(c["com_height"].get<double>(), a * D * D + H, 1e-9);
+    feasible += c["feasible"].get<bool>() ? 1 : 0;
+  }
+  EXPECT_EQ(d["summary"]["candidates"], d["candidates"].size());
+  EXPECT_EQ(d["summary"]["feasible"], feasible);
+  EXPECT_GT(feasible, 0);
+  EXPECT_LT(feasible, static_cast<int>(d["candidates"].size()));
+}
+
+TEST_F(Cli, ShootingMethodAddsIterations) {
+  const Outcome r = run("capture " + sample_ + " --method shooting");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json d = json::parse(r.out);
+  EXPECT_EQ(d["method"], "shooting");
+  ASSERT_FALSE(d["candidates"].empty());
+  for (const json& c : d["candidates"]) EXPECT_GT(c["iterations"].get<int>(), 0);
+  EXPECT_TRUE(d.contains("shooting"));
+}
+
+TEST_F(Cli, CurvatureAndTarget) {
+  Outcome r = run("capture " + sample_ + " --curvature 2.0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  json d = json::parse(r.out);
+  ASSERT_TRUE(d["capture_point"].is_object());
+  // The capture point of a = 2 is a point where Algorithm 2 gives a = 2 back.
+  const double x0 = 1.0, z0 = 0.8, k = -0.4;
+  const double D = d["capture_point"]["x"].get<double>() - x0;
+  const double H = z0 + k * D - d["capture_point"]["z"].get<double>();
+  EXPECT_NEAR((2 * H / (D * D)) * (H / (g * D * D) - 1), 2.0, 1e-9);
+
+  r = run("capture " + sample_ + " --target 1.24,0.08");
+  ASSERT_EQ(r.code, 0) << r.err;
+  d = json::parse(r.out);
+  const double Dt = 0.24, Ht = z0 + k * Dt - 0.08;
+  EXPECT_NEAR(d["target"]["a"].get<double>(), (2 * Ht / (Dt * Dt)) * (Ht / (g * Dt * Dt) - 1),
+              1e-9);
+  r = run("capture " + sample_ + " --target 1.24,0.9");  // above the CoM: nothing captures
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(json::parse(r.out)["target"]["a"].is_null());
+}
+
+TEST_F(Cli, OutputFileAppearsWhole) {
+  const std::string out = dir_ + "/result.json";
+  const Outcome r = run("capture " + sample_ + " --output " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(json::parse(slurp(out))["schema"], "footholds.capture/1");
+  const Outcome bad = run("capture " + sample_ + " --output " + dir_ + "/no/such/dir/r.json");
+  expectError(bad, 3, "cannot write");
+  EXPECT_NE(::access((dir_ + "/no").c_str(), F_OK), 0);
+}
+
+TEST_F(Cli, InputErrorsExit3) {
+  expectError(run("capture " + dir_ + "/missing.json"), 3, "missing.json");
+  expectError(run("capture " + write("bad.json", "{\"state\": [")), 3, "malformed JSON");
+  expectError(run("capture " + dir_), 3, "is a directory");
+  expectError(run("capture " + write("empty.json", "")), 3, "malformed JSON");
+}
+
+TEST_F(Cli, UsageErrorsExit2) {
+  const std::string base = R"({"state": {"x": 0, "z": 1, "vx": 1, "vz": 0},
+                               "terrain": [[[-1, 0], [2, 0]]])";
+  expectError(run("capture " + write("r.json", base + R"(, "resolution": -0.01})")), 2,
+              "resolution must be a positive number");
+  expectError(run("capture " + write("m.json", base + "}") + " --method euler"), 2,
+              "unknown method 'euler'");
+  expectError(
+      run("capture " + write("l.json", base + R"(, "limits": {"leg_length": [1.4, 0.2]}})")), 2,
+      "limits.leg_length has min 1.4 > max 0.2");
+  expectError(run("capture " + sample_ + " --bogus"), 2, "--bogus");
+  expectError(run("capture"), 2, "problem");
+  expectError(run("capture " + sample_ + " --target 1.0"), 2, "--target expects X,Z");
+  expectError(run("capture " + sample_ + " --target 1,2 --curvature 1"), 2, "excludes");
+  expectError(run("capture " + sample_ + " --curvature abc"), 2, "curvature");
+  expectError(run(""), 2, "subcommand");
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  Outcome r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("capture"), std::string::npos);
+  r = run("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("footholds 0."), std::string::npos);
+}
+
+}  // namespace

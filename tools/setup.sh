@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Sets up footholds on a Debian (12+) machine and optionally runs something.
+#   tools/setup.sh            install the Debian packages (if missing), configure, build
+#   tools/setup.sh demo       ... then run the main job on a bundled sample
+#   tools/setup.sh test       ... then run the whole test suite
+# Idempotent: packages already installed are not reinstalled; the build is incremental
+# (and cached by ccache). Needs root (or sudo) only when packages are missing.
+set -euo pipefail
+
+action="${1:-build}"
+case "$action" in build | demo | test) ;; *)
+  echo "usage: tools/setup.sh [build|demo|test]" >&2
+  exit 2
+  ;;
+esac
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${FOOTHOLDS_BUILD_DIR:-$root/build}"
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config
+  libeigen3-dev libpcl-dev libopenmpi-dev liboctomap-dev libopencv-dev libcgal-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${#missing[@]} Debian package(s): ${missing[*]}"
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "setup: run as root to install packages" >&2; exit 1; }
+    sudo="sudo"
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -q
+  $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+jobs="$(nproc)"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"
+
+case "$action" in
+  demo)
+    out="$build/demo"
+    mkdir -p "$out"
+    "$build/tools/footholds" capture "$root/datasets/capture/fig9_uneven.json" \
+      --output "$out/fig9_capture.json"
+    echo "demo: wrote $out/fig9_capture.json"
+    grep -A3 '"summary"' "$out/fig9_capture.json"
+    ;;
+  test)
+    ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    ;;
+esac
