@@ -3,6 +3,7 @@
 
 # The capture core's suites link the core alone: it must stand without third-party libraries.
 add_executable(capture_tests
+  capture/path_test.cpp
   capture/polynomial_test.cpp
   capture/lip_test.cpp
   capture/exact_test.cpp
