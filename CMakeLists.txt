@@ -32,6 +32,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_subdirectory(perception)
   add_subdirectory(pipeline)
   add_subdirectory(tools)
+  add_subdirectory(datasets)
 endif()
 
 if(BUILD_TESTING)

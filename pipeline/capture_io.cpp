@@ -6,6 +6,7 @@
 
 #include "capture/error.h"
 #include "pipeline/files.h"
+#include "pipeline/json_util.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -98,16 +99,7 @@ json pointJson(const std::optional<capture::TerrainCapture>& c, bool shooting) {
 }  // namespace
 
 CaptureProblem parseCaptureProblem(const std::string& text, const std::string& source) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
-    std::string what = e.what();
-    const auto pos = what.find("] ");
-    if (pos != std::string::npos) what = what.substr(pos + 2);
-    throw Error(ErrorKind::kInput, source + ": malformed JSON: " + what);
-  }
+  const json doc = parseJsonDocument(text, source);
   const Reader rd(source);
   if (!doc.is_object()) rd.malformed("the document", "must be a JSON object");
   rd.onlyKeys(doc, "",

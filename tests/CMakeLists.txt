@@ -21,7 +21,20 @@ target_link_libraries(capture_no_alloc_test PRIVATE footholds::capture GTest::gt
 gtest_discover_tests(capture_no_alloc_test DISCOVERY_TIMEOUT 60)
 
 if(NOT FOOTHOLDS_CAPTURE_ONLY)
-  add_executable(pipeline_tests pipeline/capture_io_test.cpp)
+  # Real recorded clouds: shared/ beside the repository (as in CI).
+  get_filename_component(FOOTHOLDS_REAL_DATA "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
+                         ABSOLUTE)
+  add_executable(perception_tests
+    perception/loader_test.cpp
+    perception/synthetic_test.cpp
+    perception/real_data_test.cpp)
+  target_link_libraries(perception_tests PRIVATE footholds::perception footholds_scenes
+                                                 GTest::gtest_main)
+  target_compile_definitions(perception_tests PRIVATE
+    FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}")
+  gtest_discover_tests(perception_tests DISCOVERY_TIMEOUT 60)
+
+  add_executable(pipeline_tests pipeline/capture_io_test.cpp pipeline/config_test.cpp)
   target_link_libraries(pipeline_tests PRIVATE footholds::pipeline GTest::gtest_main
     nlohmann_json::nlohmann_json)
   target_compile_definitions(pipeline_tests PRIVATE
@@ -32,8 +45,10 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE
     FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
+    FOOTHOLDS_SCENE="$<TARGET_FILE:footholds-scene>"
+    FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}"
     FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(cli_tests footholds)
+  add_dependencies(cli_tests footholds footholds-scene)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
   # Install into a scratch prefix, then configure and build a consumer against it.

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 #include <ostream>
@@ -10,8 +11,11 @@
 #include <vector>
 
 #include "capture/error.h"
+#include "perception/perception.h"
 #include "pipeline/capture_io.h"
+#include "pipeline/config.h"
 #include "pipeline/files.h"
+#include "pipeline/profile_io.h"
 
 namespace footholds::tools {
 namespace {
@@ -42,6 +46,71 @@ std::vector<double> parseNumbers(const std::string& text, std::size_t n, const s
     throw Error(ErrorKind::kUsage, flag + " expects " + form + " (got '" + text + "')");
   }
   return v;
+}
+
+perception::Vec3 parseVec3(const std::string& text, const std::string& flag) {
+  const std::vector<double> v = parseNumbers(text, 3, flag, "X,Y,Z");
+  return {v[0], v[1], v[2]};
+}
+
+std::string fmtMs(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f ms", ms);
+  return buf;
+}
+
+/// Flags shared by the commands that read a recorded cloud.
+struct CloudArgs {
+  std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap;
+  bool quiet = false;
+
+  void add(CLI::App* app) {
+    app->add_option("cloud", cloud, "Recorded cloud (.pcd, .ply) or OctoMap (.bt, .ot)")
+        ->required();
+    app->add_option("--com", com, "CoM position X,Y,Z in the cloud's frame [m]")->required();
+    app->add_option("--vel", vel, "CoM velocity VX,VY,VZ [m/s]")->required();
+    app->add_option("--sensor-origin", sensor_origin,
+                    "Sensor position X,Y,Z: enables ray casting (free space)");
+    app->add_option("--direction", direction,
+                    "Push direction DX,DY (default: the horizontal velocity)");
+    app->add_option("--config", config, "Configuration YAML (footholds config --defaults)");
+    app->add_option("--save-octomap", save_octomap, "Also save the fused map as .bt");
+    app->add_flag("--quiet,-q", quiet, "No summary line on stderr");
+  }
+  perception::PushPlane plane() const {
+    std::optional<std::pair<double, double>> dir;
+    if (!direction.empty()) {
+      const std::vector<double> d = parseNumbers(direction, 2, "--direction", "DX,DY");
+      dir = std::make_pair(d[0], d[1]);
+    }
+    return perception::PushPlane::make(parseVec3(com, "--com"), parseVec3(vel, "--vel"), dir);
+  }
+  std::optional<perception::Vec3> origin() const {
+    if (sensor_origin.empty()) return std::nullopt;
+    return parseVec3(sensor_origin, "--sensor-origin");
+  }
+  pipeline::Config loadConfig() const {
+    return config.empty() ? pipeline::Config{} : pipeline::loadConfig(config);
+  }
+};
+
+int runSlice(const CloudArgs& args, std::ostream& err) {
+  const perception::PushPlane plane = args.plane();
+  const std::optional<perception::Vec3> origin = args.origin();
+  const pipeline::Config config = args.loadConfig();
+  const perception::PerceptionResult r =
+      perception::runPerception(args.cloud, plane, origin, config.perception);
+  pipeline::writeFileAtomically(args.out, pipeline::profileJson(plane, r, args.cloud));
+  if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);
+  if (!args.quiet) {
+    const double total =
+        r.timings.load_ms + r.timings.filter_ms + r.timings.octomap_ms + r.timings.slice_ms;
+    err << "footholds: slice: " << r.points << " points, " << (r.filtered ? r.filtered->size() : 0)
+        << " used, ray casting " << (r.ray_casting ? "on" : "off") << ", " << r.profile.runs.size()
+        << " run(s), " << r.profile.sampleCount() << " samples, " << fmtMs(total) << " -> "
+        << args.out << "\n";
+  }
+  return 0;
 }
 
 struct CaptureArgs {
@@ -96,6 +165,12 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   curvature->excludes(target);
   capture->add_option("--output", cap.output, "Write the result here instead of stdout");
 
+  CloudArgs sl;
+  CLI::App* slice = app.add_subcommand(
+      "slice", "Height profile of the push plane from a recorded cloud (perception only)");
+  sl.add(slice);
+  slice->add_option("--out", sl.out, "Profile file to write (footholds.profile/1)")->required();
+
   try {
     try {
       app.parse(argc, argv);
@@ -110,6 +185,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       return static_cast<int>(ErrorKind::kUsage);
     }
     if (capture->parsed()) return runCapture(cap, out);
+    if (slice->parsed()) return runSlice(sl, err);
     err << "footholds: error: no command given (see footholds --help)\n";
     return static_cast<int>(ErrorKind::kUsage);
   } catch (const Error& e) {

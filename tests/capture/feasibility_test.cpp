@@ -109,8 +109,8 @@ double sampledClearance(const State& s, const Candidate& c, double b0, double b1
 TEST(Clearance, AnObstacleUnderThePathIsSeen) {
   // A 0.75 m block between the CoM and the far footholds.
   const State s{0.0, 1.0, 1.0, 0.0};
-  const TerrainIndex terrain(Terrain{{{-1.0, 0.0}, {3.0, 0.0}},
-                                     {{0.10, 0.0}, {0.10, 0.75}, {0.14, 0.75}, {0.14, 0.0}}});
+  const TerrainIndex terrain(
+      Terrain{{{-1.0, 0.0}, {3.0, 0.0}}, {{0.10, 0.0}, {0.10, 0.75}, {0.14, 0.75}, {0.14, 0.0}}});
   CaptureOptions opt;
   opt.limits.clearance = 0.3;
   std::vector<Candidate> out;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -163,6 +164,118 @@ TEST_F(Cli, UsageErrorsExit2) {
   expectError(run("capture " + sample_ + " --target 1,2 --curvature 1"), 2, "excludes");
   expectError(run("capture " + sample_ + " --curvature abc"), 2, "curvature");
   expectError(run(""), 2, "subcommand");
+}
+
+const std::string kReal = FOOTHOLDS_REAL_DATA;
+const std::string kStairs = kReal + "/ori_entrance_stairs_06.pcd";
+const std::string kStairsArgs =
+    " --com 1.6,0.85,1.5 --vel 1,0,0 --sensor-origin -0.029,-0.006,0.988";
+
+TEST_F(Cli, SliceRealStairs) {
+  const std::string out = dir_ + "/profile.json";
+  const Outcome r = run("slice " + kStairs + kStairsArgs + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  // One summary line on stderr, nothing on stdout.
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(r.err.rfind("footholds: slice: 107772 points", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1);
+  const json d = json::parse(slurp(out));
+  EXPECT_EQ(d["schema"], "footholds.profile/1");
+  EXPECT_EQ(d["push_plane"]["com"], json::array({1.6, 0.85, 1.5}));
+  EXPECT_EQ(d["push_plane"]["direction"], json::array({1.0, 0.0, 0.0}));
+  EXPECT_EQ(d["input"]["points"], 107772);
+  EXPECT_TRUE(d["input"]["ray_casting"].get<bool>());
+  ASSERT_FALSE(d["runs"].empty());
+  double last = -1e9;
+  for (const json& run : d["runs"])
+    for (const json& p : run) {
+      EXPECT_GT(p[0].get<double>(), last);  // increasing s
+      last = p[0].get<double>();
+    }
+  EXPECT_TRUE(run("slice " + kStairs + kStairsArgs + " --out " + out + " --quiet").err.empty());
+}
+
+TEST_F(Cli, SavedOctomapSlicesTheSame) {
+  const std::string bt = dir_ + "/map.bt";
+  ASSERT_EQ(run("slice " + kStairs + kStairsArgs + " --out " + dir_ + "/a.json --save-octomap " +
+                bt + " -q")
+                .code,
+            0);
+  const Outcome r =
+      run("slice " + bt + " --com 1.6,0.85,1.5 --vel 1,0,0 --out " + dir_ + "/b.json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json a = json::parse(slurp(dir_ + "/a.json")), b = json::parse(slurp(dir_ + "/b.json"));
+  EXPECT_EQ(b["input"]["format"], "bt");
+  std::map<long, double> za;
+  for (const json& run : a["runs"])
+    for (const json& p : run) za[std::lround(p[0].get<double>() / 0.02)] = p[1].get<double>();
+  int same = 0, n = 0;
+  for (const json& run : b["runs"])
+    for (const json& p : run) {
+      ++n;
+      auto it = za.find(std::lround(p[0].get<double>() / 0.02));
+      // From the map alone the height is the voxel centre, not refined by the points.
+      if (it != za.end() && std::fabs(it->second - p[1].get<double>()) <= 0.011) ++same;
+    }
+  EXPECT_GT(n, 100);
+  EXPECT_GE(same, n * 9 / 10);
+}
+
+TEST_F(Cli, SceneGeneratorToSlice) {
+  // The generator's cloud, sliced through the CLI, matches its exact profile.
+  const std::string pcd = dir_ + "/ramp.pcd", truth = dir_ + "/ramp.json";
+  const int gen = std::system((std::string(FOOTHOLDS_SCENE) + " ramp --yaw 70 --out " + pcd +
+                               " --truth " + truth + " 2>/dev/null")
+                                  .c_str());
+  ASSERT_EQ(gen, 0);
+  const json t = json::parse(slurp(truth));
+  auto csv = [](const json& a) {
+    std::string s;
+    for (const json& v : a) s += (s.empty() ? "" : ",") + std::to_string(v.get<double>());
+    return s;
+  };
+  const json dir = {t["direction"][0], t["direction"][1], 0.0};
+  const Outcome r =
+      run("slice " + pcd + " --com " + csv(t["com"]) + " --vel " + csv(dir) + " --sensor-origin " +
+          csv(t["sensor_origin"]) + " --out " + dir_ + "/p.json -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::map<long, double> exact;
+  for (const json& p : t["profile"])
+    if (!p[1].is_null()) exact[std::lround(p[0].get<double>() * 100)] = p[1].get<double>();
+  int n = 0;
+  const json profile = json::parse(slurp(dir_ + "/p.json"));
+  for (const json& run : profile["runs"])
+    for (const json& p : run) {
+      const double s = p[0].get<double>();
+      if (std::fabs(s - 1.0) < 0.05 || std::fabs(s - 2.5) < 0.05) continue;  // ramp kinks
+      EXPECT_NEAR(p[1].get<double>(), exact.at(std::lround(s * 100)), 0.032) << s;
+      ++n;
+    }
+  EXPECT_GT(n, 60);
+}
+
+TEST_F(Cli, SliceErrors) {
+  const std::string out = dir_ + "/never.json";
+  expectError(run("slice " + dir_ + "/missing.pcd --com 0,0,1 --vel 1,0,0 --out " + out), 3,
+              "missing.pcd");
+  expectError(run("slice " + kStairs + " --com 1.6,0.85,1.5 --vel 0,0,-1 --out " + out), 2,
+              "--direction");
+  expectError(run("slice " + kStairs + " --com 1.6,0.85 --vel 1,0,0 --out " + out), 2,
+              "--com expects X,Y,Z");
+  expectError(run("slice " + kStairs + " --com 1.6,0.85,1.5 --vel 1,0,nan --out " + out), 2,
+              "--vel");
+  expectError(
+      run("slice " + write("g.pcd", "garbage\x01\x02") + " --com 0,0,1 --vel 1,0,0 --out " + out),
+      3, "not a PCD file");
+  expectError(run("slice " + kStairs + kStairsArgs + " --config " +
+                  write("c.yaml", "slice: {half_widht: 0.1}\n") + " --out " + out),
+              2, "slice.half_widht is not a known key");
+  // The CoM far from any point: nothing to slice.
+  expectError(run("slice " + kStairs + " --com 50,50,1 --vel 1,0,0 --out " + out), 3,
+              "no point of the cloud lies near the push plane");
+  expectError(run("slice " + kStairs + kStairsArgs + " --out " + dir_ + "/no/dir/p.json"), 3,
+              "cannot write");
+  EXPECT_NE(::access(out.c_str(), F_OK), 0) << "no output after a failed run";
 }
 
 TEST_F(Cli, HelpAndVersion) {

@@ -1,0 +1,66 @@
+// footholds-scene: writes a synthetic scene as a PCD cloud and its exact profile as JSON.
+//   footholds-scene NAME --out scene.pcd [--truth truth.json] [--yaw DEG] [--width W]
+//                   [--height H] [--noise SIGMA] [--outliers FRACTION] [--seed N]
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "capture/error.h"
+#include "datasets/scenes.h"
+#include "pipeline/files.h"
+
+namespace {
+
+int doMain(int argc, char** argv) {
+  using namespace footholds;
+  CLI::App app{"footholds-scene: a synthetic scene seen by a depth camera, as PCD + exact profile"};
+  std::string name, out, truth;
+  datasets::DepthCamera cam;
+  datasets::Placement place;
+  app.add_option("scene", name, "flat, stairs_up, stairs_down, ramp, ditch or blocks")->required();
+  app.add_option("--out", out, "PCD file to write")->required();
+  app.add_option("--truth", truth, "Also write the exact profile and push plane (JSON)");
+  app.add_option("--yaw", place.yaw_deg, "Rotate the scene about z [deg]");
+  app.add_option("--width", cam.width, "Camera width [px]")->check(CLI::Range(2, 10000));
+  app.add_option("--height", cam.height, "Camera height [px]")->check(CLI::Range(2, 10000));
+  app.add_option("--noise", cam.range_noise, "Range noise sigma [m]")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--outliers", cam.outlier_fraction, "Outlier fraction")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--seed", cam.seed, "Random seed");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    const datasets::Scene scene = datasets::makeScene(name);
+    const auto pts = datasets::renderDepth(scene, cam, place);
+    perception::savePcd(perception::PointCloud(pts), out);
+    if (!truth.empty()) {
+      const perception::Vec3 com = place.toWorld(0.0, 0.0, scene.com_height);
+      const perception::Vec3 origin = place.toWorld(cam.x, cam.y, cam.z);
+      const auto dir = place.direction();
+      nlohmann::json prof = nlohmann::json::array();
+      for (const auto& [s, h] : datasets::exactProfile(scene, -0.5, 4.0, 0.01))
+        prof.push_back({s, std::isnan(h) ? nlohmann::json(nullptr) : nlohmann::json(h)});
+      nlohmann::json doc = {{"scene", name},
+                            {"points", pts.size()},
+                            {"com", {com.x, com.y, com.z}},
+                            {"direction", {dir.first, dir.second}},
+                            {"sensor_origin", {origin.x, origin.y, origin.z}},
+                            {"steps_s", scene.steps_x},
+                            {"profile", prof}};
+      pipeline::writeFileAtomically(truth, doc.dump(1) + "\n");
+    }
+    std::cerr << "footholds-scene: " << name << ": " << pts.size() << " points -> " << out << "\n";
+    return 0;
+  } catch (const Error& e) {
+    std::cerr << "footholds-scene: error: " << e.what() << "\n";
+    return e.exitCode();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return doMain(argc, argv); }

@@ -1,0 +1,37 @@
+// Internal: the PCL and OctoMap types behind perception's handles. Include only from
+// perception's .cpp files (and tests), never from a public header.
+#pragma once
+
+#include <octomap/OcTree.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <memory>
+
+#include "perception/point_cloud.h"
+
+namespace footholds::perception {
+
+using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
+
+struct PointCloud::Impl {
+  PclCloud::Ptr cloud{new PclCloud};
+};
+
+struct OccupancyMap::Impl {
+  std::unique_ptr<octomap::OcTree> tree;
+};
+
+inline PointCloud wrap(PclCloud::Ptr c) {
+  auto impl = std::make_shared<PointCloud::Impl>();
+  impl->cloud = std::move(c);
+  return PointCloud(std::move(impl));
+}
+
+inline OccupancyMap wrap(std::unique_ptr<octomap::OcTree> t) {
+  auto impl = std::make_shared<OccupancyMap::Impl>();
+  impl->tree = std::move(t);
+  return OccupancyMap(std::move(impl));
+}
+
+}  // namespace footholds::perception

@@ -1,0 +1,72 @@
+#include "perception/options.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "capture/error.h"
+
+namespace footholds::perception {
+namespace {
+
+std::string show(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void inRange(double v, double lo, double hi, const char* key) {
+  FOOTHOLDS_REQUIRE(
+      std::isfinite(v) && v >= lo && v <= hi,
+      std::string(key) + " must be in [" + show(lo) + ", " + show(hi) + "] (got " + show(v) + ")");
+}
+
+void positive(double v, double hi, const char* key) {
+  FOOTHOLDS_REQUIRE(std::isfinite(v) && v > 0.0 && v <= hi,
+                    std::string(key) + " must be in (0, " + show(hi) + "] (got " + show(v) + ")");
+}
+
+}  // namespace
+
+void FilterOptions::validate() const {
+  positive(crop_radius, 1000.0, "perception.crop_radius");
+  inRange(crop_behind, 0.0, 1000.0, "perception.crop_behind");
+  inRange(crop_margin, 0.0, 100.0, "perception.crop_margin");
+  positive(crop_depth, 1000.0, "perception.crop_depth");
+  inRange(voxel_size, 0.0, 10.0, "perception.voxel_size");
+  FOOTHOLDS_REQUIRE(
+      voxel_size == 0.0 || voxel_size >= 1e-4,
+      "perception.voxel_size must be 0 (off) or at least 0.0001 (got " + show(voxel_size) + ")");
+  FOOTHOLDS_REQUIRE(outlier_neighbors >= 0 && outlier_neighbors <= 1000,
+                    "perception.outlier_neighbors must be in [0, 1000] (got " +
+                        std::to_string(outlier_neighbors) + ")");
+  positive(outlier_stddev, 100.0, "perception.outlier_stddev");
+}
+
+void OctomapOptions::validate() const {
+  FOOTHOLDS_REQUIRE(std::isfinite(resolution) && resolution >= 0.005 && resolution <= 2.0,
+                    "octomap.resolution must be in [0.005, 2] (got " + show(resolution) + ")");
+  inRange(max_range, -1.0, 1e4, "octomap.max_range");
+  FOOTHOLDS_REQUIRE(prob_hit > 0.5 && prob_hit < 1.0,
+                    "octomap.prob_hit must be in (0.5, 1) (got " + show(prob_hit) + ")");
+  FOOTHOLDS_REQUIRE(prob_miss > 0.0 && prob_miss < 0.5,
+                    "octomap.prob_miss must be in (0, 0.5) (got " + show(prob_miss) + ")");
+  FOOTHOLDS_REQUIRE(
+      clamping_min > 0.0 && clamping_min < 0.5 && clamping_max > 0.5 && clamping_max < 1.0,
+      "octomap.clamping_min must be in (0, 0.5) and clamping_max in (0.5, 1)");
+}
+
+void SliceOptions::validate() const {
+  positive(half_width, 10.0, "slice.half_width");
+  FOOTHOLDS_REQUIRE(std::isfinite(step) && step >= 1e-3 && step <= 10.0,
+                    "slice.step must be in [0.001, 10] (got " + show(step) + ")");
+  inRange(max_gap, 0.0, 100.0, "slice.max_gap");
+}
+
+void PerceptionOptions::validate() const {
+  filter.validate();
+  octomap.validate();
+  slice.validate();
+}
+
+}  // namespace footholds::perception

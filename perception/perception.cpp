@@ -1,0 +1,43 @@
+#include "perception/perception.h"
+
+#include <chrono>
+
+namespace footholds::perception {
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
+                               const std::optional<Vec3>& sensor_origin,
+                               const PerceptionOptions& options, const std::string& save_octomap) {
+  options.validate();
+  PerceptionResult r;
+  auto t0 = std::chrono::steady_clock::now();
+  LoadedInput in = loadInput(path);
+  r.timings.load_ms = msSince(t0);
+  r.format = in.format;
+  r.points = in.points;
+  if (in.cloud) {
+    t0 = std::chrono::steady_clock::now();
+    r.filtered = filterCloud(*in.cloud, plane, options.filter, options.slice, &r.counts);
+    r.timings.filter_ms = msSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    r.map = buildOccupancyMap(*r.filtered, sensor_origin, options.octomap, &r.ray_casting);
+    r.timings.octomap_ms = msSince(t0);
+  } else {
+    r.map = in.map;
+  }
+  r.map_leaves = r.map->leafCount();
+  t0 = std::chrono::steady_clock::now();
+  r.profile = sliceProfile(*r.map, r.filtered ? &*r.filtered : nullptr, plane, options.filter,
+                           options.slice);
+  r.timings.slice_ms = msSince(t0);
+  if (!save_octomap.empty()) r.map->saveBinary(save_octomap);
+  return r;
+}
+
+}  // namespace footholds::perception

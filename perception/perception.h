@@ -1,0 +1,40 @@
+// Perception end to end: a recorded file to the push-plane height profile, stage by stage
+// (load, filter, octomap, slice), with counts and timings.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "perception/options.h"
+#include "perception/point_cloud.h"
+#include "perception/push_plane.h"
+#include "perception/stages.h"
+#include "terrain2d/profile.h"
+
+namespace footholds::perception {
+
+struct PerceptionTimings {
+  double load_ms = 0.0, filter_ms = 0.0, octomap_ms = 0.0, slice_ms = 0.0;
+};
+
+struct PerceptionResult {
+  terrain2d::HeightProfile profile;
+  std::string format;          ///< of the input file
+  std::size_t points = 0;      ///< points in the file (0 for a map)
+  FilterCounts counts;         ///< filter counts (zeros for a map input)
+  bool ray_casting = false;    ///< whether free space was carved from a sensor origin
+  std::size_t map_leaves = 0;  ///< leaves of the occupancy map
+  PerceptionTimings timings;
+  std::optional<PointCloud> filtered;  ///< the points that were fused (not for a map input)
+  std::optional<OccupancyMap> map;
+};
+
+/// Loads `path` (.pcd, .ply, or an OctoMap .bt / .ot used as the map directly), filters,
+/// fuses and slices. Saves the map to `save_octomap` when not empty.
+/// @throws Error: input (file problems, no usable points), usage (invalid options).
+PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
+                               const std::optional<Vec3>& sensor_origin,
+                               const PerceptionOptions& options,
+                               const std::string& save_octomap = "");
+
+}  // namespace footholds::perception

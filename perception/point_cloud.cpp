@@ -1,0 +1,426 @@
+#include "perception/point_cloud.h"
+
+#include <octomap/AbstractOcTree.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "capture/error.h"
+#include "perception/detail/impl.h"
+
+namespace footholds::perception {
+namespace {
+
+[[noreturn]] void bad(const std::string& path, const std::string& what) {
+  throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
+}
+
+std::string extension(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string e = path.substr(dot + 1);
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+  return e;
+}
+
+/// PCL prints its own multi-line diagnostics; we report one line per error instead.
+void quietPcl() {
+  static const bool once = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)once;
+}
+
+bool hasField(const pcl::PCLPointCloud2& c, const char* name) {
+  for (const auto& f : c.fields)
+    if (f.name == name) return true;
+  return false;
+}
+
+/// A PCLPointCloud2 with x, y, z to our cloud, rejecting structural problems PCL lets pass.
+PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
+  for (const char* f : {"x", "y", "z"})
+    if (!hasField(blob, f)) bad(path, std::string("no '") + f + "' field");
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (n == 0) bad(path, "the cloud is empty (0 points)");
+  if (blob.data.size() < n * blob.point_step)
+    bad(path, "truncated: " + std::to_string(blob.data.size()) + " bytes of point data for " +
+                  std::to_string(n) + " points");
+  PclCloud::Ptr c(new PclCloud);
+  pcl::fromPCLPointCloud2(blob, *c);
+  return wrap(c);
+}
+
+/// A header word as it may be shown in a message: printable, short.
+std::string shown(const std::string& w) {
+  std::string o;
+  for (char c : w.substr(0, 24)) o.push_back(std::isprint(static_cast<unsigned char>(c)) ? c : '?');
+  return o;
+}
+
+/// Checks a PCD header and the amount of data behind it before PCL reads the file: PCL's
+/// reader trusts the header and crashes on garbage or truncated data.
+/// Returns the declared point count and whether the data is ASCII.
+std::pair<std::size_t, bool> checkPcdStructure(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) bad(path, std::strerror(errno));
+  in.seekg(0, std::ios::end);
+  const auto file_size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  std::vector<std::string> fields, sizes, types, counts;
+  long long width = -1, height = 1, points = -1;
+  std::string data;
+  std::string line;
+  std::size_t header_lines = 0;
+  while (data.empty() && std::getline(in, line)) {
+    if (++header_lines > 64 || line.size() > 4096) bad(path, "not a PCD file (no DATA line)");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    std::vector<std::string> vals;
+    for (std::string v; ls >> v;) vals.push_back(v);
+    auto number = [&](long long& out) {
+      try {
+        std::size_t used = 0;
+        out = vals.size() == 1 ? std::stoll(vals[0], &used) : -1;
+        if (vals.size() != 1 || used != vals[0].size() || out < 0) throw 0;
+      } catch (...) {
+        bad(path, "malformed PCD header: " + key + " must be a non-negative whole number");
+      }
+    };
+    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "FIELDS")
+      fields = vals;
+    else if (key == "SIZE")
+      sizes = vals;
+    else if (key == "TYPE")
+      types = vals;
+    else if (key == "COUNT")
+      counts = vals;
+    else if (key == "WIDTH")
+      number(width);
+    else if (key == "HEIGHT")
+      number(height);
+    else if (key == "POINTS")
+      number(points);
+    else if (key == "DATA")
+      data = vals.empty() ? "?" : vals[0];
+    else
+      bad(path, "not a PCD file (unexpected header line starting '" + shown(key) + "')");
+  }
+  if (data.empty()) bad(path, "not a PCD file (no DATA line)");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    bad(path, "malformed PCD header: unknown DATA '" + shown(data) + "'");
+  if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size() ||
+      (!counts.empty() && counts.size() != fields.size()))
+    bad(path, "malformed PCD header: FIELDS, SIZE, TYPE and COUNT do not match");
+  if (width < 0) bad(path, "malformed PCD header: no WIDTH");
+  if (points < 0) points = width * height;
+  if (points != width * height)
+    bad(path, "malformed PCD header: POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
+  std::uint64_t point_size = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::string& sz = sizes[i];
+    const long long c = counts.empty() ? 1 : std::atoll(counts[i].c_str());
+    if ((sz != "1" && sz != "2" && sz != "4" && sz != "8") || c < 1 || c > 1 << 20 ||
+        (types[i] != "F" && types[i] != "I" && types[i] != "U"))
+      bad(path,
+          "malformed PCD header: bad SIZE, TYPE or COUNT of field '" + shown(fields[i]) + "'");
+    point_size += static_cast<std::uint64_t>(std::atoi(sz.c_str())) * static_cast<std::uint64_t>(c);
+  }
+  const auto offset = static_cast<std::uint64_t>(in.tellg());
+  const std::uint64_t expected = static_cast<std::uint64_t>(points) * point_size;
+  if (data == "binary" && file_size - offset < expected)
+    bad(path, "truncated: the header declares " + std::to_string(points) + " points (" +
+                  std::to_string(expected) + " bytes) but only " +
+                  std::to_string(file_size - offset) + " bytes of data follow");
+  if (data == "binary_compressed") {
+    std::uint32_t sizes2[2] = {0, 0};
+    if (file_size - offset < 8 || !in.read(reinterpret_cast<char*>(sizes2), 8))
+      bad(path, "truncated: no compressed data");
+    if (file_size - offset - 8 < sizes2[0])
+      bad(path, "truncated: " + std::to_string(sizes2[0]) + " bytes of compressed data declared, " +
+                    std::to_string(file_size - offset - 8) + " present");
+    if (sizes2[1] != expected)
+      bad(path, "corrupt: the compressed data does not hold the declared " +
+                    std::to_string(points) + " points");
+  }
+  return {static_cast<std::size_t>(points), data == "ascii"};
+}
+
+/// ASCII PCD: PCL silently accepts fewer data lines than POINTS; count them ourselves.
+void checkAsciiPcdCount(const std::string& path, std::size_t declared) {
+  std::ifstream in(path);
+  std::string line;
+  bool data = false;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    if (!data) {
+      if (line.rfind("DATA", 0) == 0) data = true;
+      continue;
+    }
+    if (line.find_first_not_of(" \t\r") != std::string::npos) ++rows;
+  }
+  if (rows != declared)
+    bad(path, "the header declares " + std::to_string(declared) + " points but the file has " +
+                  std::to_string(rows) + " data lines");
+}
+
+LoadedInput loadPcd(const std::string& path) {
+  const auto [declared_points, ascii] = checkPcdStructure(path);
+  if (ascii) checkAsciiPcdCount(path, declared_points);
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_idx = 0;
+  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0)
+    bad(path, "not a valid PCD file (bad header)");
+  const std::size_t declared = static_cast<std::size_t>(header.width) * header.height;
+  pcl::PCLPointCloud2 blob;
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    bad(path, std::string("malformed PCD: ") + e.what());
+  }
+  if (rc < 0) bad(path, "malformed or truncated PCD data");
+  LoadedInput in;
+  in.path = path;
+  in.format = "pcd";
+  in.points = declared;
+  in.cloud = fromBlob(path, blob);
+  return in;
+}
+
+/// Checks a PLY header against the data behind it before PCL reads the file: PCL allocates
+/// whatever the header declares, and hangs or crashes on absurd or truncated files.
+void checkPlyStructure(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) bad(path, std::strerror(errno));
+  std::string line;
+  if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
+    bad(path, "not a PLY file (no 'ply' magic line)");
+  std::string format;
+  struct Element {
+    unsigned long long count = 0;
+    unsigned long long min_bytes = 0;  // per element, binary
+  };
+  std::vector<Element> elements;
+  auto scalarSize = [](const std::string& t) -> int {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
+        t == "float32")
+      return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+  };
+  bool end = false;
+  for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "format") {
+      ls >> format;
+    } else if (key == "element") {
+      std::string name, count;
+      ls >> name >> count;
+      Element e;
+      try {
+        std::size_t used = 0;
+        e.count = std::stoull(count, &used);
+        if (used != count.size()) throw 0;
+      } catch (...) {
+        bad(path, "malformed PLY header: element '" + shown(name) + "' has no valid count");
+      }
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) bad(path, "malformed PLY header: property before any element");
+      std::string type;
+      ls >> type;
+      if (type == "list") ls >> type;  // the count type: at least that many bytes
+      const int sz = scalarSize(type);
+      if (sz == 0) bad(path, "malformed PLY header: unknown property type '" + shown(type) + "'");
+      elements.back().min_bytes += static_cast<unsigned long long>(sz);
+    } else if (key == "end_header") {
+      end = true;
+      break;
+    } else if (key != "comment" && key != "obj_info" && !key.empty()) {
+      bad(path, "malformed PLY header: unexpected line starting '" + shown(key) + "'");
+    }
+  }
+  if (!end) bad(path, "malformed PLY header: no end_header");
+  if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+    bad(path, "malformed PLY header: unknown format '" + shown(format) + "'");
+  const auto offset = static_cast<unsigned long long>(in.tellg());
+  in.seekg(0, std::ios::end);
+  const auto remaining = static_cast<unsigned long long>(in.tellg()) - offset;
+  long double need = 0.0L;  // bytes (binary) or lines (ascii) at the least
+  for (const Element& e : elements)
+    need += static_cast<long double>(e.count) *
+            (format == "ascii" ? 1.0L : static_cast<long double>(e.min_bytes));
+  if (format == "ascii") {
+    if (need > static_cast<long double>(remaining))
+      bad(path, "truncated: the header declares more elements than the file can hold");
+    in.seekg(static_cast<std::streamoff>(offset));
+    unsigned long long lines = 0;
+    for (std::string l; std::getline(in, l);)
+      if (l.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+    if (static_cast<long double>(lines) < need)
+      bad(path, "truncated: the header declares " +
+                    std::to_string(static_cast<unsigned long long>(need)) +
+                    " elements but the file has " + std::to_string(lines) + " data lines");
+  } else if (need > static_cast<long double>(remaining)) {
+    bad(path, "truncated: the header declares at least " +
+                  std::to_string(static_cast<unsigned long long>(need)) + " bytes of data, " +
+                  std::to_string(remaining) + " present");
+  }
+}
+
+LoadedInput loadPly(const std::string& path) {
+  checkPlyStructure(path);
+  pcl::PLYReader reader;
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    bad(path, std::string("malformed PLY: ") + e.what());
+  }
+  if (rc < 0) bad(path, "malformed or truncated PLY file");
+  LoadedInput in;
+  in.path = path;
+  in.format = "ply";
+  in.points = static_cast<std::size_t>(blob.width) * blob.height;
+  in.cloud = fromBlob(path, blob);
+  return in;
+}
+
+LoadedInput loadOctomap(const std::string& path, const std::string& ext) {
+  std::unique_ptr<octomap::OcTree> tree;
+  if (ext == "bt") {
+    std::ifstream f(path, std::ios::binary);
+    tree = std::make_unique<octomap::OcTree>(0.1);
+    // readBinary prints to std::cerr on failure; its return value is what we report.
+    std::streambuf* saved = std::cerr.rdbuf(nullptr);
+    const bool ok = f && tree->readBinary(f);
+    std::cerr.rdbuf(saved);
+    if (!ok) bad(path, "not a valid OctoMap binary (.bt) file");
+  } else {
+    std::ifstream f(path, std::ios::binary);
+    std::streambuf* saved = std::cerr.rdbuf(nullptr);
+    octomap::AbstractOcTree* t = f ? octomap::AbstractOcTree::read(f) : nullptr;
+    std::cerr.rdbuf(saved);
+    if (!t) bad(path, "not a valid OctoMap (.ot) file");
+    tree.reset(dynamic_cast<octomap::OcTree*>(t));
+    if (!tree) {
+      delete t;
+      bad(path, "the .ot file holds a map type other than OcTree");
+    }
+  }
+  if (tree->size() == 0) bad(path, "the map is empty");
+  LoadedInput in;
+  in.path = path;
+  in.format = ext;
+  in.map = wrap(std::move(tree));
+  return in;
+}
+
+}  // namespace
+
+PointCloud::PointCloud() : impl_(std::make_shared<Impl>()) {}
+
+PointCloud::PointCloud(const std::vector<Point3f>& points) : impl_(std::make_shared<Impl>()) {
+  impl_->cloud->reserve(points.size());
+  for (const Point3f& p : points) impl_->cloud->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+}
+
+std::size_t PointCloud::size() const { return impl_->cloud->size(); }
+
+Point3f PointCloud::at(std::size_t i) const {
+  const pcl::PointXYZ& p = (*impl_->cloud)[i];
+  return {p.x, p.y, p.z};
+}
+
+std::vector<Point3f> PointCloud::points() const {
+  std::vector<Point3f> out;
+  out.reserve(size());
+  for (const pcl::PointXYZ& p : *impl_->cloud) out.push_back({p.x, p.y, p.z});
+  return out;
+}
+
+double OccupancyMap::resolution() const { return impl_->tree->getResolution(); }
+std::size_t OccupancyMap::leafCount() const { return impl_->tree->getNumLeafNodes(); }
+
+bool OccupancyMap::occupied(double x, double y, double z) const {
+  const octomap::OcTreeNode* n = impl_->tree->search(x, y, z);
+  return n && impl_->tree->isNodeOccupied(n);
+}
+
+void OccupancyMap::saveBinary(const std::string& path) const {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  if (!impl_->tree->writeBinaryConst(tmp)) {
+    std::remove(tmp.c_str());
+    throw Error(ErrorKind::kInput, "cannot write '" + path + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + why);
+  }
+}
+
+LoadedInput loadInput(const std::string& path) {
+  quietPcl();
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) bad(path, std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) bad(path, "it is a directory");
+  if (::access(path.c_str(), R_OK) != 0) bad(path, std::strerror(errno));
+  if (st.st_size == 0) bad(path, "the file is empty (0 bytes)");
+  const std::string ext = extension(path);
+  if (ext == "pcd") return loadPcd(path);
+  if (ext == "ply") return loadPly(path);
+  if (ext == "bt" || ext == "ot") return loadOctomap(path, ext);
+  bad(path, "unsupported format '." + ext + "' (expected .pcd, .ply, .bt or .ot)");
+}
+
+void savePcd(const PointCloud& cloud, const std::string& path) {
+  quietPcl();
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + ".pcd";
+  if (pcl::io::savePCDFileBinary(tmp, *cloud.impl().cloud) < 0) {
+    std::remove(tmp.c_str());
+    throw Error(ErrorKind::kInput, "cannot write '" + path + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + why);
+  }
+}
+
+}  // namespace footholds::perception

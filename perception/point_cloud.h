@@ -1,0 +1,71 @@
+// Point clouds and occupancy maps as the rest of the project sees them: opaque handles over
+// PCL and OctoMap types (which stay inside perception's .cpp files), plus loading.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perception/push_plane.h"
+
+namespace footholds::perception {
+
+struct Point3f {
+  float x = 0.f, y = 0.f, z = 0.f;
+};
+
+/// A 3D point cloud (world frame). Cheap to copy (shared, immutable once built).
+class PointCloud {
+ public:
+  PointCloud();
+  explicit PointCloud(const std::vector<Point3f>& points);
+  [[nodiscard]] std::size_t size() const;
+  [[nodiscard]] bool empty() const { return size() == 0; }
+  [[nodiscard]] Point3f at(std::size_t i) const;
+  [[nodiscard]] std::vector<Point3f> points() const;
+
+  struct Impl;
+  [[nodiscard]] const Impl& impl() const { return *impl_; }
+  explicit PointCloud(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// A probabilistic occupancy map (an OctoMap OcTree).
+class OccupancyMap {
+ public:
+  [[nodiscard]] double resolution() const;
+  [[nodiscard]] std::size_t leafCount() const;
+  /// Saves as an OctoMap binary file (.bt, for octovis). @throws Error (input) on failure.
+  void saveBinary(const std::string& path) const;
+  /// Whether the voxel containing (x, y, z) is occupied.
+  [[nodiscard]] bool occupied(double x, double y, double z) const;
+
+  struct Impl;
+  [[nodiscard]] const Impl& impl() const { return *impl_; }
+  explicit OccupancyMap(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// What a recorded file held: a point cloud (.pcd, .ply) or an occupancy map (.bt, .ot).
+struct LoadedInput {
+  std::string path;
+  std::string format;      ///< "pcd", "ply", "bt" or "ot"
+  std::size_t points = 0;  ///< points in the file (0 for a map)
+  std::optional<PointCloud> cloud;
+  std::optional<OccupancyMap> map;
+};
+
+/// Loads a cloud or map by its extension. @throws Error (input) naming the file and what is
+/// wrong: missing, a directory, empty, truncated or malformed, no x/y/z fields, unsupported.
+LoadedInput loadInput(const std::string& path);
+
+/// Writes a cloud as binary PCD (atomically). @throws Error (input) on failure.
+void savePcd(const PointCloud& cloud, const std::string& path);
+
+}  // namespace footholds::perception

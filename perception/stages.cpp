@@ -1,0 +1,251 @@
+#include "perception/stages.h"
+
+#include <octomap/octomap.h>
+#include <pcl/filters/crop_box.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
+
+#include "capture/error.h"
+#include "perception/detail/impl.h"
+
+namespace footholds::perception {
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+/// The transform world -> push-plane frame (s along d, l across, z up, origin at the CoM).
+Eigen::Affine3f worldToPlane(const PushPlane& p) {
+  Eigen::Matrix3f R;
+  R << static_cast<float>(p.dx()), static_cast<float>(p.dy()), 0.f, static_cast<float>(-p.dy()),
+      static_cast<float>(p.dx()), 0.f, 0.f, 0.f, 1.f;
+  Eigen::Affine3f T = Eigen::Affine3f::Identity();
+  T.linear() = R;
+  T.translation() =
+      -R * Eigen::Vector3f(static_cast<float>(p.com().x), static_cast<float>(p.com().y),
+                           static_cast<float>(p.com().z));
+  return T;
+}
+
+/// Grid indices k with s_k = k * step in [s_min, s_max].
+std::pair<long, long> binRange(const FilterOptions& f, const SliceOptions& slice) {
+  return {static_cast<long>(std::ceil(-f.crop_behind / slice.step - 1e-9)),
+          static_cast<long>(std::floor(f.crop_radius / slice.step + 1e-9))};
+}
+
+}  // namespace
+
+PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
+                       const SliceOptions& slice, FilterCounts* counts) {
+  FilterCounts c;
+  const PclCloud& src = *in.impl().cloud;
+  c.input = src.size();
+  PclCloud::Ptr cur(new PclCloud);
+  cur->reserve(src.size());
+  for (const pcl::PointXYZ& p : src)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) cur->push_back(p);
+  c.finite = cur->size();
+  if (cur->empty()) throw Error(ErrorKind::kInput, "the cloud has no finite point");
+
+  if (f.crop) {
+    const float half = static_cast<float>(slice.half_width + f.crop_margin);
+    pcl::CropBox<pcl::PointXYZ> box;
+    box.setMin(Eigen::Vector4f(static_cast<float>(-f.crop_behind), -half,
+                               static_cast<float>(-f.crop_depth), 1.f));
+    box.setMax(Eigen::Vector4f(static_cast<float>(f.crop_radius), half, 0.f, 1.f));
+    box.setTransform(worldToPlane(plane));
+    box.setInputCloud(cur);
+    PclCloud::Ptr out(new PclCloud);
+    box.filter(*out);
+    cur = out;
+  }
+  c.cropped = cur->size();
+  if (cur->empty()) {
+    throw Error(ErrorKind::kInput, "no point of the cloud lies near the push plane (within " +
+                                       std::to_string(f.crop_radius) + " m ahead of the CoM, " +
+                                       std::to_string(f.crop_depth) +
+                                       " m below it): check --com and --vel");
+  }
+  if (f.voxel_size > 0.0) {
+    pcl::VoxelGrid<pcl::PointXYZ> grid;
+    const auto leaf = static_cast<float>(f.voxel_size);
+    grid.setLeafSize(leaf, leaf, leaf);
+    grid.setInputCloud(cur);
+    PclCloud::Ptr out(new PclCloud);
+    grid.filter(*out);
+    cur = out;
+  }
+  c.voxelized = cur->size();
+  if (f.outlier_neighbors > 0 && cur->size() > static_cast<std::size_t>(f.outlier_neighbors)) {
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setMeanK(f.outlier_neighbors);
+    sor.setStddevMulThresh(f.outlier_stddev);
+    sor.setInputCloud(cur);
+    PclCloud::Ptr out(new PclCloud);
+    sor.filter(*out);
+    cur = out;
+  }
+  c.inliers = cur->size();
+  if (counts) *counts = c;
+  return wrap(cur);
+}
+
+OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
+                               const OctomapOptions& opt, bool* ray_cast_used) {
+  auto tree = std::make_unique<octomap::OcTree>(opt.resolution);
+  tree->setProbHit(opt.prob_hit);
+  tree->setProbMiss(opt.prob_miss);
+  tree->setClampingThresMin(opt.clamping_min);
+  tree->setClampingThresMax(opt.clamping_max);
+  const PclCloud& pts = *cloud.impl().cloud;
+  const bool ray = opt.ray_casting && sensor_origin.has_value();
+  if (ray) {
+    octomap::Pointcloud scan;
+    scan.reserve(pts.size());
+    for (const pcl::PointXYZ& p : pts) scan.push_back(p.x, p.y, p.z);
+    const octomap::point3d origin(static_cast<float>(sensor_origin->x),
+                                  static_cast<float>(sensor_origin->y),
+                                  static_cast<float>(sensor_origin->z));
+    tree->insertPointCloud(scan, origin, opt.max_range > 0.0 ? opt.max_range : -1.0,
+                           /*lazy_eval=*/false, /*discretize=*/true);
+  } else {
+    for (const pcl::PointXYZ& p : pts) tree->updateNode(p.x, p.y, p.z, true, /*lazy_eval=*/true);
+    tree->updateInnerOccupancy();
+  }
+  if (ray_cast_used) *ray_cast_used = ray;
+  return wrap(std::move(tree));
+}
+
+terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud* points,
+                                      const PushPlane& plane, const FilterOptions& f,
+                                      const SliceOptions& slice) {
+  const octomap::OcTree& tree = *map.impl().tree;
+  const double res = tree.getResolution();
+  const double step = slice.step;
+  const auto [kmin, kmax] = binRange(f, slice);
+  const std::size_t nbins = static_cast<std::size_t>(kmax - kmin + 1);
+  std::vector<double> top(nbins, kNegInf);
+  const double z_hi = plane.com().z;
+  const double z_lo = plane.com().z - f.crop_depth;
+  // A voxel's footprint reaches r beyond its centre along and across the plane.
+  const double r = 0.5 * res * (std::fabs(plane.dx()) + std::fabs(plane.dy())) + 1e-6;
+  const double hw = slice.half_width;
+
+  // Axis-aligned box around the strip, for the leaf iterator.
+  double min_x = 1e300, min_y = 1e300, max_x = -1e300, max_y = -1e300;
+  for (double s : {-f.crop_behind - res, f.crop_radius + res}) {
+    for (double l : {-hw - res, hw + res}) {
+      const double x = plane.com().x + s * plane.dx() - l * plane.dy();
+      const double y = plane.com().y + s * plane.dy() + l * plane.dx();
+      min_x = std::min(min_x, x), max_x = std::max(max_x, x);
+      min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+    }
+  }
+  const octomap::point3d bmin(static_cast<float>(min_x), static_cast<float>(min_y),
+                              static_cast<float>(z_lo));
+  const octomap::point3d bmax(static_cast<float>(max_x), static_cast<float>(max_y),
+                              static_cast<float>(z_hi));
+  // Occupied voxels overlapping the strip, per bin (a voxel overlaps the bins its footprint
+  // reaches). Only voxels centred inside the slice range count, so that a cropped and an
+  // uncropped cloud give the same profile.
+  struct Voxel {
+    long k;
+    double x, y, z;
+  };
+  std::vector<Voxel> voxels;
+  auto visit = [&](double cx, double cy, double cz) {
+    if (cz > z_hi || cz < z_lo) return;
+    if (std::fabs(plane.lateral(cx, cy)) > hw + r) return;
+    const double s = plane.s(cx, cy);
+    if (s < -f.crop_behind || s > f.crop_radius) return;
+    const long k0 = std::max(kmin, static_cast<long>(std::ceil((s - r) / step)));
+    const long k1 = std::min(kmax, static_cast<long>(std::floor((s + r) / step)));
+    for (long k = k0; k <= k1; ++k) voxels.push_back({k, cx, cy, cz});
+  };
+  for (auto it = tree.begin_leafs_bbx(bmin, bmax), end = tree.end_leafs_bbx(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const double size = it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    if (size < 1.5 * res) {
+      visit(c.x(), c.y(), c.z());
+      continue;
+    }
+    // A pruned leaf: visit its voxels of the map resolution.
+    const int n = static_cast<int>(std::lround(size / res));
+    const double o = -0.5 * size + 0.5 * res;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int m = 0; m < n; ++m)
+          visit(c.x() + o + i * res, c.y() + o + j * res, c.z() + o + m * res);
+  }
+  // The top of each bin: its highest voxel, unless that voxel is a speckle (no occupied
+  // neighbour among its 26) floating above other occupied voxels of the bin, such as a
+  // spurious mid-air return over the ground; then the next one down.
+  auto isolated = [&](const Voxel& v) {
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (!dx && !dy && !dz) continue;
+          const octomap::OcTreeNode* nb =
+              tree.search(v.x + dx * res, v.y + dy * res, v.z + dz * res);
+          if (nb && tree.isNodeOccupied(nb)) return false;
+        }
+    return true;
+  };
+  std::sort(voxels.begin(), voxels.end(),
+            [](const Voxel& a, const Voxel& b) { return a.k != b.k ? a.k < b.k : a.z > b.z; });
+  for (std::size_t i = 0; i < voxels.size();) {
+    std::size_t j = i;
+    while (j < voxels.size() && voxels[j].k == voxels[i].k) ++j;
+    std::size_t pick = i;
+    while (pick + 1 < j && voxels[pick + 1].z < voxels[pick].z - 0.5 * res &&
+           isolated(voxels[pick]))
+      ++pick;
+    top[static_cast<std::size_t>(voxels[i].k - kmin)] = voxels[pick].z;
+    i = j;
+  }
+
+  // Refine each bin's height with the points in its top voxel layer.
+  std::vector<double> z(top);
+  if (points) {
+    std::vector<std::pair<long, float>> in_layer;
+    for (const pcl::PointXYZ& p : *points->impl().cloud) {
+      if (std::fabs(plane.lateral(p.x, p.y)) > hw) continue;
+      const long k = std::lround(plane.s(p.x, p.y) / step);
+      if (k < kmin || k > kmax) continue;
+      const double t = top[static_cast<std::size_t>(k - kmin)];
+      if (t == kNegInf || p.z < t - res || p.z > t + res) continue;
+      in_layer.emplace_back(k, p.z);
+    }
+    std::sort(in_layer.begin(), in_layer.end());
+    for (std::size_t i = 0; i < in_layer.size();) {
+      std::size_t j = i;
+      while (j < in_layer.size() && in_layer[j].first == in_layer[i].first) ++j;
+      const std::size_t n = j - i;
+      const double med = (n % 2)
+                             ? in_layer[i + n / 2].second
+                             : 0.5 * (in_layer[i + n / 2 - 1].second + in_layer[i + n / 2].second);
+      z[static_cast<std::size_t>(in_layer[i].first - kmin)] = med;
+      i = j;
+    }
+  }
+
+  terrain2d::HeightProfile profile;
+  double last_s = kNegInf;
+  for (long k = kmin; k <= kmax; ++k) {
+    const double zk = z[static_cast<std::size_t>(k - kmin)];
+    if (zk == kNegInf) continue;
+    const double s = static_cast<double>(k) * step;
+    if (profile.runs.empty() || s - last_s > slice.max_gap + 1e-9) profile.runs.emplace_back();
+    profile.runs.back().push_back({s, zk});
+    last_s = s;
+  }
+  return profile;
+}
+
+}  // namespace footholds::perception

@@ -1,0 +1,45 @@
+// The perception stages on their own: filter a cloud, fuse it into an occupancy map, slice
+// the map along the push plane. perception.h chains them and times them.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+
+#include "perception/options.h"
+#include "perception/point_cloud.h"
+#include "perception/push_plane.h"
+#include "terrain2d/profile.h"
+
+namespace footholds::perception {
+
+/// Points left after each filtering step.
+struct FilterCounts {
+  std::size_t input = 0;
+  std::size_t finite = 0;     ///< after dropping NaN / Inf
+  std::size_t cropped = 0;    ///< after cropping to the push-plane corridor
+  std::size_t voxelized = 0;  ///< after the voxel grid
+  std::size_t inliers = 0;    ///< after statistical outlier removal
+};
+
+/// Drops non-finite points, crops to the corridor around the push plane (from crop_behind
+/// behind to crop_radius ahead, slice.half_width + crop_margin to each side, from crop_depth
+/// below the CoM up to the CoM), then applies the voxel grid and outlier removal (PCL).
+/// @throws Error (input) when no finite point is left, or none in the corridor.
+PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
+                       const SliceOptions& slice, FilterCounts* counts = nullptr);
+
+/// Fuses points into an OctoMap: with ray casting from `sensor_origin` (free space carved,
+/// rays truncated at max_range), or occupied-only when ray casting is off or no origin is
+/// known. `ray_cast_used` tells which happened.
+OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
+                               const OctomapOptions& opt, bool* ray_cast_used = nullptr);
+
+/// The height profile of the push plane: for every step along the plane, the top of the
+/// highest occupied voxel below the CoM inside the strip (|lateral| <= half_width), its height
+/// refined to the median of `points` inside that voxel layer when points are given. Runs split
+/// where nothing occupied was seen for longer than max_gap.
+terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud* points,
+                                      const PushPlane& plane, const FilterOptions& f,
+                                      const SliceOptions& slice);
+
+}  // namespace footholds::perception

@@ -1,0 +1,319 @@
+#include "pipeline/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "capture/error.h"
+#include "pipeline/files.h"
+
+namespace footholds::pipeline {
+namespace {
+
+using capture::Range;
+
+/// Reads one YAML mapping, checking every key against the known ones.
+class Section {
+ public:
+  Section(const YAML::Node& node, std::string name, std::string source)
+      : node_(node), name_(std::move(name)), source_(std::move(source)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(name_, "must be a mapping");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw Error(ErrorKind::kUsage, source_ + ": " + key + " " + what);
+  }
+
+  void number(const char* key, double& out) {
+    if (const YAML::Node v = take(key); given(v)) {
+      if (!v.IsScalar()) fail(full(key), "must be a number");
+      try {
+        out = v.as<double>();
+      } catch (const YAML::Exception&) {
+        fail(full(key), "must be a number (got '" + v.Scalar() + "')");
+      }
+      if (!std::isfinite(out)) fail(full(key), "must be finite");
+    }
+  }
+  void integer(const char* key, int& out) {
+    double d = out;
+    number(key, d);
+    if (d != std::floor(d) || std::fabs(d) > 1e9) fail(full(key), "must be a whole number");
+    out = static_cast<int>(d);
+  }
+  void boolean(const char* key, bool& out) {
+    if (const YAML::Node v = take(key); given(v)) {
+      try {
+        out = v.as<bool>();
+      } catch (const YAML::Exception&) {
+        fail(full(key), "must be true or false");
+      }
+    }
+  }
+  void text(const char* key, std::string& out) {
+    if (const YAML::Node v = take(key); given(v)) {
+      if (!v.IsScalar()) fail(full(key), "must be a string");
+      out = v.Scalar();
+    }
+  }
+  /// A limit: [min, max] (either end null = unbounded), a number, or null = not checked.
+  void range(const char* key, std::optional<Range>& out) {
+    if (!has(key)) return;
+    const YAML::Node v = take(key);
+    if (v.IsNull()) {
+      out.reset();
+      return;
+    }
+    if (!v.IsSequence() || v.size() != 2) fail(full(key), "must be [min, max] or null");
+    Range r;
+    r.lo = end(v[0], full(key) + "[0]", -capture::kInf);
+    r.hi = end(v[1], full(key) + "[1]", capture::kInf);
+    out = r;
+  }
+  void scalarLimit(const char* key, std::optional<double>& out) {
+    if (!has(key)) return;
+    const YAML::Node v = take(key);
+    if (v.IsNull()) {
+      out.reset();
+      return;
+    }
+    double d = 0.0;
+    try {
+      d = v.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(full(key), "must be a number or null");
+    }
+    out = d;
+  }
+  Section sub(const char* key) { return Section(take(key), full(key), source_); }
+  /// A key that is present with a value (null means: keep the default).
+  static bool given(const YAML::Node& v) { return v.IsDefined() && !v.IsNull(); }
+  /// Call last: any key not read is unknown.
+  void done() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (!read_.count(k)) fail(full(k), "is not a known key");
+    }
+  }
+
+ private:
+  std::string full(const std::string& key) const { return name_.empty() ? key : name_ + "." + key; }
+  // Const lookups: yaml-cpp's non-const operator[] may insert the key.
+  bool has(const char* key) const {
+    const YAML::Node& n = node_;
+    return n && n.IsMap() && n[key];
+  }
+  YAML::Node take(const char* key) {
+    read_[key] = true;
+    const YAML::Node& n = node_;
+    if (!n || !n.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    return n[key];
+  }
+  double end(const YAML::Node& v, const std::string& key, double open) const {
+    if (v.IsNull()) return open;
+    try {
+      return v.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "must be a number or null");
+    }
+  }
+
+  YAML::Node node_;
+  std::string name_, source_;
+  std::map<std::string, bool> read_;
+};
+
+}  // namespace
+
+capture::CaptureOptions Config::defaultCaptureOptions() {
+  capture::CaptureOptions c;
+  c.limits.com_height = Range{0.6, 1.1};
+  c.limits.leg_length = Range{0.3, 1.3};
+  c.limits.leg_force_g = Range{0.0, 3.0};
+  c.limits.friction = 0.8;
+  c.limits.max_slope = 30.0;
+  c.limits.edge_margin = 0.03;
+  c.limits.clearance = 0.3;
+  return c;
+}
+
+void Config::validate() const {
+  perception.validate();
+  FOOTHOLDS_REQUIRE(
+      std::isfinite(terrain_tolerance) && terrain_tolerance > 0.0 && terrain_tolerance <= 1.0,
+      "terrain.tolerance must be in (0, 1]");
+  try {
+    capture.validate();
+  } catch (const Error& e) {
+    throw Error(e.kind(), std::string("capture.") + e.what());
+  }
+  FOOTHOLDS_REQUIRE(
+      report.width >= 64 && report.width <= 16384 && report.height >= 64 && report.height <= 16384,
+      "report.width and report.height must be in [64, 16384]");
+}
+
+Config parseConfig(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorKind::kInput, source + ": malformed YAML: " + e.what());
+  }
+  if (root && !root.IsNull() && !root.IsMap())
+    throw Error(ErrorKind::kInput, source + ": the configuration must be a YAML mapping");
+  Config c;
+  Section top(root, "", source);
+  {
+    Section s = top.sub("perception");
+    perception::FilterOptions& f = c.perception.filter;
+    s.number("crop_radius", f.crop_radius);
+    s.number("crop_behind", f.crop_behind);
+    s.number("crop_margin", f.crop_margin);
+    s.number("crop_depth", f.crop_depth);
+    s.boolean("crop", f.crop);
+    s.number("voxel_size", f.voxel_size);
+    s.integer("outlier_neighbors", f.outlier_neighbors);
+    s.number("outlier_stddev", f.outlier_stddev);
+    s.done();
+  }
+  {
+    Section s = top.sub("octomap");
+    perception::OctomapOptions& o = c.perception.octomap;
+    s.number("resolution", o.resolution);
+    s.number("max_range", o.max_range);
+    s.boolean("ray_casting", o.ray_casting);
+    s.number("prob_hit", o.prob_hit);
+    s.number("prob_miss", o.prob_miss);
+    s.number("clamping_min", o.clamping_min);
+    s.number("clamping_max", o.clamping_max);
+    s.done();
+  }
+  {
+    Section s = top.sub("slice");
+    perception::SliceOptions& o = c.perception.slice;
+    s.number("half_width", o.half_width);
+    s.number("step", o.step);
+    s.number("max_gap", o.max_gap);
+    s.done();
+  }
+  {
+    Section s = top.sub("terrain");
+    s.number("tolerance", c.terrain_tolerance);
+    s.done();
+  }
+  {
+    Section s = top.sub("capture");
+    capture::CaptureOptions& o = c.capture;
+    std::string method = capture::methodName(o.method);
+    s.text("method", method);
+    try {
+      o.method = capture::parseMethod(method);
+    } catch (const Error& e) {
+      throw Error(ErrorKind::kUsage, source + ": capture.method: " + e.what());
+    }
+    s.number("resolution", o.resolution);
+    s.number("gravity", o.gravity);
+    {
+      Section l = s.sub("limits");
+      l.range("com_height", o.limits.com_height);
+      l.range("leg_length", o.limits.leg_length);
+      l.range("leg_force_g", o.limits.leg_force_g);
+      l.scalarLimit("friction", o.limits.friction);
+      l.scalarLimit("max_slope", o.limits.max_slope);
+      l.scalarLimit("edge_margin", o.limits.edge_margin);
+      l.scalarLimit("clearance", o.limits.clearance);
+      l.done();
+    }
+    {
+      Section sh = s.sub("shooting");
+      capture::ShootingOptions& so = o.shooting;
+      sh.number("dt", so.dt);
+      sh.number("position_tolerance", so.position_tolerance);
+      sh.number("velocity_tolerance", so.velocity_tolerance);
+      sh.number("horizon", so.horizon);
+      sh.integer("max_iterations", so.max_iterations);
+      std::optional<Range> search = so.com_height_search;
+      sh.range("com_height_search", search);
+      if (search) so.com_height_search = *search;
+      sh.done();
+    }
+    s.done();
+  }
+  {
+    Section s = top.sub("report");
+    s.integer("width", c.report.width);
+    s.integer("height", c.report.height);
+    s.done();
+  }
+  top.done();
+  try {
+    c.validate();
+  } catch (const Error& e) {
+    throw Error(e.kind(), source + ": " + e.what());
+  }
+  return c;
+}
+
+Config loadConfig(const std::string& path) { return parseConfig(readFile(path), path); }
+
+std::string defaultConfigYaml() {
+  return R"(# footholds configuration: every key is optional; these are the defaults.
+# Lengths in metres, angles in degrees.
+
+perception:              # filtering of the recorded cloud (PCL)
+  crop: true             # crop to the region that matters (false: use the whole cloud)
+  crop_radius: 4.0       # keep points up to this far ahead of the CoM along the push
+  crop_behind: 0.5       # ... and this far behind it
+  crop_margin: 0.05      # corridor half-width beyond the slice strip (slice.half_width)
+  crop_depth: 3.0        # keep points down to this far below the CoM (and none above it)
+  voxel_size: 0.02       # voxel-grid leaf; 0 turns the voxel grid off
+  outlier_neighbors: 20  # statistical outlier removal: neighbours (mean K); 0 turns it off
+  outlier_stddev: 2.0    # ... and the standard-deviation multiplier
+
+octomap:                 # fusion into an OctoMap
+  resolution: 0.02       # voxel edge
+  max_range: 6.0         # rays longer than this are truncated; 0 or less: unlimited
+  ray_casting: true      # carve free space from --sensor-origin (occupied-only without one)
+  prob_hit: 0.7          # sensor model: occupancy probability of a hit
+  prob_miss: 0.4         # ... and of a ray passing through
+  clamping_min: 0.1192   # log-odds clamping thresholds (as probabilities)
+  clamping_max: 0.971
+
+slice:                   # the height profile along the push plane
+  half_width: 0.05       # strip half-width across the plane
+  step: 0.02             # sample spacing along the plane
+  max_gap: 0.06          # longer stretches with nothing occupied split the profile
+
+terrain:                 # polygonal terrain from the profile (CGAL)
+  tolerance: 0.01        # maximum deviation of every sample from its polyline
+
+capture:                 # the capture-point solver
+  method: exact          # exact (closed form) or shooting (the paper's Algorithms 1-3)
+  resolution: 0.01       # candidate grid spacing along the push
+  gravity: 9.81          # m/s^2
+  limits:                # the default robot profile: a human-sized biped. null = unchecked
+    com_height: [0.6, 1.1]   # CoM height above the foothold at rest (paper eq. (12))
+    leg_length: [0.3, 1.3]   # CoM-foothold distance at touchdown and at rest
+    leg_force_g: [0.0, 3.0]  # leg force along the motion, in units of body weight
+    friction: 0.8            # friction coefficient of the foothold
+    max_slope: 30.0          # steepest foothold segment, degrees
+    edge_margin: 0.03        # least distance from the foothold to its segment's ends
+    clearance: 0.3           # least height of the CoM path above the terrain
+  shooting:              # used by method: shooting
+    dt: 0.001                # RK4 step, s
+    position_tolerance: 0.001
+    velocity_tolerance: 0.001
+    horizon: 5.0             # s
+    max_iterations: 60
+    com_height_search: [0.01, 10.0]  # searched when no com_height limit is set
+
+report:                  # report.png, the side view
+  width: 1280
+  height: 720
+)";
+}
+
+}  // namespace footholds::pipeline

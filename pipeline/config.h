@@ -1,0 +1,41 @@
+// The run configuration (YAML, shared/spec/INTERFACES.md "Configuration"): every key optional,
+// defaults documented in defaultConfigYaml(); unknown keys and out-of-range values are errors
+// naming the key.
+#pragma once
+
+#include <string>
+
+#include "capture/enumerate.h"
+#include "perception/options.h"
+
+namespace footholds::pipeline {
+
+struct ReportOptions {
+  int width = 1280;  ///< side-view image width [px]
+  int height = 720;  ///< side-view image height [px]
+};
+
+struct Config {
+  perception::PerceptionOptions perception;  ///< sections perception, octomap, slice
+  double terrain_tolerance = 0.01;           ///< section terrain: max deviation [m]
+  capture::CaptureOptions capture = defaultCaptureOptions();  ///< section capture
+  ReportOptions report;
+
+  /// The capture defaults of a run: the default robot profile, a human-sized biped
+  /// (CoM about 0.95 m high standing, legs up to 1.3 m).
+  static capture::CaptureOptions defaultCaptureOptions();
+  void validate() const;  ///< @throws Error (usage) naming the key
+};
+
+/// Parses a YAML configuration; `source` names it in messages. @throws Error: input
+/// (malformed YAML, not a mapping), usage (unknown key, wrong type, value out of range).
+Config parseConfig(const std::string& text, const std::string& source);
+
+/// readFile + parseConfig.
+Config loadConfig(const std::string& path);
+
+/// The full default configuration, every key with its default and a comment (what
+/// `footholds config --defaults` prints). Parsing it gives Config{}.
+std::string defaultConfigYaml();
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,43 @@
+#include "pipeline/json_util.h"
+
+#include "capture/error.h"
+
+namespace footholds::pipeline {
+
+using nlohmann::json;
+
+json parseJsonDocument(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw Error(ErrorKind::kInput, source + ": malformed JSON: " + what);
+  }
+}
+
+json pushPlaneJson(const perception::PushPlane& p) {
+  return {{"com", {p.com().x, p.com().y, p.com().z}},
+          {"velocity", {p.velocity().x, p.velocity().y, p.velocity().z}},
+          {"direction", {p.dx(), p.dy(), 0.0}}};
+}
+
+json inputJson(const perception::PerceptionResult& r, const std::string& cloud) {
+  json j = {{"cloud", cloud}, {"format", r.format}, {"points", r.points}};
+  if (r.filtered) {
+    j["points_used"] = r.filtered->size();
+    j["filter"] = {{"finite", r.counts.finite},
+                   {"cropped", r.counts.cropped},
+                   {"voxelized", r.counts.voxelized},
+                   {"inliers", r.counts.inliers}};
+  } else {
+    j["points_used"] = 0;
+  }
+  j["ray_casting"] = r.ray_casting;
+  j["map_leaves"] = r.map_leaves;
+  return j;
+}
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,178 @@
+// Loading recorded files: the formats, and every kind of bad file as one clear input error.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "capture/error.h"
+#include "perception/point_cloud.h"
+#include "perception/stages.h"
+
+namespace footholds::perception {
+namespace {
+
+class Loader : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/footholds_loader_XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  std::string write(const std::string& name, const std::string& bytes) {
+    const std::string p = dir_ + "/" + name;
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p;
+  }
+  void expectInputError(const std::string& path, const std::string& fragment) {
+    try {
+      loadInput(path);
+      FAIL() << "expected an error for " << path;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kInput) << e.what();
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;  // names the file
+      EXPECT_NE(what.find(fragment), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  std::string dir_;
+};
+
+const char* kAsciiHeader =
+    "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\n"
+    "COUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n";
+
+TEST_F(Loader, AsciiPcdWithExtraFields) {
+  const LoadedInput in =
+      loadInput(write("a.pcd", std::string(kAsciiHeader) + "1 2 3 9\n4 5 6 9\n7 8 9.5 9\n"));
+  EXPECT_EQ(in.format, "pcd");
+  ASSERT_TRUE(in.cloud);
+  ASSERT_EQ(in.cloud->size(), 3u);
+  EXPECT_FLOAT_EQ(in.cloud->at(2).z, 9.5f);
+  EXPECT_FLOAT_EQ(in.cloud->at(1).x, 4.f);
+}
+
+TEST_F(Loader, BinaryPcdRoundTrip) {
+  std::vector<Point3f> pts;
+  for (int i = 0; i < 1000; ++i) pts.push_back({0.01f * i, -0.5f, 0.001f * i});
+  const std::string p = dir_ + "/b.pcd";
+  savePcd(PointCloud(pts), p);
+  const LoadedInput in = loadInput(p);
+  ASSERT_EQ(in.cloud->size(), 1000u);
+  EXPECT_FLOAT_EQ(in.cloud->at(999).x, 9.99f);
+}
+
+TEST_F(Loader, AsciiPly) {
+  const LoadedInput in = loadInput(
+      write("c.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n0 0 0\n1 0 0.5\n0 1 0\n"));
+  EXPECT_EQ(in.format, "ply");
+  ASSERT_EQ(in.cloud->size(), 3u);
+  EXPECT_FLOAT_EQ(in.cloud->at(1).z, 0.5f);
+}
+
+TEST_F(Loader, TruncatedBinaryPcd) {
+  std::vector<Point3f> pts(5000, Point3f{1.f, 2.f, 3.f});
+  const std::string p = dir_ + "/t.pcd";
+  savePcd(PointCloud(pts), p);
+  struct stat st {};
+  ASSERT_EQ(::stat(p.c_str(), &st), 0);
+  ASSERT_EQ(::truncate(p.c_str(), st.st_size / 2), 0);
+  expectInputError(p, "");
+}
+
+TEST_F(Loader, TruncatedAndAbsurdPly) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex ";
+  const std::string props = "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  expectInputError(write("s.ply", head + "10" + props + "0 0 0\n1 1 1\n"),
+                   "declares 10 elements but the file has 2 data lines");
+  // An absurd count must fail at once, not allocate for it.
+  expectInputError(write("h.ply", head + "99999999999" + props + "0 0 0\n"), "truncated");
+  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 1000" + props;
+  bin += std::string(1200, '\0');
+  expectInputError(write("b.ply", bin), "12000 bytes");
+  expectInputError(write("x.ply",
+                         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float a\n"
+                         "end_header\n1\n"),
+                   "no 'x' field");
+}
+
+TEST_F(Loader, WrongPointsCount) {
+  std::string h = kAsciiHeader;
+  h.replace(h.find("POINTS 3"), 8, "POINTS 9");
+  h.replace(h.find("WIDTH 3"), 7, "WIDTH 9");
+  expectInputError(write("w.pcd", h + "1 2 3 9\n4 5 6 9\n7 8 9 9\n"), "declares 9 points");
+}
+
+TEST_F(Loader, GarbageBytes) {
+  std::string junk;
+  for (int i = 0; i < 4096; ++i) junk.push_back(static_cast<char>((i * 7919) % 251));
+  expectInputError(write("g.pcd", junk), "");
+  expectInputError(write("g.ply", junk), "");
+  expectInputError(write("g.bt", junk), "OctoMap");
+  expectInputError(write("g.ot", junk), "OctoMap");
+}
+
+TEST_F(Loader, EmptyCloudAndEmptyFile) {
+  std::string h = kAsciiHeader;
+  h.replace(h.find("POINTS 3"), 8, "POINTS 0");
+  h.replace(h.find("WIDTH 3"), 7, "WIDTH 0");
+  expectInputError(write("e.pcd", h), "");
+  expectInputError(write("z.pcd", ""), "empty (0 bytes)");
+}
+
+TEST_F(Loader, NoXyzFields) {
+  expectInputError(write("f.pcd",
+                         "VERSION 0.7\nFIELDS a b c\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                         "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n"),
+                   "no 'x' field");
+}
+
+TEST_F(Loader, MissingDirectoryAndUnsupported) {
+  expectInputError(dir_ + "/missing.pcd", "No such file");
+  expectInputError(dir_, "directory");
+  expectInputError(write("cloud.xyz", "1 2 3\n"), "unsupported format '.xyz'");
+}
+
+TEST_F(Loader, NanOnlyCloudHasNoUsablePoint) {
+  const LoadedInput in = loadInput(
+      write("n.pcd", std::string(kAsciiHeader) + "nan nan nan 1\nnan 1 2 1\ninf 0 0 1\n"));
+  const PushPlane plane = PushPlane::make({0, 0, 1}, {1, 0, 0});
+  try {
+    filterCloud(*in.cloud, plane, FilterOptions{}, SliceOptions{});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    EXPECT_STREQ(e.what(), "the cloud has no finite point");
+  }
+}
+
+TEST(PushPlaneTest, FramesAndZeroVelocity) {
+  const PushPlane p = PushPlane::make({1.0, 2.0, 1.5}, {0.0, 2.0, 0.3});
+  EXPECT_DOUBLE_EQ(p.dx(), 0.0);
+  EXPECT_DOUBLE_EQ(p.dy(), 1.0);
+  EXPECT_DOUBLE_EQ(p.s(1.0, 3.5), 1.5);
+  EXPECT_DOUBLE_EQ(p.lateral(0.0, 2.0), 1.0);  // to the left of +y is -x
+  EXPECT_DOUBLE_EQ(p.vx(), 2.0);
+  const Vec3 w = p.toWorld(0.5, 0.2);
+  EXPECT_DOUBLE_EQ(w.y, 2.5);
+  try {
+    PushPlane::make({0, 0, 1}, {0, 0, -1});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+    EXPECT_NE(std::string(e.what()).find("--direction"), std::string::npos);
+  }
+  const PushPlane d = PushPlane::make({0, 0, 1}, {0, 0, 0}, std::make_pair(3.0, 4.0));
+  EXPECT_DOUBLE_EQ(d.dx(), 0.6);
+  EXPECT_DOUBLE_EQ(d.vx(), 0.0);
+}
+
+}  // namespace
+}  // namespace footholds::perception
