@@ -13,3 +13,15 @@ target_link_libraries(footholds_perception
 target_include_directories(footholds_perception SYSTEM PRIVATE
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS})
+
+if(FOOTHOLDS_BUILD_BENCHMARKS)
+  get_filename_component(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
+                         ABSOLUTE)
+  add_executable(perception_benchmark perception_benchmark.cpp)
+  target_link_libraries(perception_benchmark PRIVATE footholds::perception footholds_scenes)
+  target_compile_definitions(perception_benchmark PRIVATE
+    FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA_DIR}")
+  if(BUILD_TESTING)
+    add_test(NAME benchmark.perception_smoke COMMAND perception_benchmark --quick)
+  endif()
+endif()

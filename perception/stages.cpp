@@ -53,11 +53,15 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
   if (cur->empty()) throw Error(ErrorKind::kInput, "the cloud has no finite point");
 
   if (f.crop) {
-    const float half = static_cast<float>(slice.half_width + f.crop_margin);
+    // The corridor reaches crop_margin beyond the slice range on every side, so that no
+    // voxel-grid leaf the slice uses straddles the crop: cropping then leaves the profile
+    // unchanged (up to float rounding of the voxel centroids).
+    const auto m = static_cast<float>(f.crop_margin);
+    const float half = static_cast<float>(slice.half_width) + m;
     pcl::CropBox<pcl::PointXYZ> box;
-    box.setMin(Eigen::Vector4f(static_cast<float>(-f.crop_behind), -half,
-                               static_cast<float>(-f.crop_depth), 1.f));
-    box.setMax(Eigen::Vector4f(static_cast<float>(f.crop_radius), half, 0.f, 1.f));
+    box.setMin(Eigen::Vector4f(static_cast<float>(-f.crop_behind) - m, -half,
+                               static_cast<float>(-f.crop_depth) - m, 1.f));
+    box.setMax(Eigen::Vector4f(static_cast<float>(f.crop_radius) + m, half, m, 1.f));
     box.setTransform(worldToPlane(plane));
     box.setInputCloud(cur);
     PclCloud::Ptr out(new PclCloud);

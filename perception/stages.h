@@ -22,8 +22,9 @@ struct FilterCounts {
 };
 
 /// Drops non-finite points, crops to the corridor around the push plane (from crop_behind
-/// behind to crop_radius ahead, slice.half_width + crop_margin to each side, from crop_depth
-/// below the CoM up to the CoM), then applies the voxel grid and outlier removal (PCL).
+/// behind to crop_radius ahead, slice.half_width to each side, from crop_depth below the CoM
+/// up to the CoM, all widened by crop_margin), then applies the voxel grid and outlier
+/// removal (PCL).
 /// @throws Error (input) when no finite point is left, or none in the corridor.
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts = nullptr);

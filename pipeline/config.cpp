@@ -267,7 +267,7 @@ perception:              # filtering of the recorded cloud (PCL)
   crop: true             # crop to the region that matters (false: use the whole cloud)
   crop_radius: 4.0       # keep points up to this far ahead of the CoM along the push
   crop_behind: 0.5       # ... and this far behind it
-  crop_margin: 0.05      # corridor half-width beyond the slice strip (slice.half_width)
+  crop_margin: 0.05      # the corridor reaches this far beyond the sliced region
   crop_depth: 3.0        # keep points down to this far below the CoM (and none above it)
   voxel_size: 0.02       # voxel-grid leaf; 0 turns the voxel grid off
   outlier_neighbors: 20  # statistical outlier removal: neighbours (mean K); 0 turns it off

@@ -165,7 +165,7 @@ TEST(SyntheticOutliers, OutlierRemovalKeepsTheProfileOnTheGround) {
 TEST(SyntheticCrop, CroppingLeavesTheProfileUnchanged) {
   // Within one scan OctoMap lets endpoints win over free space, so the occupied voxels of the
   // strip are the same whether or not the points far from it are fused: the profile is
-  // identical. (Statistical outlier removal is off here: its threshold comes from the
+  // the same. (Statistical outlier removal is off here: its threshold comes from the
   // statistics of the whole population, which the crop changes.)
   for (const char* name : {"blocks", "stairs_up"}) {
     const Scene scene = datasets::makeScene(name);
@@ -183,7 +183,8 @@ TEST(SyntheticCrop, CroppingLeavesTheProfileUnchanged) {
       ASSERT_EQ(a.profile.runs[i].size(), b.profile.runs[i].size());
       for (std::size_t j = 0; j < a.profile.runs[i].size(); ++j) {
         EXPECT_EQ(a.profile.runs[i][j].x, b.profile.runs[i][j].x);
-        EXPECT_EQ(a.profile.runs[i][j].z, b.profile.runs[i][j].z);
+        // (float rounding: PCL's voxel grid sums a leaf's points in a cloud-dependent order)
+        EXPECT_NEAR(a.profile.runs[i][j].z, b.profile.runs[i][j].z, 1e-5);
         ++compared;
       }
     }
