@@ -26,7 +26,9 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
     r.filtered = filterCloud(*in.cloud, plane, options.filter, options.slice, &r.counts);
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    r.map = buildOccupancyMap(*r.filtered, sensor_origin, options.octomap, &r.ray_casting);
+    const RayClip clip{&plane, &options.filter, &options.slice};
+    r.map = buildOccupancyMap(*r.filtered, sensor_origin, options.octomap, &r.ray_casting,
+                              options.filter.crop ? &clip : nullptr);
     r.timings.octomap_ms = msSince(t0);
   } else {
     r.map = in.map;

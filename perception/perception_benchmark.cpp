@@ -56,7 +56,11 @@ Timed runOnce(const Case& c, const PerceptionOptions& opt) {
   std::optional<perception::PointCloud> f;
   t.filter = timeMs([&] { f = perception::filterCloud(*in->cloud, plane, opt.filter, opt.slice); });
   std::optional<perception::OccupancyMap> map;
-  t.octomap = timeMs([&] { map = perception::buildOccupancyMap(*f, c.origin, opt.octomap); });
+  const perception::RayClip clip{&plane, &opt.filter, &opt.slice};
+  t.octomap = timeMs([&] {
+    map = perception::buildOccupancyMap(*f, c.origin, opt.octomap, nullptr,
+                                        opt.filter.crop ? &clip : nullptr);
+  });
   t.slice = timeMs(
       [&] { t.profile = perception::sliceProfile(*map, &*f, plane, opt.filter, opt.slice); });
   t.fused = f->size();

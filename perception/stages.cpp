@@ -99,8 +99,37 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
   return wrap(cur);
 }
 
+namespace {
+
+/// The corridor a crop keeps, in push-plane coordinates (s, l, z - com.z).
+struct Corridor {
+  double s0, s1, l, z0, z1;
+};
+
+Corridor corridorOf(const FilterOptions& f, const SliceOptions& slice) {
+  const double m = f.crop_margin;
+  return {-f.crop_behind - m, f.crop_radius + m, slice.half_width + m, -f.crop_depth - m, m};
+}
+
+/// The parameter t in [0, 1] where the segment a -> b (plane coordinates) enters the box,
+/// or 0 when a is inside (slab method).
+double entryParameter(const double a[3], const double b[3], const Corridor& c) {
+  const double lo[3] = {c.s0, -c.l, c.z0}, hi[3] = {c.s1, c.l, c.z1};
+  double t0 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = b[i] - a[i];
+    if (d == 0.0) continue;
+    const double ta = (lo[i] - a[i]) / d, tb = (hi[i] - a[i]) / d;
+    t0 = std::max(t0, std::min(ta, tb));
+  }
+  return std::min(t0, 1.0);
+}
+
+}  // namespace
+
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
-                               const OctomapOptions& opt, bool* ray_cast_used) {
+                               const OctomapOptions& opt, bool* ray_cast_used,
+                               const RayClip* clip) {
   auto tree = std::make_unique<octomap::OcTree>(opt.resolution);
   tree->setProbHit(opt.prob_hit);
   tree->setProbMiss(opt.prob_miss);
@@ -108,15 +137,48 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
   tree->setClampingThresMax(opt.clamping_max);
   const PclCloud& pts = *cloud.impl().cloud;
   const bool ray = opt.ray_casting && sensor_origin.has_value();
-  if (ray) {
+  const octomap::point3d origin(ray ? static_cast<float>(sensor_origin->x) : 0.f,
+                                ray ? static_cast<float>(sensor_origin->y) : 0.f,
+                                ray ? static_cast<float>(sensor_origin->z) : 0.f);
+  if (ray && !clip) {
     octomap::Pointcloud scan;
     scan.reserve(pts.size());
     for (const pcl::PointXYZ& p : pts) scan.push_back(p.x, p.y, p.z);
-    const octomap::point3d origin(static_cast<float>(sensor_origin->x),
-                                  static_cast<float>(sensor_origin->y),
-                                  static_cast<float>(sensor_origin->z));
     tree->insertPointCloud(scan, origin, opt.max_range > 0.0 ? opt.max_range : -1.0,
-                           /*lazy_eval=*/false, /*discretize=*/true);
+                           /*lazy_eval=*/true, /*discretize=*/true);
+    tree->updateInnerOccupancy();
+  } else if (ray) {
+    // As insertPointCloud (free cells of every ray, minus the scan's endpoints, then the
+    // endpoints as hits), with each ray starting where it enters the cropped corridor: free
+    // space outside the corridor cannot change the slice.
+    const PushPlane& plane = *clip->plane;
+    const Corridor box = corridorOf(*clip->filter, *clip->slice);
+    auto toPlane = [&](double x, double y, double z, double out[3]) {
+      out[0] = plane.s(x, y), out[1] = plane.lateral(x, y), out[2] = z - plane.com().z;
+    };
+    double o[3];
+    toPlane(origin.x(), origin.y(), origin.z(), o);
+    octomap::KeySet free_cells, occupied_cells;
+    octomap::KeyRay keys;
+    for (const pcl::PointXYZ& p : pts) {
+      octomap::point3d end(p.x, p.y, p.z);
+      bool hit = true;
+      if (opt.max_range > 0.0 && (end - origin).norm() > opt.max_range) {
+        end = origin + (end - origin).normalized() * static_cast<float>(opt.max_range);
+        hit = false;
+      }
+      double e[3];
+      toPlane(end.x(), end.y(), end.z(), e);
+      const double t = entryParameter(o, e, box);
+      const octomap::point3d start = origin + (end - origin) * static_cast<float>(t);
+      if (tree->computeRayKeys(start, end, keys)) free_cells.insert(keys.begin(), keys.end());
+      octomap::OcTreeKey k;
+      if (hit && tree->coordToKeyChecked(end, k)) occupied_cells.insert(k);
+    }
+    for (const octomap::OcTreeKey& k : free_cells)
+      if (!occupied_cells.count(k)) tree->updateNode(k, false, /*lazy_eval=*/true);
+    for (const octomap::OcTreeKey& k : occupied_cells) tree->updateNode(k, true, true);
+    tree->updateInnerOccupancy();
   } else {
     for (const pcl::PointXYZ& p : pts) tree->updateNode(p.x, p.y, p.z, true, /*lazy_eval=*/true);
     tree->updateInnerOccupancy();

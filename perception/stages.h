@@ -29,11 +29,21 @@ struct FilterCounts {
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts = nullptr);
 
+/// Limits ray casting to the corridor that filterCloud crops to (see buildOccupancyMap).
+struct RayClip {
+  const PushPlane* plane;
+  const FilterOptions* filter;
+  const SliceOptions* slice;
+};
+
 /// Fuses points into an OctoMap: with ray casting from `sensor_origin` (free space carved,
 /// rays truncated at max_range), or occupied-only when ray casting is off or no origin is
-/// known. `ray_cast_used` tells which happened.
+/// known. `ray_cast_used` tells which happened. With `clip`, each ray is cast only from where
+/// it enters the cropped corridor: the occupied voxels are the same (within one scan OctoMap
+/// lets the endpoints win over free space), free space is carved only where it can matter.
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
-                               const OctomapOptions& opt, bool* ray_cast_used = nullptr);
+                               const OctomapOptions& opt, bool* ray_cast_used = nullptr,
+                               const RayClip* clip = nullptr);
 
 /// The height profile of the push plane: for every step along the plane, the top of the
 /// highest occupied voxel below the CoM inside the strip (|lateral| <= half_width), its height

@@ -32,7 +32,9 @@ Sliced slice(const Scene& scene, const DepthCamera& cam, const Placement& place,
   Sliced out;
   const PointCloud f = filterCloud(cloud, plane, opt.filter, opt.slice, &out.counts);
   const Vec3 origin = place.toWorld(cam.x, cam.y, cam.z);
-  const OccupancyMap map = buildOccupancyMap(f, origin, opt.octomap, &out.ray_cast);
+  const RayClip clip{&plane, &opt.filter, &opt.slice};
+  const OccupancyMap map =
+      buildOccupancyMap(f, origin, opt.octomap, &out.ray_cast, opt.filter.crop ? &clip : nullptr);
   out.profile = sliceProfile(map, &f, plane, opt.filter, opt.slice);
   return out;
 }
