@@ -34,6 +34,10 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}")
   gtest_discover_tests(perception_tests DISCOVERY_TIMEOUT 60)
 
+  add_executable(terrain2d_tests terrain2d/simplify_test.cpp)
+  target_link_libraries(terrain2d_tests PRIVATE footholds::terrain2d GTest::gtest_main)
+  gtest_discover_tests(terrain2d_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(pipeline_tests pipeline/capture_io_test.cpp pipeline/config_test.cpp)
   target_link_libraries(pipeline_tests PRIVATE footholds::pipeline GTest::gtest_main
     nlohmann_json::nlohmann_json)

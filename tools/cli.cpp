@@ -16,6 +16,8 @@
 #include "pipeline/config.h"
 #include "pipeline/files.h"
 #include "pipeline/profile_io.h"
+#include "pipeline/terrain_io.h"
+#include "terrain2d/simplify.h"
 
 namespace footholds::tools {
 namespace {
@@ -113,6 +115,34 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
   return 0;
 }
 
+struct TerrainArgs {
+  std::string profile, out, config;
+  std::optional<double> tolerance;
+  bool quiet = false;
+};
+
+int runTerrain(const TerrainArgs& args, std::ostream& err) {
+  const pipeline::Config config =
+      args.config.empty() ? pipeline::Config{} : pipeline::loadConfig(args.config);
+  terrain2d::SimplifyOptions opt;
+  opt.tolerance = args.tolerance.value_or(config.terrain_tolerance);
+  if (!std::isfinite(opt.tolerance) || opt.tolerance <= 0.0 || opt.tolerance > 10.0)
+    throw Error(ErrorKind::kUsage, "--tolerance must be in (0, 10] m");
+  const terrain2d::HeightProfile profile =
+      pipeline::parseProfileJson(pipeline::readFile(args.profile), args.profile);
+  terrain2d::SimplifyStats st;
+  const capture::Terrain terrain = terrain2d::simplifyProfile(profile, opt, &st);
+  pipeline::writeFileAtomically(args.out, pipeline::terrainJson(terrain, opt.tolerance, st));
+  if (!args.quiet) {
+    char dev[32];
+    std::snprintf(dev, sizeof dev, "%.4f", st.max_deviation);
+    err << "footholds: terrain: " << st.samples << " samples in " << st.runs << " run(s) -> "
+        << st.vertices << " vertices in " << terrain.size() << " polyline(s), max deviation "
+        << dev << " m (tolerance " << opt.tolerance << ") -> " << args.out << "\n";
+  }
+  return 0;
+}
+
 struct CaptureArgs {
   std::string problem;
   std::string method;
@@ -171,6 +201,16 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   sl.add(slice);
   slice->add_option("--out", sl.out, "Profile file to write (footholds.profile/1)")->required();
 
+  TerrainArgs te;
+  CLI::App* terrain = app.add_subcommand(
+      "terrain", "Polygonal terrain from a profile (CGAL simplification with a max deviation)");
+  terrain->add_option("profile", te.profile, "Profile file (footholds.profile/1)")->required();
+  terrain->add_option("--tolerance", te.tolerance,
+                      "Maximum deviation of every sample from its polyline [m] (default 0.01)");
+  terrain->add_option("--config", te.config, "Configuration YAML (terrain.tolerance)");
+  terrain->add_option("--out", te.out, "Terrain file to write (footholds.terrain/1)")->required();
+  terrain->add_flag("--quiet,-q", te.quiet, "No summary line on stderr");
+
   try {
     try {
       app.parse(argc, argv);
@@ -186,6 +226,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     }
     if (capture->parsed()) return runCapture(cap, out);
     if (slice->parsed()) return runSlice(sl, err);
+    if (terrain->parsed()) return runTerrain(te, err);
     err << "footholds: error: no command given (see footholds --help)\n";
     return static_cast<int>(ErrorKind::kUsage);
   } catch (const Error& e) {

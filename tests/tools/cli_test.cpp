@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -276,6 +277,58 @@ TEST_F(Cli, SliceErrors) {
   expectError(run("slice " + kStairs + kStairsArgs + " --out " + dir_ + "/no/dir/p.json"), 3,
               "cannot write");
   EXPECT_NE(::access(out.c_str(), F_OK), 0) << "no output after a failed run";
+}
+
+TEST_F(Cli, TerrainFromAProfileFeedsCapture) {
+  const std::string prof = dir_ + "/p.json", terr = dir_ + "/t.json";
+  ASSERT_EQ(run("slice " + kStairs + kStairsArgs + " --out " + prof + " -q").code, 0);
+  const Outcome r = run("terrain " + prof + " --tolerance 0.01 --out " + terr);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.rfind("footholds: terrain: ", 0), 0u) << r.err;
+  const json t = json::parse(slurp(terr));
+  EXPECT_EQ(t["schema"], "footholds.terrain/1");
+  EXPECT_EQ(t["tolerance"], 0.01);
+  EXPECT_LE(t["stats"]["max_deviation"].get<double>(), 0.01);
+  EXPECT_LT(t["stats"]["vertices"].get<int>() * 4, t["stats"]["samples"].get<int>());
+  // Every profile sample within the tolerance of the terrain, measured here.
+  const json p = json::parse(slurp(prof));
+  for (std::size_t i = 0; i < p["runs"].size(); ++i) {
+    for (const json& q : p["runs"][i]) {
+      double best = 1e9;
+      const json& line = t["terrain"][i];
+      for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+        const double ax = line[k][0], az = line[k][1], bx = line[k + 1][0], bz = line[k + 1][1];
+        const double ex = bx - ax, ez = bz - az, l2 = ex * ex + ez * ez;
+        const double qx = q[0], qz = q[1];
+        const double u = l2 > 0 ? std::clamp(((qx - ax) * ex + (qz - az) * ez) / l2, 0.0, 1.0) : 0;
+        best = std::min(best, std::hypot(qx - ax - u * ex, qz - az - u * ez));
+      }
+      EXPECT_LE(best, 0.01 + 1e-12);
+    }
+  }
+  // The terrain pastes into a capture problem as it is.
+  const json problem = {{"state", {{"x", 0.0}, {"z", 1.5}, {"vx", 1.0}, {"vz", 0.0}}},
+                        {"terrain", t["terrain"]}};
+  const Outcome c = run("capture " + write("problem.json", problem.dump()));
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_GT(json::parse(c.out)["summary"]["candidates"].get<int>(), 0);
+}
+
+TEST_F(Cli, TerrainErrors) {
+  const std::string out = dir_ + "/never.json";
+  expectError(run("terrain " + dir_ + "/none.json --out " + out), 3, "none.json");
+  expectError(
+      run("terrain " + write("n.json", R"({"runs": [[[0, 0], [0.1, null]]]})") + " --out " + out),
+      3, "profile run 0 sample 1 is not finite");
+  expectError(run("terrain " + write("w.json", R"({"schema": "footholds.terrain/1", "runs": []})") +
+                  " --out " + out),
+              3, "expected \"footholds.profile/1\"");
+  expectError(run("terrain " + write("g.json", "{\"runs\": [") + " --out " + out), 3,
+              "malformed JSON");
+  expectError(
+      run("terrain " + write("ok.json", R"({"runs": []})") + " --tolerance -1 --out " + out), 2,
+      "--tolerance");
+  EXPECT_NE(::access(out.c_str(), F_OK), 0);
 }
 
 TEST_F(Cli, HelpAndVersion) {

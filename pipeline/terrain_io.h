@@ -1,0 +1,18 @@
+// The footholds.terrain/1 document (`footholds terrain`): polylines in the capture problem's
+// `terrain` format.
+#pragma once
+
+#include <string>
+
+#include "capture/types.h"
+#include "terrain2d/simplify.h"
+
+namespace footholds::pipeline {
+
+std::string terrainJson(const capture::Terrain& terrain, double tolerance,
+                        const terrain2d::SimplifyStats& stats);
+
+/// The `terrain` value alone, as JSON text (for embedding in other documents).
+std::string terrainArrayJson(const capture::Terrain& terrain);
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,153 @@
+#include "terrain2d/simplify.h"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_plus_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polyline_simplification_2/Squared_distance_cost.h>
+#include <CGAL/Polyline_simplification_2/Stop_above_cost_threshold.h>
+#include <CGAL/Polyline_simplification_2/simplify.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <string>
+
+#include "capture/error.h"
+
+namespace footholds::terrain2d {
+namespace {
+
+namespace PS = CGAL::Polyline_simplification_2;
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using CgalPoint = K::Point_2;
+
+double segmentDistance(capture::Point2 p, capture::Point2 a, capture::Point2 b) {
+  const double ex = b.x - a.x, ez = b.z - a.z;
+  const double len2 = ex * ex + ez * ez;
+  double t = len2 > 0.0 ? ((p.x - a.x) * ex + (p.z - a.z) * ez) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p.x - (a.x + t * ex), p.z - (a.z + t * ez));
+}
+
+/// Median spacing of consecutive samples along s.
+double medianSpacing(const std::vector<capture::Point2>& run) {
+  std::vector<double> d;
+  for (std::size_t i = 1; i < run.size(); ++i) d.push_back(run[i].x - run[i - 1].x);
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+}  // namespace
+
+void SimplifyOptions::validate() const {
+  FOOTHOLDS_REQUIRE(std::isfinite(tolerance) && tolerance > 0.0 && tolerance <= 10.0,
+                    "terrain.tolerance must be in (0, 10] (got " + std::to_string(tolerance) + ")");
+}
+
+std::vector<capture::Point2> cleanRun(const std::vector<capture::Point2>& run,
+                                      std::size_t run_index) {
+  for (std::size_t j = 0; j < run.size(); ++j) {
+    if (!std::isfinite(run[j].x) || !std::isfinite(run[j].z)) {
+      throw Error(ErrorKind::kInput, "profile run " + std::to_string(run_index) + " sample " +
+                                         std::to_string(j) + " is not finite (NaN or Inf)");
+    }
+  }
+  std::vector<capture::Point2> out(run);
+  std::stable_sort(out.begin(), out.end(),
+                   [](capture::Point2 a, capture::Point2 b) { return a.x < b.x; });
+  // One sample per s: the highest.
+  std::vector<capture::Point2> unique;
+  for (const capture::Point2& p : out) {
+    if (!unique.empty() && unique.back().x == p.x) {
+      unique.back().z = std::max(unique.back().z, p.z);
+    } else {
+      unique.push_back(p);
+    }
+  }
+  return unique;
+}
+
+capture::Polyline simplifyRun(const std::vector<capture::Point2>& run, const SimplifyOptions& opt) {
+  FOOTHOLDS_CHECK(run.size() >= 2);
+  std::vector<CgalPoint> pts;
+  pts.reserve(run.size());
+  for (const capture::Point2& p : run) pts.emplace_back(p.x, p.z);
+  std::vector<CgalPoint> kept;
+  PS::simplify(pts.begin(), pts.end(), PS::Squared_distance_cost(),
+               PS::Stop_above_cost_threshold(opt.tolerance * opt.tolerance),
+               std::back_inserter(kept));
+  capture::Polyline poly;
+  poly.reserve(kept.size());
+  for (const CgalPoint& p : kept) poly.push_back({CGAL::to_double(p.x()), CGAL::to_double(p.y())});
+  // CGAL keeps the end points; make them bit-exact.
+  poly.front() = run.front();
+  poly.back() = run.back();
+  return poly;
+}
+
+double maxDeviation(const std::vector<capture::Point2>& samples, const capture::Polyline& poly) {
+  // Samples and vertices both increase in s: measure each sample against the segments around
+  // its s (an upper bound of its distance to the polyline), in one pass.
+  double worst = 0.0;
+  const std::size_t m = poly.size();
+  std::size_t j = 0;
+  for (const capture::Point2& p : samples) {
+    if (m == 1) {
+      worst = std::max(worst, std::hypot(p.x - poly[0].x, p.z - poly[0].z));
+      continue;
+    }
+    while (j + 2 < m && poly[j + 1].x < p.x) ++j;
+    double best = 1e300;
+    const std::size_t lo = j > 0 ? j - 1 : 0, hi = std::min(m - 2, j + 2);
+    for (std::size_t k = lo; k <= hi; ++k)
+      best = std::min(best, segmentDistance(p, poly[k], poly[k + 1]));
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+capture::Terrain simplifyProfile(const HeightProfile& profile, const SimplifyOptions& opt,
+                                 SimplifyStats* stats) {
+  opt.validate();
+  SimplifyStats st;
+  capture::Terrain terrain;
+  for (std::size_t r = 0; r < profile.runs.size(); ++r) {
+    ++st.runs;
+    st.samples += profile.runs[r].size();
+    const std::vector<capture::Point2> run = cleanRun(profile.runs[r], r);
+    if (run.size() < 2) {
+      st.dropped_runs += run.empty() ? 0 : 1;
+      continue;
+    }
+    capture::Polyline poly = simplifyRun(run, opt);
+    if (opt.snap_risers && poly.size() >= 2) {
+      const double spacing = medianSpacing(run);
+      capture::Polyline snapped = poly;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i + 1 < snapped.size(); ++i) {
+        capture::Point2& a = snapped[i];
+        capture::Point2& b = snapped[i + 1];
+        const double dx = b.x - a.x;
+        if (dx <= 0.0 || dx > 1.5 * spacing || std::fabs(b.z - a.z) <= 2.0 * opt.tolerance)
+          continue;
+        // At the run's ends the end point stays put; elsewhere both meet at the middle.
+        const double x = i == 0 ? a.x : (i + 2 == snapped.size() ? b.x : 0.5 * (a.x + b.x));
+        a.x = b.x = x;
+        ++n;
+      }
+      // Keep the tolerance guarantee: snap only if every sample is still within it.
+      if (n > 0 && maxDeviation(run, snapped) <= opt.tolerance) {
+        poly = std::move(snapped);
+        st.risers_snapped += n;
+      }
+    }
+    st.max_deviation = std::max(st.max_deviation, maxDeviation(run, poly));
+    st.vertices += poly.size();
+    terrain.push_back(std::move(poly));
+  }
+  if (stats) *stats = st;
+  return terrain;
+}
+
+}  // namespace footholds::terrain2d
