@@ -15,13 +15,24 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options, const std::string& save_octomap) {
   options.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const LoadedInput in = loadInput(path);
+  PerceptionResult r = runPerception(in, msSince(t0), plane, sensor_origin, options);
+  if (!save_octomap.empty()) r.map->saveBinary(save_octomap);
+  return r;
+}
+
+PerceptionResult runPerception(const LoadedInput& in, double load_ms, const PushPlane& plane,
+                               const std::optional<Vec3>& sensor_origin,
+                               const PerceptionOptions& options) {
+  options.validate();
   PerceptionResult r;
-  auto t0 = std::chrono::steady_clock::now();
-  LoadedInput in = loadInput(path);
-  r.timings.load_ms = msSince(t0);
+  r.timings.load_ms = load_ms;
   r.format = in.format;
   r.points = in.points;
+  auto t0 = std::chrono::steady_clock::now();
   if (in.cloud) {
+    r.input = in.cloud;
     t0 = std::chrono::steady_clock::now();
     r.filtered = filterCloud(*in.cloud, plane, options.filter, options.slice, &r.counts);
     r.timings.filter_ms = msSince(t0);
@@ -38,7 +49,6 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
   r.profile = sliceProfile(*r.map, r.filtered ? &*r.filtered : nullptr, plane, options.filter,
                            options.slice);
   r.timings.slice_ms = msSince(t0);
-  if (!save_octomap.empty()) r.map->saveBinary(save_octomap);
   return r;
 }
 

@@ -25,6 +25,7 @@ struct PerceptionResult {
   bool ray_casting = false;    ///< whether free space was carved from a sensor origin
   std::size_t map_leaves = 0;  ///< leaves of the occupancy map
   PerceptionTimings timings;
+  std::optional<PointCloud> input;     ///< the cloud as loaded (not for a map input)
   std::optional<PointCloud> filtered;  ///< the points that were fused (not for a map input)
   std::optional<OccupancyMap> map;
 };
@@ -36,5 +37,10 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options,
                                const std::string& save_octomap = "");
+
+/// The same on an input already loaded (`load_ms`: how long loading took, for the timings).
+PerceptionResult runPerception(const LoadedInput& input, double load_ms, const PushPlane& plane,
+                               const std::optional<Vec3>& sensor_origin,
+                               const PerceptionOptions& options);
 
 }  // namespace footholds::perception

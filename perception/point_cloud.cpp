@@ -377,6 +377,16 @@ std::vector<Point3f> PointCloud::points() const {
 double OccupancyMap::resolution() const { return impl_->tree->getResolution(); }
 std::size_t OccupancyMap::leafCount() const { return impl_->tree->getNumLeafNodes(); }
 
+std::vector<Point3f> OccupancyMap::occupiedCenters(std::size_t limit) const {
+  std::vector<Point3f> out;
+  const octomap::OcTree& t = *impl_->tree;
+  for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end && out.size() < limit; ++it)
+    if (t.isNodeOccupied(*it))
+      out.push_back({static_cast<float>(it.getX()), static_cast<float>(it.getY()),
+                     static_cast<float>(it.getZ())});
+  return out;
+}
+
 bool OccupancyMap::occupied(double x, double y, double z) const {
   const octomap::OcTreeNode* n = impl_->tree->search(x, y, z);
   return n && impl_->tree->isNodeOccupied(n);

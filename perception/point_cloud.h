@@ -41,6 +41,8 @@ class OccupancyMap {
   [[nodiscard]] std::size_t leafCount() const;
   /// Saves as an OctoMap binary file (.bt, for octovis). @throws Error (input) on failure.
   void saveBinary(const std::string& path) const;
+  /// Centres of the occupied voxels (pruned leaves give their own centre), at most `limit`.
+  [[nodiscard]] std::vector<Point3f> occupiedCenters(std::size_t limit = 2'000'000) const;
   /// Whether the voxel containing (x, y, z) is occupied.
   [[nodiscard]] bool occupied(double x, double y, double z) const;
 

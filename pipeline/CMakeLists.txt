@@ -1,8 +1,24 @@
 # Configuration, the end-to-end run, file formats (JSON), reports, batch runs.
 find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 footholds_library(pipeline
-  SOURCES capture_io.cpp config.cpp files.cpp json_util.cpp profile_io.cpp terrain_io.cpp
-  HEADERS capture_io.h config.h files.h profile_io.h terrain_io.h)
+  SOURCES capture_io.cpp config.cpp files.cpp json_util.cpp profile_io.cpp report.cpp run.cpp
+          terrain_io.cpp
+  HEADERS capture_io.h config.h files.h profile_io.h report.h run.h terrain_io.h)
 target_link_libraries(footholds_pipeline
   PUBLIC footholds::capture footholds::terrain2d footholds::perception
-  PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
+  PRIVATE nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})
+target_include_directories(footholds_pipeline SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+find_package(Threads REQUIRED)
+target_link_libraries(footholds_pipeline PRIVATE Threads::Threads)
+
+if(FOOTHOLDS_BUILD_BENCHMARKS)
+  get_filename_component(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
+                         ABSOLUTE)
+  add_executable(run_benchmark run_benchmark.cpp)
+  target_link_libraries(run_benchmark PRIVATE footholds::pipeline footholds_scenes)
+  target_compile_definitions(run_benchmark PRIVATE FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA_DIR}")
+  if(BUILD_TESTING)
+    add_test(NAME benchmark.run_smoke COMMAND run_benchmark --quick)
+  endif()
+endif()

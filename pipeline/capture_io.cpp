@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/error.h"
+#include "pipeline/capture_json.h"
 #include "pipeline/files.h"
 #include "pipeline/json_util.h"
 
@@ -202,8 +203,8 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
   return r;
 }
 
-std::string captureResultJson(const CaptureProblem& problem, const CaptureRequest& request,
-                              const CaptureReport& report) {
+nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureRequest& request,
+                                   const CaptureReport& report, const WorldMap* world) {
   const capture::CaptureOptions& o = problem.options;
   const bool shooting = o.method == capture::Method::kShooting;
   json doc;
@@ -236,6 +237,10 @@ std::string captureResultJson(const CaptureProblem& problem, const CaptureReques
         {"a", c.a},       {"b", c.b}, {"com_height", c.com_height}, {"feasible", c.feasible()},
         {"violations", v}};
     if (shooting) j["iterations"] = c.iterations;
+    if (world) {
+      const std::array<double, 3> w = (*world)(c.x, c.z);
+      j["world"] = {w[0], w[1], w[2]};
+    }
     feasible += c.feasible() ? 1 : 0;
     cands.push_back(std::move(j));
   }
@@ -252,7 +257,12 @@ std::string captureResultJson(const CaptureProblem& problem, const CaptureReques
     doc["target"] = t;
   }
   doc["summary"] = {{"candidates", report.candidates.size()}, {"feasible", feasible}};
-  return doc.dump(2) + "\n";
+  return doc;
+}
+
+std::string captureResultJson(const CaptureProblem& problem, const CaptureRequest& request,
+                              const CaptureReport& report) {
+  return captureResultObject(problem, request, report, nullptr).dump(2) + "\n";
 }
 
 }  // namespace footholds::pipeline

@@ -55,6 +55,18 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_dependencies(cli_tests footholds footholds-scene)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  add_executable(run_tests tools/run_test.cpp)
+  target_link_libraries(run_tests PRIVATE footholds::perception GTest::gtest_main
+                                          nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+  target_include_directories(run_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(run_tests PRIVATE
+    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
+    FOOTHOLDS_SCENE="$<TARGET_FILE:footholds-scene>"
+    FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}")
+  add_dependencies(run_tests footholds footholds-scene)
+  gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60)
+
   # Install into a scratch prefix, then configure and build a consumer against it.
   add_test(NAME install.find_package_footholds
     COMMAND ${CMAKE_COMMAND}

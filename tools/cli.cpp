@@ -16,6 +16,7 @@
 #include "pipeline/config.h"
 #include "pipeline/files.h"
 #include "pipeline/profile_io.h"
+#include "pipeline/run.h"
 #include "pipeline/terrain_io.h"
 #include "terrain2d/simplify.h"
 
@@ -115,6 +116,54 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
   return 0;
 }
 
+int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
+  pipeline::RunRequest req;
+  req.cloud = args.cloud;
+  const perception::PushPlane plane = args.plane();  // validates --com, --vel, --direction
+  req.com = plane.com();
+  req.vel = plane.velocity();
+  if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
+  req.sensor_origin = args.origin();
+  req.config = args.loadConfig();
+  const pipeline::RunResult r = pipeline::runPipeline(req);
+  pipeline::writeRunOutputs(args.out, req, r);
+  if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
+  if (verbose && !args.quiet) {
+    const perception::PerceptionResult& p = r.perception;
+    const auto& c = p.counts;
+    err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
+        << p.points << " points\n";
+    if (p.filtered)
+      err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
+          << ", in the corridor " << c.cropped << ", voxel grid " << c.voxelized
+          << ", outlier removal " << c.inliers << "\n";
+    err << "footholds:   octomap  " << fmtMs(p.timings.octomap_ms) << ": "
+        << (p.filtered ? (p.ray_casting ? "ray casting from the sensor origin"
+                                        : "occupied only (no sensor origin)")
+                       : "map loaded")
+        << ", " << p.map_leaves << " leaves\n";
+    err << "footholds:   slice    " << fmtMs(p.timings.slice_ms) << ": " << p.profile.runs.size()
+        << " run(s), " << p.profile.sampleCount() << " samples\n";
+    char dev[32];
+    std::snprintf(dev, sizeof dev, "%.4f", r.simplify.max_deviation);
+    err << "footholds:   simplify " << fmtMs(r.simplify_ms) << ": " << r.simplify.vertices
+        << " vertices, max deviation " << dev << " m, " << r.simplify.risers_snapped
+        << " riser(s) made vertical\n";
+    err << "footholds:   capture  " << fmtMs(r.capture_ms) << ": "
+        << capture::methodName(r.problem.options.method) << ", " << r.capture.candidates.size()
+        << " candidates\n";
+    err << "footholds:   report   " << fmtMs(r.report_ms) << "\n";
+  }
+  if (!args.quiet) {
+    err << "footholds: run: " << r.perception.points << " points, "
+        << (r.perception.filtered ? r.perception.filtered->size() : 0) << " used, terrain "
+        << r.simplify.vertices << " vertices, " << r.capture.candidates.size() << " candidates, "
+        << r.feasibleCount() << " feasible, " << fmtMs(r.totalMs()) << " -> " << args.out
+        << "/report.png\n";
+  }
+  return 0;
+}
+
 struct TerrainArgs {
   std::string profile, out, config;
   std::optional<double> tolerance;
@@ -137,8 +186,8 @@ int runTerrain(const TerrainArgs& args, std::ostream& err) {
     char dev[32];
     std::snprintf(dev, sizeof dev, "%.4f", st.max_deviation);
     err << "footholds: terrain: " << st.samples << " samples in " << st.runs << " run(s) -> "
-        << st.vertices << " vertices in " << terrain.size() << " polyline(s), max deviation "
-        << dev << " m (tolerance " << opt.tolerance << ") -> " << args.out << "\n";
+        << st.vertices << " vertices in " << terrain.size() << " polyline(s), max deviation " << dev
+        << " m (tolerance " << opt.tolerance << ") -> " << args.out << "\n";
   }
   return 0;
 }
@@ -201,6 +250,24 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   sl.add(slice);
   slice->add_option("--out", sl.out, "Profile file to write (footholds.profile/1)")->required();
 
+  CloudArgs ru;
+  bool verbose = false;
+  CLI::App* runc = app.add_subcommand(
+      "run", "The whole pipeline on a recorded cloud: foothold map (JSON) and image reports");
+  ru.add(runc);
+  runc->add_option("--out", ru.out, "Output directory: footholds.json, report.png, topdown.png")
+      ->required();
+  runc->add_flag("--verbose,-v", verbose, "Also print each stage's details");
+
+  bool defaults = false;
+  std::string check;
+  CLI::App* config =
+      app.add_subcommand("config", "Configuration: print the defaults, or check a file");
+  config->add_flag("--defaults", defaults,
+                   "Print the full default configuration (YAML, commented)");
+  config->add_option("--check", check, "Validate a configuration file");
+  config->require_option(1);
+
   TerrainArgs te;
   CLI::App* terrain = app.add_subcommand(
       "terrain", "Polygonal terrain from a profile (CGAL simplification with a max deviation)");
@@ -227,6 +294,16 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (capture->parsed()) return runCapture(cap, out);
     if (slice->parsed()) return runSlice(sl, err);
     if (terrain->parsed()) return runTerrain(te, err);
+    if (runc->parsed()) return runRun(ru, verbose, err);
+    if (config->parsed()) {
+      if (defaults) {
+        out << pipeline::defaultConfigYaml();
+      } else {
+        pipeline::loadConfig(check);
+        err << "footholds: config: " << check << " is valid\n";
+      }
+      return 0;
+    }
     err << "footholds: error: no command given (see footholds --help)\n";
     return static_cast<int>(ErrorKind::kUsage);
   } catch (const Error& e) {

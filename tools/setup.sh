@@ -46,12 +46,12 @@ cmake --build "$build" -j "$jobs"
 
 case "$action" in
   demo)
+    # The main job on a bundled real cloud: stairs recorded by a quadruped, a push along +x.
     out="$build/demo"
-    mkdir -p "$out"
-    "$build/tools/footholds" capture "$root/datasets/capture/fig9_uneven.json" \
-      --output "$out/fig9_capture.json"
-    echo "demo: wrote $out/fig9_capture.json"
-    grep -A3 '"summary"' "$out/fig9_capture.json"
+    "$build/tools/footholds" run "$root/datasets/real/ori_entrance_stairs_06.pcd" \
+      --com 1.6,0.85,1.5 --vel 1.2,0,0 --sensor-origin -0.029,-0.006,0.988 --out "$out"
+    echo "demo: the foothold map is $out/footholds.json; the reports are $out/report.png" \
+      "(side view) and $out/topdown.png (top view)"
     ;;
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"

@@ -1,0 +1,19 @@
+// Internal: the capture result as a JSON object, for embedding in footholds.map/1.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <nlohmann/json.hpp>
+
+#include "pipeline/capture_io.h"
+
+namespace footholds::pipeline {
+
+/// Maps a plane point (s, z) to world coordinates.
+using WorldMap = std::function<std::array<double, 3>(double s, double z)>;
+
+/// The footholds.capture/1 content; with `world`, each candidate also has "world": [x, y, z].
+nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureRequest& request,
+                                   const CaptureReport& report, const WorldMap* world);
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,58 @@
+// The end-to-end run (`footholds run`): a recorded cloud -> push-plane profile (perception)
+// -> polygonal terrain (terrain2d) -> capture points (capture) -> foothold map and reports.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "capture/enumerate.h"
+#include "perception/perception.h"
+#include "pipeline/capture_io.h"
+#include "pipeline/config.h"
+#include "terrain2d/simplify.h"
+
+namespace footholds::pipeline {
+
+struct RunRequest {
+  std::string cloud;
+  perception::Vec3 com, vel;
+  std::optional<perception::Vec3> sensor_origin;
+  std::optional<std::pair<double, double>> direction;
+  Config config;
+};
+
+/// A PNG image and how plane or world coordinates map to its pixels.
+struct Image {
+  std::vector<unsigned char> png;
+  int width = 0, height = 0;
+  double px_per_m = 0.0;      ///< metres to pixels
+  double u0 = 0.0, v0 = 0.0;  ///< pixel of the origin: u = u0 + k a, v = v0 - k b
+};
+
+struct RunResult {
+  perception::PushPlane plane;
+  perception::PerceptionResult perception;
+  perception::PerceptionOptions perception_options;
+  terrain2d::SimplifyStats simplify;
+  CaptureProblem problem;  ///< the 2D capture problem on the simplified terrain
+  CaptureReport capture;
+  double simplify_ms = 0.0, capture_ms = 0.0, report_ms = 0.0;
+  Image side, top;  ///< report.png (plane s, z) and topdown.png (world x, y)
+  [[nodiscard]] int feasibleCount() const;
+  [[nodiscard]] double totalMs() const;
+};
+
+/// Runs everything in memory; nothing is written. @throws Error: input (cloud problems),
+/// usage (invalid flags or config, CoM below the terrain).
+RunResult runPipeline(const RunRequest& request);
+
+/// The footholds.map/1 document.
+std::string footholdsMapJson(const RunRequest& request, const RunResult& result);
+
+/// Writes footholds.json, report.png and topdown.png into `dir` (created if missing), each
+/// file whole (write, then rename). @throws Error (input) when the directory is unusable.
+void writeRunOutputs(const std::string& dir, const RunRequest& request, const RunResult& result);
+
+}  // namespace footholds::pipeline
