@@ -5,8 +5,8 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search)
 find_package(octomap REQUIRED)
 
 footholds_library(perception
-  SOURCES options.cpp perception.cpp point_cloud.cpp push_plane.cpp stages.cpp
-  HEADERS options.h perception.h point_cloud.h push_plane.h stages.h)
+  SOURCES atomic_file.cpp options.cpp perception.cpp point_cloud.cpp push_plane.cpp stages.cpp
+  HEADERS atomic_file.h options.h perception.h point_cloud.h push_plane.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
   PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})

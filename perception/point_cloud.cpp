@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "capture/error.h"
+#include "perception/atomic_file.h"
 #include "perception/detail/impl.h"
 
 namespace footholds::perception {
@@ -185,6 +186,24 @@ void checkAsciiPcdCount(const std::string& path, std::size_t declared) {
                   std::to_string(rows) + " data lines");
 }
 
+/// Reads a file into a PCLPointCloud2 with a PCL reader (PCD or PLY): an error or an
+/// exception from PCL is an input Error naming the file.
+template <typename Reader>
+pcl::PCLPointCloud2 readBlob(Reader& reader, const std::string& path, const char* format) {
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int rc = -1;
+  try {
+    rc = reader.read(path, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    bad(path, std::string("malformed ") + format + ": " + e.what());
+  }
+  if (rc < 0) bad(path, std::string("malformed or truncated ") + format + " file");
+  return blob;
+}
+
 LoadedInput loadPcd(const std::string& path) {
   const auto [declared_points, ascii] = checkPcdStructure(path);
   if (ascii) checkAsciiPcdCount(path, declared_points);
@@ -197,14 +216,7 @@ LoadedInput loadPcd(const std::string& path) {
   if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0)
     bad(path, "not a valid PCD file (bad header)");
   const std::size_t declared = static_cast<std::size_t>(header.width) * header.height;
-  pcl::PCLPointCloud2 blob;
-  int rc = -1;
-  try {
-    rc = reader.read(path, blob, origin, orientation, version);
-  } catch (const std::exception& e) {
-    bad(path, std::string("malformed PCD: ") + e.what());
-  }
-  if (rc < 0) bad(path, "malformed or truncated PCD data");
+  const pcl::PCLPointCloud2 blob = readBlob(reader, path, "PCD");
   LoadedInput in;
   in.path = path;
   in.format = "pcd";
@@ -302,17 +314,7 @@ void checkPlyStructure(const std::string& path) {
 LoadedInput loadPly(const std::string& path) {
   checkPlyStructure(path);
   pcl::PLYReader reader;
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
-  int rc = -1;
-  try {
-    rc = reader.read(path, blob, origin, orientation, version);
-  } catch (const std::exception& e) {
-    bad(path, std::string("malformed PLY: ") + e.what());
-  }
-  if (rc < 0) bad(path, "malformed or truncated PLY file");
+  const pcl::PCLPointCloud2 blob = readBlob(reader, path, "PLY");
   LoadedInput in;
   in.path = path;
   in.format = "ply";
@@ -393,16 +395,8 @@ bool OccupancyMap::occupied(double x, double y, double z) const {
 }
 
 void OccupancyMap::saveBinary(const std::string& path) const {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  if (!impl_->tree->writeBinaryConst(tmp)) {
-    std::remove(tmp.c_str());
-    throw Error(ErrorKind::kInput, "cannot write '" + path + "'");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + why);
-  }
+  writeViaTemporary(path,
+                    [&](const std::string& tmp) { return impl_->tree->writeBinaryConst(tmp); });
 }
 
 LoadedInput loadInput(const std::string& path) {
@@ -421,16 +415,12 @@ LoadedInput loadInput(const std::string& path) {
 
 void savePcd(const PointCloud& cloud, const std::string& path) {
   quietPcl();
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + ".pcd";
-  if (pcl::io::savePCDFileBinary(tmp, *cloud.impl().cloud) < 0) {
-    std::remove(tmp.c_str());
-    throw Error(ErrorKind::kInput, "cannot write '" + path + "'");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + why);
-  }
+  writeViaTemporary(
+      path,
+      [&](const std::string& tmp) {
+        return pcl::io::savePCDFileBinary(tmp, *cloud.impl().cloud) >= 0;
+      },
+      ".pcd");
 }
 
 }  // namespace footholds::perception

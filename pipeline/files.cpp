@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "capture/error.h"
+#include "perception/atomic_file.h"
 
 namespace footholds::pipeline {
 
@@ -31,24 +32,12 @@ std::string readFile(const std::string& path) {
 }
 
 void writeFileAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
+  perception::writeViaTemporary(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + std::strerror(errno));
-    }
     out << content;
     out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw Error(ErrorKind::kInput, "cannot write '" + path + "': write error");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + why);
-  }
+    return static_cast<bool>(out);
+  });
 }
 
 }  // namespace footholds::pipeline

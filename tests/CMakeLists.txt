@@ -24,6 +24,10 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   # Real recorded clouds: shared/ beside the repository (as in CI).
   get_filename_component(FOOTHOLDS_REAL_DATA "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
                          ABSOLUTE)
+  if(NOT EXISTS "${FOOTHOLDS_REAL_DATA}/ori_entrance_stairs_06.pcd")
+    message(WARNING "The real recorded clouds are not at ${FOOTHOLDS_REAL_DATA} (shared/ must "
+                    "sit beside the repository): the tests that read them will fail.")
+  endif()
   add_executable(perception_tests
     perception/loader_test.cpp
     perception/synthetic_test.cpp
