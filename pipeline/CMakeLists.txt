@@ -2,9 +2,9 @@
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 footholds_library(pipeline
-  SOURCES capture_io.cpp config.cpp files.cpp json_util.cpp profile_io.cpp report.cpp run.cpp
+  SOURCES batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp profile_io.cpp report.cpp run.cpp
           terrain_io.cpp
-  HEADERS capture_io.h config.h files.h profile_io.h report.h run.h terrain_io.h)
+  HEADERS batch.h capture_io.h config.h files.h profile_io.h report.h run.h terrain_io.h)
 target_link_libraries(footholds_pipeline
   PUBLIC footholds::capture footholds::terrain2d footholds::perception
   PRIVATE nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})

@@ -1,5 +1,7 @@
 #include "tools/cli.h"
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -8,10 +10,12 @@
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "capture/error.h"
 #include "perception/perception.h"
+#include "pipeline/batch.h"
 #include "pipeline/capture_io.h"
 #include "pipeline/config.h"
 #include "pipeline/files.h"
@@ -164,6 +168,31 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   return 0;
 }
 
+struct BatchArgs {
+  std::string manifest, out, shard;
+  int jobs = 0;
+  bool resume = false, quiet = false;
+};
+
+int runBatchCommand(const BatchArgs& args, std::ostream& err) {
+  const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
+  pipeline::BatchOptions opt;
+  opt.out = args.out;
+  opt.jobs = args.jobs;
+  opt.resume = args.resume;
+  opt.quiet = args.quiet;
+  opt.progress_bar = ::isatty(2) != 0;
+  if (!args.shard.empty()) std::tie(opt.shard, opt.shards) = pipeline::parseShard(args.shard);
+  const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, err);
+  if (!args.quiet) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.1f s", s.wall_ms / 1000.0);
+    err << "footholds: batch: " << s.runs.size() << " runs: " << s.ok << " ok, " << s.resumed
+        << " already complete, " << s.failed << " failed, " << t << " -> " << s.index_html << "\n";
+  }
+  return s.failed > 0 ? 4 : 0;
+}
+
 struct TerrainArgs {
   std::string profile, out, config;
   std::optional<double> tolerance;
@@ -268,6 +297,17 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   config->add_option("--check", check, "Validate a configuration file");
   config->require_option(1);
 
+  BatchArgs ba;
+  CLI::App* batch = app.add_subcommand(
+      "batch", "Many runs from a CSV manifest, in parallel, resumable (exit 4 if some failed)");
+  batch->add_option("manifest", ba.manifest, "CSV manifest (see the README)")->required();
+  batch->add_option("--out", ba.out, "Output directory: one sub-folder per run")->required();
+  batch->add_option("--jobs,-j", ba.jobs, "Workers (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  batch->add_flag("--resume", ba.resume, "Skip the runs whose outputs are complete");
+  batch->add_option("--shard", ba.shard, "Run only every N-th row starting at K (K/N, 0-based)");
+  batch->add_flag("--quiet,-q", ba.quiet, "No progress and no summary line");
+
   TerrainArgs te;
   CLI::App* terrain = app.add_subcommand(
       "terrain", "Polygonal terrain from a profile (CGAL simplification with a max deviation)");
@@ -295,6 +335,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     if (slice->parsed()) return runSlice(sl, err);
     if (terrain->parsed()) return runTerrain(te, err);
     if (runc->parsed()) return runRun(ru, verbose, err);
+    if (batch->parsed()) return runBatchCommand(ba, err);
     if (config->parsed()) {
       if (defaults) {
         out << pipeline::defaultConfigYaml();

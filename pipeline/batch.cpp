@@ -1,0 +1,341 @@
+#include "pipeline/batch.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <sstream>
+#include <thread>
+
+#include "capture/error.h"
+#include "pipeline/files.h"
+
+namespace footholds::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+/// Splits one CSV line: commas separate fields, double quotes protect commas ("" is a quote).
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        out.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else if (c != '\r') {
+      out.back() += c;
+    }
+  }
+  for (std::string& f : out) {
+    const auto b = f.find_first_not_of(" \t"), e = f.find_last_not_of(" \t");
+    f = b == std::string::npos ? "" : f.substr(b, e - b + 1);
+  }
+  return out;
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return q + "\"";
+}
+
+std::string html(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
+  }
+  return o;
+}
+
+/// Runs one row into out/id; never throws (the error is the outcome).
+RunOutcome runOne(const ManifestRow& row, const std::string& out) {
+  RunOutcome o;
+  o.id = row.id;
+  const auto t0 = Clock::now();
+  try {
+    RunRequest req = row.request;
+    if (!row.config.empty()) req.config = loadConfig(row.config);
+    const RunResult r = runPipeline(req);
+    const std::string dir = out + "/" + row.id;
+    std::error_code ec;
+    fs::remove_all(dir, ec);  // an earlier, incomplete attempt
+    writeRunOutputs(dir, req, r);
+    o.status = "ok";
+    o.candidates = static_cast<int>(r.capture.candidates.size());
+    o.feasible = r.feasibleCount();
+  } catch (const std::exception& e) {
+    o.status = "failed";
+    o.error = e.what();
+    for (char& c : o.error)
+      if (c == '\n') c = ' ';
+  }
+  o.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return o;
+}
+
+}  // namespace
+
+std::vector<ManifestRow> parseManifest(const std::string& text, const std::string& source,
+                                       const std::string& base_dir) {
+  std::istringstream in(text);
+  std::string line;
+  std::size_t lineno = 0;
+  std::vector<std::string> header;
+  std::map<std::string, std::size_t> col;
+  static const char* kKnown[] = {"name",     "cloud", "com_x", "com_y",    "com_z",
+                                 "vel_x",    "vel_y", "vel_z", "origin_x", "origin_y",
+                                 "origin_z", "dir_x", "dir_y", "config"};
+  auto fail = [&](const std::string& what) {
+    throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
+  };
+  std::vector<ManifestRow> rows;
+  std::map<std::string, std::size_t> ids;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::vector<std::string> f = splitCsv(line);
+    if (header.empty()) {
+      header = f;
+      for (std::size_t i = 0; i < header.size(); ++i) {
+        if (std::find(std::begin(kKnown), std::end(kKnown), header[i]) == std::end(kKnown))
+          fail("unknown column '" + header[i] + "'");
+        if (col.count(header[i])) fail("column '" + header[i] + "' appears twice");
+        col[header[i]] = i;
+      }
+      for (const char* need : {"cloud", "com_x", "com_y", "com_z", "vel_x", "vel_y", "vel_z"})
+        if (!col.count(need)) fail(std::string("the header has no '") + need + "' column");
+      continue;
+    }
+    if (f.size() != header.size())
+      fail("has " + std::to_string(f.size()) + " fields, the header " +
+           std::to_string(header.size()));
+    auto cell = [&](const char* name) -> std::string {
+      const auto it = col.find(name);
+      return it == col.end() ? "" : f[it->second];
+    };
+    auto number = [&](const char* name) {
+      const std::string v = cell(name);
+      char* end = nullptr;
+      const double d = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !std::isfinite(d))
+        fail(std::string("column '") + name + "' must be a number (got '" + v + "')");
+      return d;
+    };
+    auto optionalTriple = [&](const char* a, const char* b,
+                              const char* c) -> std::optional<perception::Vec3> {
+      if (cell(a).empty() && cell(b).empty() && cell(c).empty()) return std::nullopt;
+      return perception::Vec3{number(a), number(b), number(c)};
+    };
+    ManifestRow r;
+    r.index = rows.size();
+    r.line = lineno;
+    const std::string cloud = cell("cloud");
+    if (cloud.empty()) fail("the cloud is empty");
+    r.request.cloud = fs::path(cloud).is_absolute() ? cloud : (fs::path(base_dir) / cloud).string();
+    r.request.com = {number("com_x"), number("com_y"), number("com_z")};
+    r.request.vel = {number("vel_x"), number("vel_y"), number("vel_z")};
+    r.request.sensor_origin = optionalTriple("origin_x", "origin_y", "origin_z");
+    if (!cell("dir_x").empty() || !cell("dir_y").empty())
+      r.request.direction = std::make_pair(number("dir_x"), number("dir_y"));
+    const std::string cfg = cell("config");
+    if (!cfg.empty())
+      r.config = fs::path(cfg).is_absolute() ? cfg : (fs::path(base_dir) / cfg).string();
+    char id[32];
+    std::snprintf(id, sizeof id, "run-%04zu", r.index);
+    r.id = cell("name").empty() ? id : cell("name");
+    if (r.id.find_first_of("/\\") != std::string::npos || r.id == "." || r.id == "..")
+      fail("the name '" + r.id + "' is not a plain folder name");
+    if (ids.count(r.id)) fail("the name '" + r.id + "' is used twice");
+    ids[r.id] = lineno;
+    rows.push_back(std::move(r));
+  }
+  if (header.empty()) throw Error(ErrorKind::kInput, source + ": the manifest is empty");
+  return rows;
+}
+
+std::vector<ManifestRow> loadManifest(const std::string& path) {
+  const std::string base =
+      fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".";
+  return parseManifest(readFile(path), path, base);
+}
+
+std::pair<int, int> parseShard(const std::string& text) {
+  int k = -1, n = -1;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 0 || k >= n)
+    throw Error(ErrorKind::kUsage, "--shard expects K/N with 0 <= K < N (got '" + text + "')");
+  return {k, n};
+}
+
+bool runIsComplete(const std::string& dir, RunOutcome* outcome) {
+  std::error_code ec;
+  if (!fs::exists(dir + "/report.png", ec) || !fs::exists(dir + "/topdown.png", ec)) return false;
+  try {
+    const nlohmann::json m = nlohmann::json::parse(readFile(dir + "/footholds.json"));
+    if (m.value("schema", "") != "footholds.map/1") return false;
+    if (outcome) {
+      outcome->candidates = m["capture"]["summary"]["candidates"].get<int>();
+      outcome->feasible = m["capture"]["summary"]["feasible"].get<int>();
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& opt,
+                      std::ostream& progress) {
+  FOOTHOLDS_REQUIRE(opt.shards >= 1 && opt.shard >= 0 && opt.shard < opt.shards,
+                    "--shard must be K/N with 0 <= K < N");
+  FOOTHOLDS_REQUIRE(opt.jobs >= 0 && opt.jobs <= 1024, "--jobs must be in [1, 1024]");
+  std::error_code ec;
+  fs::create_directories(opt.out, ec);
+  if (ec || !fs::is_directory(opt.out))
+    throw Error(ErrorKind::kInput, "cannot use '" + opt.out + "' as the output directory");
+
+  std::vector<const ManifestRow*> rows;
+  for (const ManifestRow& r : all)
+    if (static_cast<int>(r.index % static_cast<std::size_t>(opt.shards)) == opt.shard)
+      rows.push_back(&r);
+  BatchSummary sum;
+  sum.runs.resize(rows.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    RunOutcome o;
+    o.id = rows[i]->id;
+    if (opt.resume && runIsComplete(opt.out + "/" + rows[i]->id, &o)) {
+      o.status = "resumed";
+      sum.runs[i] = o;
+    } else {
+      todo.push_back(i);
+    }
+  }
+  const int workers = std::max(
+      1,
+      std::min<int>(opt.jobs > 0 ? opt.jobs : static_cast<int>(std::thread::hardware_concurrency()),
+                    static_cast<int>(std::max<std::size_t>(1, todo.size()))));
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::size_t done = 0, failed = 0;
+  const auto t0 = Clock::now();
+  auto report = [&](bool final) {  // caller holds mu
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const std::size_t total = todo.size();
+    if (opt.quiet) return;
+    if (opt.progress_bar) {
+      const int width = 30;
+      const int fill = total ? static_cast<int>(width * done / total) : width;
+      const double eta =
+          done ? s / static_cast<double>(done) * static_cast<double>(total - done) : 0.0;
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "\rfootholds: batch [%s%s] %zu/%zu runs, %zu failed, %.0f s, eta %.0f s ",
+                    std::string(static_cast<std::size_t>(fill), '#').c_str(),
+                    std::string(static_cast<std::size_t>(width - fill), '.').c_str(), done, total,
+                    failed, s, eta);
+      progress << buf << (final ? "\n" : "") << std::flush;
+    } else if (!final) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "footholds: batch: %zu/%zu runs done, %zu failed, %.1f s\n",
+                    done, total, failed, s);
+      progress << buf << std::flush;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < workers; ++w) {
+    pool.emplace_back([&] {
+      for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
+        const std::size_t i = todo[k];
+        RunOutcome o = runOne(*rows[i], opt.out);
+        std::lock_guard<std::mutex> lock(mu);
+        sum.runs[i] = std::move(o);
+        ++done;
+        failed += sum.runs[i].status == "failed";
+        report(false);
+      }
+    });
+  }
+  for (std::thread& t : pool) t.join();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (opt.progress_bar) report(true);
+  }
+  sum.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  for (const RunOutcome& o : sum.runs) {
+    sum.ok += o.status == "ok";
+    sum.failed += o.status == "failed";
+    sum.resumed += o.status == "resumed";
+  }
+
+  // summary.csv and index.html (per shard when sharded), each written whole.
+  const std::string suffix =
+      opt.shards > 1 ? "-" + std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards) : "";
+  std::ostringstream csv;
+  csv << "run,status,error,feasible,candidates,time_ms\n";
+  for (const RunOutcome& o : sum.runs) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.1f", o.ms);
+    csv << csvField(o.id) << ',' << o.status << ',' << csvField(o.error) << ',' << o.feasible << ','
+        << o.candidates << ',' << (o.status == "resumed" ? "" : ms) << '\n';
+  }
+  sum.summary_csv = opt.out + "/summary" + suffix + ".csv";
+  writeFileAtomically(sum.summary_csv, csv.str());
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>footholds batch</title>\n"
+       "<style>body{font-family:sans-serif} td{vertical-align:top;padding:6px} "
+       ".failed{color:#b00} img{border:1px solid #ccc}</style></head><body>\n"
+    << "<h1>footholds batch</h1>\n<p>" << sum.runs.size() << " runs: " << sum.ok << " ok, "
+    << sum.resumed << " complete from an earlier batch, " << sum.failed << " failed.</p>\n"
+    << "<table>\n<tr><th>run</th><th>status</th><th>feasible / candidates</th><th>side view</th>"
+       "<th>top view</th></tr>\n";
+  for (const RunOutcome& o : sum.runs) {
+    const std::string id = html(o.id);
+    if (o.status == "failed") {
+      h << "<tr><td>" << id
+        << "</td><td class=\"failed\">failed</td><td colspan=3 class=\"failed\">" << html(o.error)
+        << "</td></tr>\n";
+    } else {
+      h << "<tr><td><a href=\"" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
+        << "</td><td>" << o.feasible << " / " << o.candidates << "</td><td><a href=\"" << id
+        << "/report.png\"><img src=\"" << id
+        << "/report.png\" width=\"480\"></a></td><td><a href=\"" << id
+        << "/topdown.png\"><img src=\"" << id << "/topdown.png\" width=\"360\"></a></td></tr>\n";
+    }
+  }
+  h << "</table>\n</body></html>\n";
+  sum.index_html = opt.out + "/index" + suffix + ".html";
+  writeFileAtomically(sum.index_html, h.str());
+  return sum;
+}
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,73 @@
+// Batch runs over a recording (`footholds batch`): a CSV manifest of runs, each written into
+// its own sub-folder exactly as `footholds run` writes, in parallel, resumable after a crash or
+// kill at any moment, and splittable into shards for a cluster's job array.
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/run.h"
+
+namespace footholds::pipeline {
+
+/// One run of a manifest.
+struct ManifestRow {
+  std::size_t index = 0;  ///< 0-based among the data rows (stable across shards)
+  std::size_t line = 0;   ///< line in the manifest, for messages
+  std::string id;         ///< sub-folder name: the `name` column, or run-NNNN
+  RunRequest request;     ///< config left at the defaults when `config` is empty
+  std::string config;     ///< configuration file of this run (loaded when it runs)
+};
+
+/// Parses a manifest: CSV with a header line. Columns (any order): cloud, com_x, com_y, com_z,
+/// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config
+/// (optional; a cell may be empty). Relative paths are relative to `base_dir`; `#` lines and
+/// blank lines are skipped. @throws Error (usage) naming the line and column.
+std::vector<ManifestRow> parseManifest(const std::string& text, const std::string& source,
+                                       const std::string& base_dir);
+
+/// The manifest file (base_dir = its directory).
+std::vector<ManifestRow> loadManifest(const std::string& path);
+
+struct BatchOptions {
+  std::string out;       ///< output directory
+  int jobs = 0;          ///< workers; 0 = all cores
+  bool resume = false;   ///< skip runs whose outputs are complete
+  int shard = 0;         ///< run only rows with index % shards == shard
+  int shards = 1;
+  bool progress_bar = false;  ///< a live bar (a terminal) instead of one line per run
+  bool quiet = false;
+};
+
+/// Parses "K/N" with 0 <= K < N. @throws Error (usage).
+std::pair<int, int> parseShard(const std::string& text);
+
+struct RunOutcome {
+  std::string id;
+  std::string status;  ///< "ok", "failed", "resumed" (complete from an earlier batch)
+  std::string error;   ///< the error line of a failed run
+  int candidates = 0, feasible = 0;
+  double ms = 0.0;
+};
+
+struct BatchSummary {
+  std::vector<RunOutcome> runs;  ///< this shard's runs, in manifest order
+  int ok = 0, failed = 0, resumed = 0;
+  double wall_ms = 0.0;
+  std::string summary_csv, index_html;  ///< the files written
+};
+
+/// Whether dir holds a complete run: footholds.json (written last) parses as
+/// footholds.map/1, and both images are present.
+bool runIsComplete(const std::string& dir, RunOutcome* outcome = nullptr);
+
+/// Runs the shard's rows on `jobs` workers. Writes summary.csv (run, status, error, feasible,
+/// candidates, time_ms) and index.html into opt.out (with a -K-of-N suffix for shards).
+/// Progress goes to `progress`.
+BatchSummary runBatch(const std::vector<ManifestRow>& rows, const BatchOptions& opt,
+                      std::ostream& progress);
+
+}  // namespace footholds::pipeline

@@ -1,0 +1,191 @@
+// `footholds batch` through the binary: mixed good and bad rows, resume after kill -9, shards.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+using nlohmann::json;
+
+const std::string kStairs = std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd";
+const std::string kStairsRow = kStairs + ",1.6,0.85,1.5,1.2,0,0,-0.029,-0.006,0.988";
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+std::vector<std::vector<std::string>> readCsv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(slurp(path));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f(1);
+    bool q = false;
+    for (char c : line) {
+      if (c == '"')
+        q = !q;
+      else if (c == ',' && !q)
+        f.emplace_back();
+      else
+        f.back() += c;
+    }
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+class Batch : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/footholds_batch_XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  int cli(const std::string& args, std::string* err = nullptr) {
+    const std::string e = dir_ + "/stderr";
+    const int st = std::system((std::string(FOOTHOLDS_CLI) + " " + args + " 2>" + e).c_str());
+    if (err) *err = slurp(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+  }
+  std::string manifest(const std::vector<std::string>& rows) {
+    const std::string p = dir_ + "/manifest.csv";
+    std::ofstream m(p);
+    m << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,origin_x,origin_y,origin_z\n";
+    for (const std::string& r : rows) m << r << "\n";
+    return p;
+  }
+  /// A run folder holds what `footholds run` writes, whole.
+  static void expectComplete(const std::string& run) {
+    const json m = json::parse(slurp(run + "/footholds.json"));
+    EXPECT_EQ(m["schema"], "footholds.map/1") << run;
+    EXPECT_FALSE(cv::imread(run + "/report.png").empty()) << run;
+    EXPECT_FALSE(cv::imread(run + "/topdown.png").empty()) << run;
+  }
+  std::string dir_;
+};
+
+TEST_F(Batch, OneBadRunNeverStopsTheOthers) {
+  const std::string m = manifest({"good1," + kStairsRow, "missing,/no/such.pcd,0,0,1,1,0,0,,,",
+                                  "still," + kStairs + ",1.6,0.85,1.5,0,0,0,,,",  // no direction
+                                  "good2," + kStairs + ",2.0,0.85,1.5,1.5,0,0,,,"});
+  std::string err;
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/out -j 2", &err), 4) << err;
+  const auto csv = readCsv(dir_ + "/out/summary.csv");
+  ASSERT_EQ(csv.size(), 5u);
+  EXPECT_EQ(csv[0][0], "run");
+  EXPECT_EQ(csv[1][0], "good1");
+  EXPECT_EQ(csv[1][1], "ok");
+  EXPECT_EQ(csv[2][1], "failed");
+  EXPECT_NE(csv[2][2].find("such.pcd"), std::string::npos);
+  EXPECT_EQ(csv[3][1], "failed");
+  EXPECT_NE(csv[3][2].find("--direction"), std::string::npos);
+  EXPECT_EQ(csv[4][1], "ok");
+  expectComplete(dir_ + "/out/good1");
+  expectComplete(dir_ + "/out/good2");
+  EXPECT_FALSE(exists(dir_ + "/out/missing"));
+  // The feasible count in the summary is the run's own.
+  const json g = json::parse(slurp(dir_ + "/out/good1/footholds.json"));
+  EXPECT_EQ(std::stoi(csv[1][3]), g["capture"]["summary"]["feasible"].get<int>());
+  const std::string index = slurp(dir_ + "/out/index.html");
+  EXPECT_NE(index.find("good1/report.png"), std::string::npos);
+  EXPECT_NE(index.find("good2/topdown.png"), std::string::npos);
+  EXPECT_NE(index.find("such.pcd"), std::string::npos);  // the error is shown
+  EXPECT_NE(err.find("footholds: batch: 4 runs: 2 ok"), std::string::npos) << err;
+}
+
+TEST_F(Batch, ResumeAfterKill9CompletesEveryRun) {
+  std::vector<std::string> rows;
+  for (int i = 0; i < 8; ++i) rows.push_back("r" + std::to_string(i) + "," + kStairsRow);
+  const std::string m = manifest(rows);
+  const std::string out = dir_ + "/out";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(FOOTHOLDS_CLI, FOOTHOLDS_CLI, "batch", m.c_str(), "--out", out.c_str(), "-j", "1", "-q",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Kill it as soon as the first runs are done, in the middle of the others.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!exists(out + "/r1/footholds.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the batch finished before it was killed";
+  EXPECT_FALSE(exists(out + "/r7/footholds.json"));
+  std::string err;
+  ASSERT_EQ(cli("batch " + m + " --out " + out + " --resume", &err), 0) << err;
+  const auto csv = readCsv(out + "/summary.csv");
+  ASSERT_EQ(csv.size(), 9u);
+  int resumed = 0;
+  for (std::size_t i = 1; i < csv.size(); ++i) {
+    EXPECT_TRUE(csv[i][1] == "ok" || csv[i][1] == "resumed") << csv[i][1];
+    resumed += csv[i][1] == "resumed";
+    expectComplete(out + "/" + csv[i][0]);
+    // No temporary file survives.
+    EXPECT_EQ(std::system(("ls '" + out + "/" + csv[i][0] + "' | grep -q tmp").c_str()) == 0,
+              false);
+  }
+  EXPECT_GE(resumed, 2);
+}
+
+TEST_F(Batch, ShardsCoverEveryRunExactlyOnce) {
+  std::vector<std::string> rows;
+  for (int i = 0; i < 7; ++i)
+    rows.push_back("," + kStairs + ",1.6,0.85,1.5," + std::to_string(0.8 + 0.1 * i) + ",0,0,,,");
+  const std::string m = manifest(rows);
+  std::multiset<std::string> seen;
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(cli("batch " + m + " --out " + dir_ + "/out -q --shard " + std::to_string(k) + "/3"),
+              0);
+    const auto csv = readCsv(dir_ + "/out/summary-" + std::to_string(k) + "-of-3.csv");
+    for (std::size_t i = 1; i < csv.size(); ++i) seen.insert(csv[i][0]);
+  }
+  ASSERT_EQ(seen.size(), 7u);
+  for (int i = 0; i < 7; ++i) {
+    char id[16];
+    std::snprintf(id, sizeof id, "run-%04d", i);
+    EXPECT_EQ(seen.count(id), 1u) << id;
+    expectComplete(dir_ + "/out/" + id);
+  }
+}
+
+TEST_F(Batch, ManifestErrorsNameTheLine) {
+  std::string err;
+  std::ofstream(dir_ + "/a.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,speed\n";
+  EXPECT_EQ(cli("batch " + dir_ + "/a.csv --out " + dir_ + "/o", &err), 2);
+  EXPECT_NE(err.find("a.csv:1: unknown column 'speed'"), std::string::npos) << err;
+  std::ofstream(dir_ + "/b.csv")
+      << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\nx.pcd,0,0,one,1,0,0\n";
+  EXPECT_EQ(cli("batch " + dir_ + "/b.csv --out " + dir_ + "/o", &err), 2);
+  EXPECT_NE(err.find("b.csv:2: column 'com_z' must be a number (got 'one')"), std::string::npos)
+      << err;
+  std::ofstream(dir_ + "/c.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\nx.pcd,0,0,1,1,0,0\n";
+  EXPECT_EQ(cli("batch " + dir_ + "/c.csv --out " + dir_ + "/o --shard 3/3", &err), 2);
+  EXPECT_NE(err.find("--shard"), std::string::npos);
+  EXPECT_EQ(cli("batch " + dir_ + "/none.csv --out " + dir_ + "/o", &err), 3);
+}
+
+}  // namespace
