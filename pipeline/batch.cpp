@@ -15,6 +15,7 @@
 
 #include "capture/error.h"
 #include "pipeline/files.h"
+#include "pipeline/report.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -84,6 +85,7 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out) {
   try {
     RunRequest req = row.request;
     if (!row.config.empty()) req.config = loadConfig(row.config);
+    req.parallel_report = false;
     const RunResult r = runPipeline(req);
     const std::string dir = out + "/" + row.id;
     std::error_code ec;
@@ -223,6 +225,7 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
   if (ec || !fs::is_directory(opt.out))
     throw Error(ErrorKind::kInput, "cannot use '" + opt.out + "' as the output directory");
 
+  setImageThreads(1);  // the workers are the parallelism
   std::vector<const ManifestRow*> rows;
   for (const ManifestRow& r : all)
     if (static_cast<int>(r.index % static_cast<std::size_t>(opt.shards)) == opt.shard)

@@ -119,6 +119,8 @@ void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items)
 
 }  // namespace
 
+void setImageThreads(int threads) { cv::setNumThreads(threads > 0 ? threads : -1); }
+
 Image renderSideView(const RunResult& r, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
   const capture::State& s = r.problem.state;

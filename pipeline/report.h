@@ -14,6 +14,10 @@ namespace footholds::pipeline {
 inline constexpr unsigned char kFeasibleBgr[3] = {0, 0, 255};
 inline constexpr unsigned char kInfeasibleBgr[3] = {255, 0, 0};
 
+/// Threads OpenCV may use inside one image (process-wide; 0 = its default). A batch sets 1:
+/// its workers are the parallelism.
+void setImageThreads(int threads);
+
 /// The side view: u = u0 + k s, v = v0 - k z (plane coordinates).
 Image renderSideView(const RunResult& r, const ReportOptions& opt);
 

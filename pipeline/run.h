@@ -21,6 +21,9 @@ struct RunRequest {
   std::optional<perception::Vec3> sensor_origin;
   std::optional<std::pair<double, double>> direction;
   Config config;
+  /// Render the two images on two threads (a batch turns this off: its workers are the
+  /// parallelism).
+  bool parallel_report = true;
 };
 
 /// A PNG image and how plane or world coordinates map to its pixels.
