@@ -4,8 +4,56 @@ find_package(MPI COMPONENTS C)  # Debian's PCL config needs MPI found first
 find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search)
 find_package(octomap REQUIRED)
 
+# ROS 1 bags through Debian's rosbag_storage, sensor_msgs and pcl_conversions (optional).
+option(FOOTHOLDS_WITH_ROSBAG "Read ROS 1 bags (needs Debian's librosbag-storage-dev)" ON)
+set(FOOTHOLDS_BAG_SOURCES "")
+if(FOOTHOLDS_WITH_ROSBAG)
+  # Found library by library: Debian's rosbag_storage.pc requires a pluginlib.pc that its
+  # (ROS 2) pluginlib-dev does not ship, so pkg-config cannot resolve it.
+  set(FOOTHOLDS_ROSBAG_LIBS "")
+  foreach(lib rosbag_storage roscpp_serialization rostime cpp_common roslz4 console_bridge)
+    find_library(FOOTHOLDS_LIB_${lib} ${lib})
+    if(NOT FOOTHOLDS_LIB_${lib})
+      message(FATAL_ERROR "lib${lib} not found: install librosbag-storage-dev (or configure "
+                          "with -DFOOTHOLDS_WITH_ROSBAG=OFF)")
+    endif()
+    list(APPEND FOOTHOLDS_ROSBAG_LIBS ${FOOTHOLDS_LIB_${lib}})
+  endforeach()
+  find_path(FOOTHOLDS_ROSBAG_INCLUDE rosbag/bag.h)
+  find_path(FOOTHOLDS_PCL_CONVERSIONS_INCLUDE pcl_conversions/pcl_conversions.h)
+  # rosbag/bag.h includes pluginlib and class_loader, which Debian installs ROS 2 style.
+  set(FOOTHOLDS_ROSBAG_EXTRA_INCLUDES "")
+  foreach(pair "pluginlib/class_loader.hpp|pluginlib" "class_loader/class_loader.hpp|class_loader"
+               "rcutils/logging_macros.h|rcutils" "rcpputils/filesystem_helper.hpp|rcpputils"
+               "ament_index_cpp/get_package_prefix.hpp|ament_index_cpp")
+    string(REPLACE "|" ";" parts "${pair}")
+    list(GET parts 0 header)
+    list(GET parts 1 suffix)
+    find_path(FOOTHOLDS_INC_${suffix} ${header} PATH_SUFFIXES ${suffix})
+    if(FOOTHOLDS_INC_${suffix})
+      list(APPEND FOOTHOLDS_ROSBAG_EXTRA_INCLUDES ${FOOTHOLDS_INC_${suffix}})
+    endif()
+  endforeach()
+  if(NOT FOOTHOLDS_ROSBAG_INCLUDE OR NOT FOOTHOLDS_PCL_CONVERSIONS_INCLUDE)
+    message(FATAL_ERROR "rosbag or pcl_conversions headers not found: install "
+                        "librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev")
+  endif()
+  set(FOOTHOLDS_BAG_SOURCES bag.cpp)
+  # One target with the ROS libraries and headers, for perception and the tests' bag writer.
+  add_library(footholds_rosbag_deps INTERFACE)
+  target_link_libraries(footholds_rosbag_deps INTERFACE ${FOOTHOLDS_ROSBAG_LIBS})
+  target_include_directories(footholds_rosbag_deps SYSTEM INTERFACE
+    $<BUILD_INTERFACE:${FOOTHOLDS_ROSBAG_INCLUDE}>
+    $<BUILD_INTERFACE:${FOOTHOLDS_PCL_CONVERSIONS_INCLUDE}>)
+  foreach(dir ${FOOTHOLDS_ROSBAG_EXTRA_INCLUDES})
+    target_include_directories(footholds_rosbag_deps SYSTEM INTERFACE $<BUILD_INTERFACE:${dir}>)
+  endforeach()
+  install(TARGETS footholds_rosbag_deps EXPORT footholdsTargets)
+endif()
+
 footholds_library(perception
   SOURCES atomic_file.cpp options.cpp perception.cpp point_cloud.cpp push_plane.cpp stages.cpp
+          ${FOOTHOLDS_BAG_SOURCES}
   HEADERS atomic_file.h options.h perception.h point_cloud.h push_plane.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
@@ -13,6 +61,10 @@ target_link_libraries(footholds_perception
 target_include_directories(footholds_perception SYSTEM PRIVATE
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS})
+if(FOOTHOLDS_WITH_ROSBAG)
+  target_link_libraries(footholds_perception PRIVATE footholds_rosbag_deps)
+  target_compile_definitions(footholds_perception PRIVATE FOOTHOLDS_WITH_ROSBAG)
+endif()
 
 if(FOOTHOLDS_BUILD_BENCHMARKS)
   get_filename_component(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets/real"

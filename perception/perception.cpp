@@ -13,10 +13,10 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
-                               const PerceptionOptions& options, const std::string& save_octomap) {
+                               const PerceptionOptions& options, const std::string& save_octomap, const BagQuery* bag) {
   options.validate();
   const auto t0 = std::chrono::steady_clock::now();
-  const LoadedInput in = loadInput(path);
+  const LoadedInput in = loadInput(path, bag);
   PerceptionResult r = runPerception(in, msSince(t0), plane, sensor_origin, options);
   if (!save_octomap.empty()) r.map->saveBinary(save_octomap);
   return r;
@@ -30,6 +30,8 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
   r.timings.load_ms = load_ms;
   r.format = in.format;
   r.points = in.points;
+  r.bag_time = in.bag_time;
+  r.bag_message = in.bag_message;
   auto t0 = std::chrono::steady_clock::now();
   if (in.cloud) {
     r.input = in.cloud;

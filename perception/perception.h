@@ -21,6 +21,8 @@ struct PerceptionResult {
   terrain2d::HeightProfile profile;
   std::string format;          ///< of the input file
   std::size_t points = 0;      ///< points in the file (0 for a map)
+  std::optional<double> bag_time;          ///< a bag message's time since the bag's start
+  std::optional<std::size_t> bag_message;  ///< its index on the topic
   FilterCounts counts;         ///< filter counts (zeros for a map input)
   bool ray_casting = false;    ///< whether free space was carved from a sensor origin
   std::size_t map_leaves = 0;  ///< leaves of the occupancy map
@@ -36,7 +38,8 @@ struct PerceptionResult {
 PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options,
-                               const std::string& save_octomap = "");
+                               const std::string& save_octomap = "",
+                               const BagQuery* bag = nullptr);
 
 /// The same on an input already loaded (`load_ms`: how long loading took, for the timings).
 PerceptionResult runPerception(const LoadedInput& input, double load_ms, const PushPlane& plane,

@@ -55,8 +55,11 @@ bool hasField(const pcl::PCLPointCloud2& c, const char* name) {
   return false;
 }
 
+}  // namespace
+
+namespace detail {
 /// A PCLPointCloud2 with x, y, z to our cloud, rejecting structural problems PCL lets pass.
-PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
+PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
   for (const char* f : {"x", "y", "z"})
     if (!hasField(blob, f)) bad(path, std::string("no '") + f + "' field");
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
@@ -67,6 +70,13 @@ PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
   PclCloud::Ptr c(new PclCloud);
   pcl::fromPCLPointCloud2(blob, *c);
   return wrap(c);
+}
+}  // namespace detail
+
+namespace {
+
+PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
+  return detail::cloudFromBlob(path, blob);
 }
 
 /// A header word as it may be shown in a message: printable, short.
@@ -399,7 +409,19 @@ void OccupancyMap::saveBinary(const std::string& path) const {
                     [&](const std::string& tmp) { return impl_->tree->writeBinaryConst(tmp); });
 }
 
-LoadedInput loadInput(const std::string& path) {
+#ifndef FOOTHOLDS_WITH_ROSBAG
+bool bagSupport() { return false; }
+std::vector<BagMessage> listBagMessages(const std::string& path, const std::string&) {
+  bad(path, "this build of footholds cannot read ROS bags (configure with FOOTHOLDS_WITH_ROSBAG)");
+}
+LoadedInput loadBag(const std::string& path, const BagQuery&) {
+  bad(path, "this build of footholds cannot read ROS bags (configure with FOOTHOLDS_WITH_ROSBAG)");
+}
+#else
+bool bagSupport() { return true; }
+#endif
+
+LoadedInput loadInput(const std::string& path, const BagQuery* bag) {
   quietPcl();
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) bad(path, std::strerror(errno));
@@ -410,7 +432,12 @@ LoadedInput loadInput(const std::string& path) {
   if (ext == "pcd") return loadPcd(path);
   if (ext == "ply") return loadPly(path);
   if (ext == "bt" || ext == "ot") return loadOctomap(path, ext);
-  bad(path, "unsupported format '." + ext + "' (expected .pcd, .ply, .bt or .ot)");
+  if (ext == "bag") {
+    if (!bag || bag->topic.empty())
+      throw Error(ErrorKind::kUsage, "reading the ROS bag '" + path + "' needs --topic");
+    return loadBag(path, *bag);
+  }
+  bad(path, "unsupported format '." + ext + "' (expected .pcd, .ply, .bag, .bt or .ot)");
 }
 
 void savePcd(const PointCloud& cloud, const std::string& path) {

@@ -54,18 +54,43 @@ class OccupancyMap {
   std::shared_ptr<Impl> impl_;
 };
 
-/// What a recorded file held: a point cloud (.pcd, .ply) or an occupancy map (.bt, .ot).
+/// What a recorded file held: a point cloud (.pcd, .ply, one message of a .bag) or an
+/// occupancy map (.bt, .ot).
 struct LoadedInput {
   std::string path;
-  std::string format;      ///< "pcd", "ply", "bt" or "ot"
+  std::string format;      ///< "pcd", "ply", "bag", "bt" or "ot"
   std::size_t points = 0;  ///< points in the file (0 for a map)
   std::optional<PointCloud> cloud;
   std::optional<OccupancyMap> map;
+  std::optional<double> bag_time;         ///< the message's time since the bag's start [s]
+  std::optional<std::size_t> bag_message;  ///< its index on the topic
 };
 
-/// Loads a cloud or map by its extension. @throws Error (input) naming the file and what is
-/// wrong: missing, a directory, empty, truncated or malformed, no x/y/z fields, unsupported.
-LoadedInput loadInput(const std::string& path);
+/// Which message of a ROS 1 bag: on `topic`, the `message`-th, or the one nearest to `time`
+/// (seconds since the start of the bag), or the first.
+struct BagQuery {
+  std::string topic;
+  std::optional<double> time;
+  std::optional<std::size_t> message;
+};
+
+struct BagMessage {
+  std::size_t index = 0;
+  double time = 0.0;  ///< since the bag's start [s]
+  std::size_t points = 0;
+};
+
+/// Whether this build reads ROS bags (Debian's rosbag_storage).
+bool bagSupport();
+
+/// The PointCloud2 messages of a topic. @throws Error (input): corrupt bag, no such topic.
+std::vector<BagMessage> listBagMessages(const std::string& path, const std::string& topic);
+
+/// Loads a cloud or map by its extension; a .bag needs `bag` with a topic. @throws Error
+/// (input) naming the file and what is wrong: missing, a directory, empty, truncated or
+/// malformed, no x/y/z fields, unsupported, a bag without the topic; (usage) a bag without
+/// a topic.
+LoadedInput loadInput(const std::string& path, const BagQuery* bag = nullptr);
 
 /// Writes a cloud as binary PCD (atomically). @throws Error (input) on failure.
 void savePcd(const PointCloud& cloud, const std::string& path);

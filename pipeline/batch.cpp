@@ -113,9 +113,10 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
   std::size_t lineno = 0;
   std::vector<std::string> header;
   std::map<std::string, std::size_t> col;
-  static const char* kKnown[] = {"name",     "cloud", "com_x", "com_y",    "com_z",
-                                 "vel_x",    "vel_y", "vel_z", "origin_x", "origin_y",
-                                 "origin_z", "dir_x", "dir_y", "config"};
+  static const char* kKnown[] = {"name",     "cloud",    "com_x", "com_y", "com_z",
+                                 "vel_x",    "vel_y",    "vel_z", "origin_x", "origin_y",
+                                 "origin_z", "dir_x",    "dir_y", "config",   "topic",
+                                 "time"};
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
   };
@@ -172,6 +173,12 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     const std::string cfg = cell("config");
     if (!cfg.empty())
       r.config = fs::path(cfg).is_absolute() ? cfg : (fs::path(base_dir) / cfg).string();
+    if (!cell("topic").empty() || !cell("time").empty()) {
+      perception::BagQuery q;
+      q.topic = cell("topic");
+      if (!cell("time").empty()) q.time = number("time");
+      r.request.bag = q;
+    }
     char id[32];
     std::snprintf(id, sizeof id, "run-%04zu", r.index);
     r.id = cell("name").empty() ? id : cell("name");
@@ -179,6 +186,27 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
       fail("the name '" + r.id + "' is not a plain folder name");
     if (ids.count(r.id)) fail("the name '" + r.id + "' is used twice");
     ids[r.id] = lineno;
+    // A bag row without a time: one run per message of its topic (when the bag can be read;
+    // otherwise the row stays one run, whose error is recorded when it runs).
+    const std::string& c = r.request.cloud;
+    if (c.size() > 4 && c.substr(c.size() - 4) == ".bag" && r.request.bag && !r.request.bag->time &&
+        !r.request.bag->topic.empty()) {
+      std::vector<perception::BagMessage> msgs;
+      try {
+        msgs = perception::listBagMessages(c, r.request.bag->topic);
+      } catch (const Error&) {
+      }
+      for (const perception::BagMessage& m : msgs) {
+        ManifestRow one = r;
+        one.index = rows.size();
+        std::snprintf(id, sizeof id, "-msg-%04zu", m.index);
+        one.id = r.id + id;
+        one.request.bag->message = m.index;
+        rows.push_back(one);
+      }
+      if (!msgs.empty()) continue;
+    }
+    r.index = rows.size();
     rows.push_back(std::move(r));
   }
   if (header.empty()) throw Error(ErrorKind::kInput, source + ": the manifest is empty");

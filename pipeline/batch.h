@@ -23,9 +23,11 @@ struct ManifestRow {
 };
 
 /// Parses a manifest: CSV with a header line. Columns (any order): cloud, com_x, com_y, com_z,
-/// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config
-/// (optional; a cell may be empty). Relative paths are relative to `base_dir`; `#` lines and
-/// blank lines are skipped. @throws Error (usage) naming the line and column.
+/// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config,
+/// topic, time (optional; a cell may be empty). A ROS bag row names its topic; without a
+/// time it becomes one run per message (<name>-msg-NNNN). Relative paths are relative to
+/// `base_dir`; `#` lines and blank lines are skipped. @throws Error (usage) naming the line
+/// and column.
 std::vector<ManifestRow> parseManifest(const std::string& text, const std::string& source,
                                        const std::string& base_dir);
 

@@ -19,13 +19,15 @@ int main(int argc, char** argv) {
   manifest << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,origin_x,origin_y,origin_z\n";
   const auto& names = datasets::sceneNames();
   for (int i = 0; i < n; ++i) {
-    const datasets::Scene scene = datasets::makeScene(names[static_cast<std::size_t>(i) % names.size()]);
+    const datasets::Scene scene =
+        datasets::makeScene(names[static_cast<std::size_t>(i) % names.size()]);
     datasets::DepthCamera cam;
     cam.width = 320, cam.height = 240, cam.seed = static_cast<unsigned>(i + 1);
     const datasets::Placement place{17.0 * i, 0.1 * i, 0.0};
     const std::string pcd = dir + "/scene" + std::to_string(i) + ".pcd";
     perception::savePcd(perception::PointCloud(datasets::renderDepth(scene, cam, place)), pcd);
-    const perception::Vec3 com = place.toWorld(0, 0, scene.com_height), o = place.toWorld(cam.x, cam.y, cam.z);
+    const perception::Vec3 com = place.toWorld(0, 0, scene.com_height),
+                           o = place.toWorld(cam.x, cam.y, cam.z);
     const auto d = place.direction();
     manifest << pcd << ',' << com.x << ',' << com.y << ',' << com.z << ',' << 1.5 * d.first << ','
              << 1.5 * d.second << ",0," << o.x << ',' << o.y << ',' << o.z << '\n';
@@ -42,7 +44,9 @@ int main(int argc, char** argv) {
     t[jobs] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (s.failed) std::fprintf(stderr, "batch_benchmark: %d runs failed\n", s.failed);
   }
-  std::printf("%d synthetic clouds: 1 worker %.2f s (%.1f runs/s), 2 workers %.2f s (%.1f runs/s): "
-              "speed-up %.2fx\n", n, t[1], n / t[1], t[2], n / t[2], t[1] / t[2]);
+  std::printf(
+      "%d synthetic clouds: 1 worker %.2f s (%.1f runs/s), 2 workers %.2f s (%.1f runs/s): "
+      "speed-up %.2fx\n",
+      n, t[1], n / t[1], t[2], n / t[2], t[1] / t[2]);
   return 0;
 }

@@ -35,6 +35,7 @@ json inputJson(const perception::PerceptionResult& r, const std::string& cloud) 
   } else {
     j["points_used"] = 0;
   }
+  if (r.bag_message) j["bag"] = {{"message", *r.bag_message}, {"time", r.bag_time.value_or(0.0)}};
   j["ray_casting"] = r.ray_casting;
   j["map_leaves"] = r.map_leaves;
   return j;

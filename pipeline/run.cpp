@@ -84,7 +84,8 @@ RunResult runPipeline(const RunRequest& req) {
   r.plane = perception::PushPlane::make(req.com, req.vel, req.direction);
   r.perception_options = req.config.perception;
   auto t0 = Clock::now();
-  const perception::LoadedInput in = perception::loadInput(req.cloud);
+  const perception::LoadedInput in =
+      perception::loadInput(req.cloud, req.bag ? &*req.bag : nullptr);
   const double load_ms = msSince(t0);
   checkComAboveTerrain(in, r.plane, req.config.perception.filter.crop_depth);
   r.perception =
@@ -117,6 +118,7 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
   nlohmann::json doc;
   doc["schema"] = "footholds.map/1";
   doc["input"] = inputJson(r.perception, req.cloud);
+  if (req.bag) doc["input"]["bag"]["topic"] = req.bag->topic;
   if (req.sensor_origin)
     doc["input"]["sensor_origin"] = {req.sensor_origin->x, req.sensor_origin->y,
                                      req.sensor_origin->z};

@@ -20,6 +20,7 @@ struct RunRequest {
   perception::Vec3 com, vel;
   std::optional<perception::Vec3> sensor_origin;
   std::optional<std::pair<double, double>> direction;
+  std::optional<perception::BagQuery> bag;  ///< which message, when the cloud is a ROS bag
   Config config;
   /// Render the two images on two threads (a batch turns this off: its workers are the
   /// parallelism).

@@ -71,6 +71,22 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_dependencies(run_tests footholds footholds-scene)
   gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60)
 
+  if(FOOTHOLDS_WITH_ROSBAG)
+    # Real ROS bags, written with the rosbag C++ API from the synthetic scenes.
+    find_package(PCL 1.10 REQUIRED COMPONENTS common io)
+    add_executable(write_test_bag tools/write_test_bag.cpp)
+    target_link_libraries(write_test_bag PRIVATE footholds_rosbag_deps ${PCL_LIBRARIES})
+    target_include_directories(write_test_bag SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    add_executable(bag_tests tools/bag_test.cpp)
+    target_link_libraries(bag_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+    target_compile_definitions(bag_tests PRIVATE
+      FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
+      FOOTHOLDS_SCENE="$<TARGET_FILE:footholds-scene>"
+      FOOTHOLDS_WRITE_BAG="$<TARGET_FILE:write_test_bag>")
+    add_dependencies(bag_tests footholds footholds-scene write_test_bag)
+    gtest_discover_tests(bag_tests DISCOVERY_TIMEOUT 60)
+  endif()
+
   # Install into a scratch prefix, then configure and build a consumer against it.
   add_test(NAME install.find_package_footholds
     COMMAND ${CMAKE_COMMAND}

@@ -68,7 +68,9 @@ std::string fmtMs(double ms) {
 
 /// Flags shared by the commands that read a recorded cloud.
 struct CloudArgs {
-  std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap;
+  std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap, topic;
+  std::optional<double> time;
+  std::optional<std::size_t> message;  // set per message of a bag
   bool quiet = false;
 
   void add(CLI::App* app) {
@@ -82,6 +84,9 @@ struct CloudArgs {
                     "Push direction DX,DY (default: the horizontal velocity)");
     app->add_option("--config", config, "Configuration YAML (footholds config --defaults)");
     app->add_option("--save-octomap", save_octomap, "Also save the fused map as .bt");
+    app->add_option("--topic", topic, "A ROS bag's sensor_msgs/PointCloud2 topic");
+    app->add_option("--time", time,
+                    "The bag message nearest to this time [s since the bag's start]");
     app->add_flag("--quiet,-q", quiet, "No summary line on stderr");
   }
   perception::PushPlane plane() const {
@@ -96,6 +101,11 @@ struct CloudArgs {
     if (sensor_origin.empty()) return std::nullopt;
     return parseVec3(sensor_origin, "--sensor-origin");
   }
+  std::optional<perception::BagQuery> bag() const {
+    if (topic.empty() && !time) return std::nullopt;
+    if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
+    return perception::BagQuery{topic, time, std::nullopt};
+  }
   pipeline::Config loadConfig() const {
     return config.empty() ? pipeline::Config{} : pipeline::loadConfig(config);
   }
@@ -105,8 +115,9 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
   const perception::PushPlane plane = args.plane();
   const std::optional<perception::Vec3> origin = args.origin();
   const pipeline::Config config = args.loadConfig();
-  const perception::PerceptionResult r =
-      perception::runPerception(args.cloud, plane, origin, config.perception);
+  const std::optional<perception::BagQuery> bag = args.bag();
+  const perception::PerceptionResult r = perception::runPerception(
+      args.cloud, plane, origin, config.perception, "", bag ? &*bag : nullptr);
   pipeline::writeFileAtomically(args.out, pipeline::profileJson(plane, r, args.cloud));
   if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);
   if (!args.quiet) {
@@ -120,7 +131,29 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
   return 0;
 }
 
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err);
+
+/// A bag without --time: one run per message, into DIR/msg-NNNN.
 int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
+  const bool is_bag = args.cloud.size() > 4 && args.cloud.substr(args.cloud.size() - 4) == ".bag";
+  if (!is_bag || args.time) return runRunOne(args, verbose, err);
+  if (args.topic.empty())
+    throw Error(ErrorKind::kUsage, "reading the ROS bag '" + args.cloud + "' needs --topic");
+  args.plane();  // check the flags before the work
+  const std::vector<perception::BagMessage> msgs =
+      perception::listBagMessages(args.cloud, args.topic);
+  for (const perception::BagMessage& m : msgs) {
+    CloudArgs one = args;
+    char sub[32];
+    std::snprintf(sub, sizeof sub, "/msg-%04zu", m.index);
+    one.out = args.out + sub;
+    one.message = m.index;
+    runRunOne(one, verbose, err);
+  }
+  return 0;
+}
+
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
   pipeline::RunRequest req;
   req.cloud = args.cloud;
   const perception::PushPlane plane = args.plane();  // validates --com, --vel, --direction
@@ -128,6 +161,8 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   req.vel = plane.velocity();
   if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
   req.sensor_origin = args.origin();
+  req.bag = args.bag();
+  if (req.bag && args.message) req.bag->message = args.message;
   req.config = args.loadConfig();
   const pipeline::RunResult r = pipeline::runPipeline(req);
   pipeline::writeRunOutputs(args.out, req, r);

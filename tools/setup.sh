@@ -22,6 +22,7 @@ packages=(
   libeigen3-dev libpcl-dev libopenmpi-dev liboctomap-dev libopencv-dev libcgal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
+  librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev
 )
 
 missing=()

@@ -34,4 +34,7 @@ inline OccupancyMap wrap(std::unique_ptr<octomap::OcTree> t) {
   return OccupancyMap(std::move(impl));
 }
 
+/// Loads one message of a bag (bag.cpp, in builds with ROS bag support).
+LoadedInput loadBag(const std::string& path, const BagQuery& query);
+
 }  // namespace footholds::perception

@@ -1,0 +1,146 @@
+// ROS 1 bags through the CLI: bags written with the rosbag C++ API from synthetic scenes,
+// read back by `footholds run`, `slice` and `batch`.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+using nlohmann::json;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+const char* kPush = " --com 0,0,1.0 --vel 1.5,0,0 --sensor-origin -0.2,0,1.3";
+
+class Bag : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    char tmpl[] = "/tmp/footholds_bag_XXXXXX";
+    ASSERT_NE(::mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    std::string clouds;
+    for (const char* scene : {"flat", "stairs_up", "blocks"}) {
+      const std::string pcd = dir_ + "/" + scene + ".pcd";
+      ASSERT_EQ(std::system((std::string(FOOTHOLDS_SCENE) + " " + scene + " --out " + pcd +
+                             " --truth " + dir_ + "/" + scene + ".json 2>/dev/null")
+                                .c_str()),
+                0);
+      clouds += " " + pcd;
+    }
+    bag_ = dir_ + "/scenes.bag";
+    ASSERT_EQ(
+        std::system((std::string(FOOTHOLDS_WRITE_BAG) + " " + bag_ + " /points" + clouds).c_str()),
+        0);
+  }
+  static void TearDownTestSuite() { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+
+  int cli(const std::string& args, std::string* err = nullptr) {
+    const std::string e = dir_ + "/stderr";
+    const int st =
+        std::system((std::string(FOOTHOLDS_CLI) + " " + args + " 2>" + e + " >/dev/null").c_str());
+    if (err) *err = slurp(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+  }
+  static int points(const char* scene) {
+    return json::parse(slurp(dir_ + "/" + scene + ".json"))["points"].get<int>();
+  }
+  static std::string dir_, bag_;
+};
+std::string Bag::dir_, Bag::bag_;
+
+TEST_F(Bag, RunMakesOneRunPerMessage) {
+  const std::string out = dir_ + "/per_message";
+  std::string err;
+  ASSERT_EQ(cli("run " + bag_ + " --topic /points" + kPush + " --out " + out, &err), 0) << err;
+  const char* scenes[] = {"flat", "stairs_up", "blocks"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string run = out + "/msg-000" + std::to_string(i);
+    const json m = json::parse(slurp(run + "/footholds.json"));
+    EXPECT_EQ(m["input"]["format"], "bag");
+    EXPECT_EQ(m["input"]["bag"]["topic"], "/points");
+    EXPECT_EQ(m["input"]["bag"]["message"], i);
+    EXPECT_NEAR(m["input"]["bag"]["time"].get<double>(), 0.5 * i, 1e-6);
+    EXPECT_EQ(m["input"]["points"].get<int>(), points(scenes[i])) << scenes[i];
+    EXPECT_TRUE(exists(run + "/report.png"));
+  }
+  EXPECT_FALSE(exists(out + "/msg-0003"));
+}
+
+TEST_F(Bag, TimePicksTheNearestMessage) {
+  const std::string out = dir_ + "/at_time";
+  std::string err;
+  ASSERT_EQ(cli("run " + bag_ + " --topic /points --time 0.6" + kPush + " --out " + out, &err), 0)
+      << err;
+  const json m = json::parse(slurp(out + "/footholds.json"));
+  EXPECT_EQ(m["input"]["bag"]["message"], 1);
+  EXPECT_EQ(m["input"]["points"].get<int>(), points("stairs_up"));
+  // The stairs' first riser (0.15 m at x = 1.5) is in the terrain.
+  bool riser = false;
+  for (const json& line : m["terrain"])
+    for (std::size_t k = 0; k + 1 < line.size(); ++k)
+      riser = riser || (std::abs(line[k][0].get<double>() - 1.5) < 0.05 &&
+                        line[k + 1][1].get<double>() - line[k][1].get<double>() > 0.1);
+  EXPECT_TRUE(riser);
+  ASSERT_EQ(
+      cli("slice " + bag_ + " --topic /points --time 5" + kPush + " --out " + dir_ + "/p.json",
+          &err),
+      0)
+      << err;
+  EXPECT_EQ(json::parse(slurp(dir_ + "/p.json"))["input"]["bag"]["message"], 2);  // the last
+}
+
+TEST_F(Bag, ManifestRows) {
+  const std::string m = dir_ + "/manifest.csv";
+  std::ofstream(m) << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,topic,time\n"
+                   << "all," << bag_ << ",0,0,1,1.5,0,0,/points,\n"
+                   << "one," << bag_ << ",0,0,1,1.5,0,0,/points,1.0\n";
+  std::string err;
+  ASSERT_EQ(cli("batch " + m + " --out " + dir_ + "/batch -q", &err), 0) << err;
+  for (const char* run : {"all-msg-0000", "all-msg-0001", "all-msg-0002", "one"})
+    EXPECT_TRUE(exists(dir_ + "/batch/" + std::string(run) + "/footholds.json")) << run;
+  EXPECT_EQ(json::parse(slurp(dir_ + "/batch/one/footholds.json"))["input"]["bag"]["message"], 2);
+}
+
+TEST_F(Bag, BadBagsAreClearErrors) {
+  std::string err;
+  const std::string out = dir_ + "/never";
+  EXPECT_EQ(cli("run " + bag_ + kPush + " --out " + out, &err), 2);
+  EXPECT_NE(err.find("needs --topic"), std::string::npos) << err;
+  EXPECT_EQ(cli("run " + bag_ + " --topic /velodyne" + kPush + " --out " + out, &err), 3);
+  EXPECT_NE(err.find("no message on topic '/velodyne' (the bag has: /chatter, /points)"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(cli("run " + bag_ + " --topic /chatter --time 0" + kPush + " --out " + out, &err), 3);
+  EXPECT_NE(err.find("std_msgs/String, not sensor_msgs/PointCloud2"), std::string::npos) << err;
+  // Truncated and garbage bags.
+  const std::string full = slurp(bag_);
+  std::ofstream(dir_ + "/half.bag", std::ios::binary) << full.substr(0, full.size() / 2);
+  EXPECT_EQ(
+      cli("run " + dir_ + "/half.bag --topic /points --time 1" + kPush + " --out " + out, &err), 3);
+  EXPECT_EQ(err.rfind("footholds: error: cannot load", 0), 0u) << err;
+  std::ofstream(dir_ + "/junk.bag", std::ios::binary) << std::string(5000, 'x');
+  EXPECT_EQ(
+      cli("run " + dir_ + "/junk.bag --topic /points --time 0" + kPush + " --out " + out, &err), 3);
+  EXPECT_NE(err.find("not a readable ROS bag"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), err.size() - 1);
+  EXPECT_FALSE(exists(out));
+}
+
+}  // namespace
