@@ -6,6 +6,7 @@ project(footholds VERSION 0.1.0 LANGUAGES C CXX
 include(CTest)  # BUILD_TESTING, default ON
 option(FOOTHOLDS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FOOTHOLDS_CAPTURE_ONLY "Build only the dependency-free capture core (and its tests)" OFF)
+option(FOOTHOLDS_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; see tools/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -35,6 +36,9 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_subdirectory(datasets)
 endif()
 
+if(FOOTHOLDS_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   include(GoogleTest)

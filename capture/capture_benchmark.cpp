@@ -80,8 +80,8 @@ void BM_Enumerate(benchmark::State& st, const Scene* scene, Method method) {
   st.counters["candidates"] = static_cast<double>(out.size());
   st.counters["feasible"] = feasible;
   st.counters["per_candidate"] = benchmark::Counter(
-      static_cast<double>(out.size()), benchmark::Counter::kIsIterationInvariantRate |
-                                           benchmark::Counter::kInvert);
+      static_cast<double>(out.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 /// Console output plus a closing table of ratios, measured in the same run.

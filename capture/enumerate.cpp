@@ -157,10 +157,12 @@ Method parseMethod(const std::string& name) {
 const char* methodName(Method m) { return m == Method::kExact ? "exact" : "shooting"; }
 
 void CaptureOptions::validate() const {
-  FOOTHOLDS_REQUIRE(std::isfinite(gravity) && gravity > 0.0,
-                    "gravity must be a positive number (got " + show(gravity) + ")");
+  FOOTHOLDS_REQUIRE(std::isfinite(gravity) && gravity > 0.0 && gravity <= 1e3,
+                    "gravity must be a positive number up to 1000 (got " + show(gravity) + ")");
   FOOTHOLDS_REQUIRE(std::isfinite(resolution) && resolution > 0.0,
                     "resolution must be a positive number (got " + show(resolution) + ")");
+  FOOTHOLDS_REQUIRE(resolution >= 1e-6 && resolution <= 1e3,
+                    "resolution must be in [1e-6, 1000] m (got " + show(resolution) + ")");
   FOOTHOLDS_REQUIRE(max_grid_points > 0, "max_grid_points must be positive");
   limits.validate();
   shooting.validate();
@@ -171,6 +173,11 @@ void validateState(const State& s) {
       std::isfinite(s.x) && std::isfinite(s.z) && std::isfinite(s.vx) && std::isfinite(s.vz),
       "state has a non-finite value (x " + show(s.x) + ", z " + show(s.z) + ", vx " + show(s.vx) +
           ", vz " + show(s.vz) + ")");
+  // Beyond these the closed forms overflow a double (a ~ vx^2 H^2 / (g D^4)).
+  FOOTHOLDS_REQUIRE(std::fabs(s.x) <= kMaxCoordinate && std::fabs(s.z) <= kMaxCoordinate,
+                    "state position (" + show(s.x) + ", " + show(s.z) + ") is beyond +-1e6 m");
+  FOOTHOLDS_REQUIRE(std::fabs(s.vx) <= kMaxSpeed && std::fabs(s.vz) <= kMaxSpeed,
+                    "state velocity (" + show(s.vx) + ", " + show(s.vz) + ") is beyond +-1e4 m/s");
 }
 
 std::uint32_t evaluateLimits(const TerrainIndex& terrain, const State& s, double g,
@@ -207,6 +214,13 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
                         " candidate positions on this terrain (more than " +
                         std::to_string(opt.max_grid_points) + "); use a coarser resolution");
 
+  // The shooting method runs Algorithm 2 at every grid point: bound its work so that a fine
+  // grid is refused at once rather than run for hours.
+  FOOTHOLDS_REQUIRE(
+      opt.method == Method::kExact || total * opt.shooting.max_iterations <= kMaxShootingShots,
+      "the shooting method would take up to " + show(total * opt.shooting.max_iterations) +
+          " shots on this grid (more than 5e6): use a coarser resolution, fewer "
+          "shooting.max_iterations, or the exact method");
   const bool exact = opt.method == Method::kExact;
   for (const TerrainSegment& seg : terrain.segments()) {
     if (seg.vertical) continue;

@@ -49,7 +49,12 @@ struct Candidate {
   [[nodiscard]] bool feasible() const { return violations == 0; }
 };
 
-/// Throws a usage Error unless the state is finite.
+inline constexpr double kMaxCoordinate = 1e6;  ///< [m] positions, terrain coordinates
+inline constexpr double kMaxSpeed = 1e4;       ///< [m/s]
+/// The shooting method is refused when grid points x max_iterations exceed this (its work).
+inline constexpr double kMaxShootingShots = 5e6;
+
+/// Throws a usage Error unless the state is finite and within +-kMaxCoordinate, +-kMaxSpeed.
 void validateState(const State& s);
 
 /// Algorithm 3: all candidates, sorted by grid index k then polyline then segment, written

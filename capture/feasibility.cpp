@@ -23,8 +23,7 @@ void validateRange(const std::optional<Range>& r, const std::string& prefix, con
   if (!r) return;
   const auto name = [&] { return prefix + key; };
   FOOTHOLDS_REQUIRE(!std::isnan(r->lo) && !std::isnan(r->hi), name() + " must not be NaN");
-  FOOTHOLDS_REQUIRE(r->lo <= r->hi,
-                    name() + " has min " + show(r->lo) + " > max " + show(r->hi));
+  FOOTHOLDS_REQUIRE(r->lo <= r->hi, name() + " has min " + show(r->lo) + " > max " + show(r->hi));
   FOOTHOLDS_REQUIRE(!nonnegative || r->lo >= 0.0 || r->lo == -kInf,
                     name() + " must not be negative (min " + show(r->lo) + ")");
 }
@@ -32,9 +31,9 @@ void validateRange(const std::optional<Range>& r, const std::string& prefix, con
 void validateScalar(const std::optional<double>& v, const std::string& prefix, const char* key,
                     double lo, double hi) {
   if (!v) return;
-  FOOTHOLDS_REQUIRE(std::isfinite(*v) && *v >= lo && *v <= hi,
-                    prefix + key + " must be in [" + show(lo) + ", " + show(hi) + "] (got " +
-                        show(*v) + ")");
+  FOOTHOLDS_REQUIRE(
+      std::isfinite(*v) && *v >= lo && *v <= hi,
+      prefix + key + " must be in [" + show(lo) + ", " + show(hi) + "] (got " + show(*v) + ")");
 }
 
 /// [min, max] of the quadratic f over [lo, hi].
@@ -109,8 +108,7 @@ bool legForceWithin(const CapturedMotion& m, const Range& limit) {
   const double f_abs_min =
       (fr.lo <= 0.0 && fr.hi >= 0.0) ? 0.0 : std::min(std::fabs(fr.lo), std::fabs(fr.hi));
   const double g2 = m.gamma * m.gamma;
-  const double upper =
-      std::sqrt(m.D * m.D + f_abs_max * f_abs_max) * g2 / (h_min * h_min * h_min);
+  const double upper = std::sqrt(m.D * m.D + f_abs_max * f_abs_max) * g2 / (h_min * h_min * h_min);
   const double lower = f_abs_min * g2 / (h_max * h_max * h_max);
   if (upper <= limit.hi && lower >= limit.lo) return true;
   // Inconclusive: the exact extremes (interior critical points of the quintic).

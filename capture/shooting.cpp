@@ -51,8 +51,18 @@ Shot shoot(const ComPath& path, double x0, double xd0, Point2 base, double g,
   for (long i = 1; t < opt.horizon && i <= max_steps; ++i) {
     const double k1v = acc(x, v);
     double dt = std::min(opt.dt, opt.horizon - t);
-    while (std::fabs(k1v) * dt > 0.05 * (std::fabs(v) + opt.velocity_tolerance) && dt > dt_min)
-      dt *= 0.5;
+    // ... and where one step would cover more than a quarter of the way to the base, so that
+    // a fast CoM cannot jump over it (or land in the capture box by chance).
+    const double gap = std::max(std::fabs(base.x - x), opt.position_tolerance);
+    auto tooLong = [&](double h) {
+      return std::fabs(k1v) * h > 0.05 * (std::fabs(v) + opt.velocity_tolerance) ||
+             std::fabs(v) * h > 0.25 * gap;
+    };
+    while (tooLong(dt) && dt > dt_min) dt *= 0.5;
+    if (tooLong(dt)) {  // too stiff to resolve even at dt / 4096: no verdict, never a false one
+      shot.outcome = ShotOutcome::kHorizon;
+      return shot;
+    }
     // Classic RK4 on (x, xd), seed eq. (3).
     const double k1x = v;
     const double k2x = v + 0.5 * dt * k1v;

@@ -32,7 +32,8 @@ enum class ShotOutcome {
   kOvershoot,   ///< x > xb: the CoM passed over the base
   kUndershoot,  ///< xd < 0: the CoM turned back before the base
   kTangency,    ///< h <= 0: the rod became tangent to the path (seed eq. (14))
-  kHorizon,     ///< none of the above within the horizon
+  kHorizon,     ///< none of the above within the horizon, or too stiff to integrate (a step
+                ///< below dt / 4096 would be needed): no verdict
 };
 
 struct Shot {
@@ -45,7 +46,8 @@ struct Shot {
 
 /// Integrates seed eq. (3) with RK4 from (x0, xd0 > 0) towards a base ahead (base.x > x0),
 /// stopping early on capture, overshoot, undershoot or tangency. The step is opt.dt, halved
-/// (down to dt / 4096) where the speed would change by more than 5% in one step.
+/// (down to dt / 4096) where the speed would change by more than 5% in one step, or where one
+/// step would cover more than a quarter of the remaining way to the base.
 Shot shoot(const ComPath& path, double x0, double xd0, Point2 base, double g,
            const ShootingOptions& opt);
 

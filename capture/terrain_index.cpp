@@ -18,6 +18,8 @@ TerrainIndex::TerrainIndex(const Terrain& terrain) : terrain_(terrain) {
     for (std::size_t v = 0; v < line.size(); ++v) {
       FOOTHOLDS_REQUIRE(std::isfinite(line[v].x) && std::isfinite(line[v].z),
                         where + "[" + std::to_string(v) + "] has a non-finite coordinate");
+      FOOTHOLDS_REQUIRE(std::fabs(line[v].x) <= 1e6 && std::fabs(line[v].z) <= 1e6,
+                        where + "[" + std::to_string(v) + "] is beyond +-1e6 m");
     }
     for (std::size_t v = 0; v + 1 < line.size(); ++v) {
       TerrainSegment s;

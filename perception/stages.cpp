@@ -193,7 +193,8 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
   const octomap::OcTree& tree = *map.impl().tree;
   const double res = tree.getResolution();
   const double step = slice.step;
-  const auto [kmin, kmax] = binRange(f, slice);
+  const std::pair<long, long> bins = binRange(f, slice);
+  const long kmin = bins.first, kmax = bins.second;
   const std::size_t nbins = static_cast<std::size_t>(kmax - kmin + 1);
   std::vector<double> top(nbins, kNegInf);
   const double z_hi = plane.com().z;

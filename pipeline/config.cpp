@@ -94,7 +94,9 @@ class Section {
   void done() const {
     if (!node_ || !node_.IsMap()) return;
     for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        fail(name_.empty() ? "the configuration" : name_, "has a key that is not a name");
+      const std::string k = kv.first.Scalar();
       if (!read_.count(k)) fail(full(k), "is not a known key");
     }
   }
@@ -155,7 +157,17 @@ void Config::validate() const {
       "report.width and report.height must be in [64, 16384]");
 }
 
+Config parseConfigNodes(const std::string& text, const std::string& source);
+
 Config parseConfig(const std::string& text, const std::string& source) {
+  try {
+    return parseConfigNodes(text, source);
+  } catch (const YAML::Exception& e) {  // any other surprise from the YAML library
+    throw Error(ErrorKind::kInput, source + ": malformed YAML: " + e.what());
+  }
+}
+
+Config parseConfigNodes(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -10,7 +10,8 @@ add_executable(capture_tests
   capture/shooting_test.cpp
   capture/feasibility_test.cpp
   capture/enumerate_test.cpp
-  capture/property_test.cpp)
+  capture/property_test.cpp
+  capture/robustness_test.cpp)
 target_link_libraries(capture_tests PRIVATE footholds::capture GTest::gtest_main)
 target_include_directories(capture_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(capture_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,1 @@
+perception: {{frictioll, comüÿÿÿ¸¸¸ght: [0.5, null]}}
