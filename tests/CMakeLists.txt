@@ -61,11 +61,12 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-  add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp)
+  add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp tools/bad_input_test.cpp)
   target_link_libraries(run_tests PRIVATE footholds::perception GTest::gtest_main
                                           nlohmann_json::nlohmann_json ${OpenCV_LIBS})
   target_include_directories(run_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(run_tests PRIVATE
+    FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
     FOOTHOLDS_SCENE="$<TARGET_FILE:footholds-scene>"
     FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}")

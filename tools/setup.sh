@@ -2,14 +2,17 @@
 # Sets up footholds on a Debian (12+) machine and optionally runs something.
 #   tools/setup.sh            install the Debian packages (if missing), configure, build
 #   tools/setup.sh demo       ... then run the main job on a bundled sample
-#   tools/setup.sh test       ... then run the whole test suite
+#   tools/setup.sh unit       ... then run the test suite (ctest) only
+#   tools/setup.sh test       ... then the whole check: the test suite, the same suite built
+#                             with ASan + UBSan, and each fuzzer for FOOTHOLDS_FUZZ_SECONDS
+#                             (default 45) -- what CI runs
 # Idempotent: packages already installed are not reinstalled; the build is incremental
 # (and cached by ccache). Needs root (or sudo) only when packages are missing.
 set -euo pipefail
 
 action="${1:-build}"
-case "$action" in build | demo | test) ;; *)
-  echo "usage: tools/setup.sh [build|demo|test]" >&2
+case "$action" in build | demo | unit | test) ;; *)
+  echo "usage: tools/setup.sh [build|demo|unit|test]" >&2
   exit 2
   ;;
 esac
@@ -23,6 +26,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
   librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()
@@ -54,7 +58,14 @@ case "$action" in
     echo "demo: the foothold map is $out/footholds.json; the reports are $out/report.png" \
       "(side view) and $out/topdown.png (top view)"
     ;;
+  unit)
+    ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    ;;
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    echo "setup: the test suite with AddressSanitizer + UndefinedBehaviorSanitizer"
+    bash "$root/tools/sanitize.sh"
+    echo "setup: fuzzing each harness for ${FOOTHOLDS_FUZZ_SECONDS:-45} s"
+    bash "$root/tools/fuzz.sh" "${FOOTHOLDS_FUZZ_SECONDS:-45}"
     ;;
 esac

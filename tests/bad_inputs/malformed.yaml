@@ -1,0 +1,1 @@
+perception: [1, 2

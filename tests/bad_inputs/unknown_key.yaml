@@ -1,0 +1,1 @@
+octomap: {resolutoin: 0.05}
