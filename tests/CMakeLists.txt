@@ -96,6 +96,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
       -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
       -DGENERATOR=${CMAKE_GENERATOR}
+      "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+      "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(install.find_package_footholds PROPERTIES TIMEOUT 300)
 endif()

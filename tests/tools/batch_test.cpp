@@ -127,7 +127,7 @@ TEST_F(Batch, ResumeAfterKill9CompletesEveryRun) {
     ::_exit(127);
   }
   // Kill it as soon as the first runs are done, in the middle of the others.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(180);
   while (!exists(out + "/r1/footholds.json") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ::kill(pid, SIGKILL);
