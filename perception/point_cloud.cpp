@@ -18,6 +18,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "capture/error.h"
@@ -88,8 +89,14 @@ std::string shown(const std::string& w) {
 
 /// Checks a PCD header and the amount of data behind it before PCL reads the file: PCL's
 /// reader trusts the header and crashes on garbage or truncated data.
-/// Returns the declared point count and whether the data is ASCII.
-std::pair<std::size_t, bool> checkPcdStructure(const std::string& path) {
+/// Returns the declared point count, whether the data is ASCII, and the number of fields.
+struct PcdStructure {
+  std::size_t points;
+  bool ascii;
+  std::size_t fields;
+};
+
+PcdStructure checkPcdStructure(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) bad(path, std::strerror(errno));
   in.seekg(0, std::ios::end);
@@ -100,6 +107,7 @@ std::pair<std::size_t, bool> checkPcdStructure(const std::string& path) {
   std::string data;
   std::string line;
   std::size_t header_lines = 0;
+  std::set<std::string> seen;
   while (data.empty() && std::getline(in, line)) {
     if (++header_lines > 64 || line.size() > 4096) bad(path, "not a PCD file (no DATA line)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -118,6 +126,16 @@ std::pair<std::size_t, bool> checkPcdStructure(const std::string& path) {
         bad(path, "malformed PCD header: " + key + " must be a non-negative whole number");
       }
     };
+    static const std::set<std::string> kKeys = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                                "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (!kKeys.count(key))
+      bad(path, "not a PCD file (unexpected header line starting '" + shown(key) + "')");
+    for (char ch : line)
+      if (!std::isprint(static_cast<unsigned char>(ch)) && ch != '\t')
+        bad(path, "malformed PCD header: the " + key + " line holds binary bytes");
+    // PCL and this check must read the same header: a key given twice is refused.
+    if (!seen.insert(key).second)
+      bad(path, "malformed PCD header: " + shown(key) + " appears twice");
     if (key == "VERSION" || key == "VIEWPOINT") continue;
     if (key == "FIELDS")
       fields = vals;
@@ -175,7 +193,7 @@ std::pair<std::size_t, bool> checkPcdStructure(const std::string& path) {
       bad(path, "corrupt: the compressed data does not hold the declared " +
                     std::to_string(points) + " points");
   }
-  return {static_cast<std::size_t>(points), data == "ascii"};
+  return {static_cast<std::size_t>(points), data == "ascii", fields.size()};
 }
 
 /// ASCII PCD: PCL silently accepts fewer data lines than POINTS; count them ourselves.
@@ -215,7 +233,9 @@ pcl::PCLPointCloud2 readBlob(Reader& reader, const std::string& path, const char
 }
 
 LoadedInput loadPcd(const std::string& path) {
-  const auto [declared_points, ascii] = checkPcdStructure(path);
+  const PcdStructure structure = checkPcdStructure(path);
+  const std::size_t declared_points = structure.points, declared_fields = structure.fields;
+  const bool ascii = structure.ascii;
   if (ascii) checkAsciiPcdCount(path, declared_points);
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
@@ -223,8 +243,17 @@ LoadedInput loadPcd(const std::string& path) {
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
-  if (reader.readHeader(path, header, origin, orientation, version, data_type, data_idx) < 0)
-    bad(path, "not a valid PCD file (bad header)");
+  int header_rc = -1;
+  try {
+    header_rc = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
+  } catch (const std::exception& e) {
+    bad(path, std::string("malformed PCD header: ") + e.what());
+  }
+  if (header_rc < 0) bad(path, "not a valid PCD file (bad header)");
+  // PCL must have read the header as we did (a second guard before it reads the data).
+  if (static_cast<std::size_t>(header.width) * header.height != declared_points ||
+      ascii != (data_type == 0) || header.fields.size() != declared_fields)
+    bad(path, "malformed PCD header: inconsistent with itself");
   const std::size_t declared = static_cast<std::size_t>(header.width) * header.height;
   const pcl::PCLPointCloud2 blob = readBlob(reader, path, "PCD");
   LoadedInput in;
@@ -233,6 +262,13 @@ LoadedInput loadPcd(const std::string& path) {
   in.points = declared;
   in.cloud = fromBlob(path, blob);
   return in;
+}
+
+/// A count that may exceed any integer type.
+std::string showCount(long double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.0Lf", v);
+  return b;
 }
 
 /// Checks a PLY header against the data behind it before PCL reads the file: PCL allocates
@@ -272,6 +308,7 @@ void checkPlyStructure(const std::string& path) {
       Element e;
       try {
         std::size_t used = 0;
+        if (count.empty() || !std::isdigit(static_cast<unsigned char>(count[0]))) throw 0;
         e.count = std::stoull(count, &used);
         if (used != count.size()) throw 0;
       } catch (...) {
@@ -311,12 +348,10 @@ void checkPlyStructure(const std::string& path) {
     for (std::string l; std::getline(in, l);)
       if (l.find_first_not_of(" \t\r") != std::string::npos) ++lines;
     if (static_cast<long double>(lines) < need)
-      bad(path, "truncated: the header declares " +
-                    std::to_string(static_cast<unsigned long long>(need)) +
+      bad(path, "truncated: the header declares " + showCount(need) +
                     " elements but the file has " + std::to_string(lines) + " data lines");
   } else if (need > static_cast<long double>(remaining)) {
-    bad(path, "truncated: the header declares at least " +
-                  std::to_string(static_cast<unsigned long long>(need)) + " bytes of data, " +
+    bad(path, "truncated: the header declares at least " + showCount(need) + " bytes of data, " +
                   std::to_string(remaining) + " present");
   }
 }
