@@ -23,7 +23,9 @@ mkdir -p "$build/artifacts" "$build/logs"
 fuzz_one() {
   local h="$1" work="$build/corpus/$1"
   rm -rf "$work" && mkdir -p "$work" && cp "$root/tests/fuzz/corpus/$h/"* "$work/"
-  if "$build/tests/fuzz/fuzz_$h" "$work" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+  # A fixed seed makes a run reproducible: CI explores the inputs a developer ran, not new ones.
+  if "$build/tests/fuzz/fuzz_$h" "$work" -seed="${FOOTHOLDS_FUZZ_SEED:-1}" -max_total_time="$secs" \
+      -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$build/artifacts/$h-" -print_final_stats=1 >"$build/logs/$h.log" 2>&1; then
     echo "fuzz: $h: $(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$build/logs/$h.log" \
       | grep -o '[0-9]*$') inputs in ${secs} s, no failure"
