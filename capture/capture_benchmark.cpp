@@ -56,13 +56,7 @@ CaptureOptions robotOptions(Method m) {
   CaptureOptions o;
   o.method = m;
   o.resolution = 0.01;
-  o.limits.com_height = Range{0.6, 1.1};
-  o.limits.leg_length = Range{0.0, 1.4};
-  o.limits.leg_force_g = Range{0.0, 3.0};
-  o.limits.friction = 0.8;
-  o.limits.max_slope = 30.0;
-  o.limits.edge_margin = 0.02;
-  o.limits.clearance = 0.3;
+  o.limits = defaultRobotLimits();
   return o;
 }
 

@@ -68,6 +68,18 @@ void Limits::validate(const std::string& prefix) const {
   validateScalar(clearance, prefix, "clearance", 0.0, 1e9);
 }
 
+Limits defaultRobotLimits() {
+  Limits l;
+  l.com_height = Range{0.6, 1.1};
+  l.leg_length = Range{0.3, 1.3};
+  l.leg_force_g = Range{0.0, 3.0};
+  l.friction = 0.8;
+  l.max_slope = 30.0;
+  l.edge_margin = 0.03;
+  l.clearance = 0.3;
+  return l;
+}
+
 double legForceG(const CapturedMotion& m, double X) {
   const double f = m.f(X);
   const double h = m.h(X);

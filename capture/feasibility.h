@@ -43,6 +43,10 @@ struct Limits {
   void validate(const std::string& prefix = "limits.") const;
 };
 
+/// The default robot profile: a human-sized biped (CoM about 0.95 m high standing, legs up to
+/// 1.3 m). The run's configuration starts from it; `footholds config --defaults` prints it.
+Limits defaultRobotLimits();
+
 /// A captured parabolic motion in base-centred forward coordinates X in [-D, 0]:
 /// f(X) = a X^2 + beta X + gamma is the CoM height above the base, h(X) = gamma - a X^2 the
 /// denominator of seed eq. (3).

@@ -132,13 +132,7 @@ class Section {
 
 capture::CaptureOptions Config::defaultCaptureOptions() {
   capture::CaptureOptions c;
-  c.limits.com_height = Range{0.6, 1.1};
-  c.limits.leg_length = Range{0.3, 1.3};
-  c.limits.leg_force_g = Range{0.0, 3.0};
-  c.limits.friction = 0.8;
-  c.limits.max_slope = 30.0;
-  c.limits.edge_margin = 0.03;
-  c.limits.clearance = 0.3;
+  c.limits = capture::defaultRobotLimits();
   return c;
 }
 

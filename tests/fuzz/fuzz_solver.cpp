@@ -42,13 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   CaptureOptions opt;
   opt.resolution = std::max(1e-3, std::fabs(r.next()));
   opt.max_grid_points = 20000;
-  opt.limits.com_height = Range{0.5, 1.2};
-  opt.limits.leg_length = Range{0.0, 1.5};
-  opt.limits.leg_force_g = Range{0.0, 3.0};
-  opt.limits.friction = 0.8;
-  opt.limits.max_slope = 30.0;
-  opt.limits.edge_margin = 0.02;
-  opt.limits.clearance = 0.2;
+  opt.limits = defaultRobotLimits();  // every check on
   try {
     const TerrainIndex index(t);
     std::vector<Candidate> out;

@@ -11,17 +11,19 @@
 #include <string>
 #include <vector>
 
+#include "test_support.h"
+
 namespace {
+
+using footholds::testing::absentOrEmpty;
+using footholds::testing::exists;
+using footholds::testing::makeTempDir;
+using footholds::testing::removeTree;
+using footholds::testing::runFootholds;
+using footholds::testing::slurp;
 
 const std::string kCorpus = std::string(FOOTHOLDS_SOURCE_DIR) + "/tests/bad_inputs";
 const std::string kStairs = std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
   for (std::size_t p = 0; (p = s.find(from, p)) != std::string::npos; p += to.size())
@@ -56,23 +58,14 @@ std::vector<Case> cases() {
 
 /// Runs a command line; returns the exit code, stderr and stdout.
 int run(const std::string& args, const std::string& dir, std::string& err, std::string& out) {
-  const int st = std::system(
-      (std::string(FOOTHOLDS_CLI) + " " + args + " >" + dir + "/o 2>" + dir + "/e").c_str());
-  err = slurp(dir + "/e");
-  out = slurp(dir + "/o");
-  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
-
-bool absentOrEmpty(const std::string& d) {
-  struct stat st {};
-  if (::stat(d.c_str(), &st) != 0) return true;
-  return std::system(("test -z \"$(ls -A '" + d + "')\"").c_str()) == 0;
+  const footholds::testing::CliRun r = runFootholds(args, dir);
+  err = r.err;
+  out = r.out;
+  return r.code;
 }
 
 TEST(BadInputs, EveryCaseGetsItsCodeAndOneLine) {
-  char tmpl[] = "/tmp/footholds_bad_XXXXXX";
-  ASSERT_NE(::mkdtemp(tmpl), nullptr);
-  const std::string dir = tmpl;
+  const std::string dir = makeTempDir("footholds_bad_");
   const std::vector<Case> all = cases();
   ASSERT_GE(all.size(), 20u);
   for (const Case& c : all) {
@@ -87,22 +80,20 @@ TEST(BadInputs, EveryCaseGetsItsCodeAndOneLine) {
     EXPECT_NE(err.find(c.fragment), std::string::npos) << c.file << ": " << err;
     EXPECT_TRUE(stdout_text.empty()) << c.file;
     EXPECT_TRUE(absentOrEmpty(out)) << c.file << " left output behind";
-    std::system(("rm -rf '" + out + "'").c_str());
+    removeTree(out);
   }
-  std::system(("rm -rf '" + dir + "'").c_str());
+  removeTree(dir);
 }
 
 TEST(BadInputs, UnreadableFile) {
   if (::geteuid() == 0) GTEST_SKIP() << "root reads any file: permissions cannot be tested";
-  char tmpl[] = "/tmp/footholds_perm_XXXXXX";
-  ASSERT_NE(::mkdtemp(tmpl), nullptr);
-  const std::string dir = tmpl, f = dir + "/locked.pcd";
+  const std::string dir = makeTempDir("footholds_perm_"), f = dir + "/locked.pcd";
   std::ofstream(f) << slurp(kCorpus + "/wrong_header_count.pcd");
   ::chmod(f.c_str(), 0);
   std::string err, out;
   EXPECT_EQ(run("run " + f + " --com 0,0,1 --vel 1,0,0 --out " + dir + "/o2", dir, err, out), 3);
   EXPECT_NE(err.find("Permission denied"), std::string::npos) << err;
-  std::system(("rm -rf '" + dir + "'").c_str());
+  removeTree(dir);
 }
 
 }  // namespace

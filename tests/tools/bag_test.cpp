@@ -11,30 +11,25 @@
 #include <sstream>
 #include <string>
 
+#include "test_support.h"
+
 namespace {
 
+using footholds::testing::absentOrEmpty;
+using footholds::testing::exists;
+using footholds::testing::makeTempDir;
+using footholds::testing::removeTree;
+using footholds::testing::runFootholds;
+using footholds::testing::slurp;
+
 using nlohmann::json;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0;
-}
 
 const char* kPush = " --com 0,0,1.0 --vel 1.5,0,0 --sensor-origin -0.2,0,1.3";
 
 class Bag : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    char tmpl[] = "/tmp/footholds_bag_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
+    dir_ = makeTempDir("footholds_bag_");
     std::string clouds;
     for (const char* scene : {"flat", "stairs_up", "blocks"}) {
       const std::string pcd = dir_ + "/" + scene + ".pcd";
@@ -49,15 +44,14 @@ class Bag : public ::testing::Test {
         std::system((std::string(FOOTHOLDS_WRITE_BAG) + " " + bag_ + " /points" + clouds).c_str()),
         0);
   }
-  static void TearDownTestSuite() { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  static void TearDownTestSuite() { removeTree(dir_); }
 
   int cli(const std::string& args, std::string* err = nullptr) {
-    const std::string e = dir_ + "/stderr";
-    const int st =
-        std::system((std::string(FOOTHOLDS_CLI) + " " + args + " 2>" + e + " >/dev/null").c_str());
-    if (err) *err = slurp(e);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    const footholds::testing::CliRun r = runFootholds(args, dir_);
+    if (err) *err = r.err;
+    return r.code;
   }
+
   static int points(const char* scene) {
     return json::parse(slurp(dir_ + "/" + scene + ".json"))["points"].get<int>();
   }

@@ -16,24 +16,21 @@
 #include <thread>
 #include <vector>
 
+#include "test_support.h"
+
 namespace {
+
+using footholds::testing::absentOrEmpty;
+using footholds::testing::exists;
+using footholds::testing::makeTempDir;
+using footholds::testing::removeTree;
+using footholds::testing::runFootholds;
+using footholds::testing::slurp;
 
 using nlohmann::json;
 
 const std::string kStairs = std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd";
 const std::string kStairsRow = kStairs + ",1.6,0.85,1.5,1.2,0,0,-0.029,-0.006,0.988";
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool exists(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0;
-}
 
 std::vector<std::vector<std::string>> readCsv(const std::string& path) {
   std::vector<std::vector<std::string>> rows;
@@ -56,18 +53,14 @@ std::vector<std::vector<std::string>> readCsv(const std::string& path) {
 
 class Batch : public ::testing::Test {
  protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/footholds_batch_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  void SetUp() override { dir_ = makeTempDir("footholds_batch_"); }
+  void TearDown() override { removeTree(dir_); }
   int cli(const std::string& args, std::string* err = nullptr) {
-    const std::string e = dir_ + "/stderr";
-    const int st = std::system((std::string(FOOTHOLDS_CLI) + " " + args + " 2>" + e).c_str());
-    if (err) *err = slurp(e);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    const footholds::testing::CliRun r = runFootholds(args, dir_);
+    if (err) *err = r.err;
+    return r.code;
   }
+
   std::string manifest(const std::vector<std::string>& rows) {
     const std::string p = dir_ + "/manifest.csv";
     std::ofstream m(p);
@@ -182,7 +175,8 @@ TEST_F(Batch, ManifestErrorsNameTheLine) {
   EXPECT_EQ(cli("batch " + dir_ + "/b.csv --out " + dir_ + "/o", &err), 2);
   EXPECT_NE(err.find("b.csv:2: column 'com_z' must be a number (got 'one')"), std::string::npos)
       << err;
-  std::ofstream(dir_ + "/c.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\nx.pcd,0,0,1,1,0,0\n";
+  std::ofstream(dir_ + "/c.csv")
+      << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\nx.pcd,0,0,1,1,0,0\n";
   EXPECT_EQ(cli("batch " + dir_ + "/c.csv --out " + dir_ + "/o --shard 3/3", &err), 2);
   EXPECT_NE(err.find("--shard"), std::string::npos);
   EXPECT_EQ(cli("batch " + dir_ + "/none.csv --out " + dir_ + "/o", &err), 3);

@@ -13,41 +13,28 @@
 #include <sstream>
 #include <string>
 
+#include "test_support.h"
+
 namespace {
+
+using footholds::testing::absentOrEmpty;
+using footholds::testing::exists;
+using footholds::testing::makeTempDir;
+using footholds::testing::removeTree;
+using footholds::testing::runFootholds;
+using footholds::testing::slurp;
 
 using nlohmann::json;
 
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using Outcome = footholds::testing::CliRun;
 
 class Cli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/footholds_cli_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  void SetUp() override { dir_ = makeTempDir("footholds_cli_"); }
+  void TearDown() override { removeTree(dir_); }
 
-  Outcome run(const std::string& args) {
-    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
-    const std::string cmd = std::string(FOOTHOLDS_CLI) + " " + args + " >" + out + " 2>" + err;
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  Outcome run(const std::string& args) { return runFootholds(args, dir_); }
+
   std::string write(const std::string& name, const std::string& text) {
     const std::string path = dir_ + "/" + name;
     std::ofstream(path) << text;

@@ -15,39 +15,28 @@
 #include <string>
 
 #include "perception/point_cloud.h"
+#include "test_support.h"
 
 namespace {
+
+using footholds::testing::absentOrEmpty;
+using footholds::testing::exists;
+using footholds::testing::makeTempDir;
+using footholds::testing::removeTree;
+using footholds::testing::runFootholds;
+using footholds::testing::slurp;
 
 using nlohmann::json;
 
 const std::string kReal = FOOTHOLDS_REAL_DATA;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 class Run : public ::testing::Test {
  protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/footholds_run_XXXXXX";
-    ASSERT_NE(::mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  void SetUp() override { dir_ = makeTempDir("footholds_run_"); }
+  void TearDown() override { removeTree(dir_); }
 
-  struct Outcome {
-    int code;
-    std::string out, err;
-  };
-  Outcome cli(const std::string& args) {
-    const std::string o = dir_ + "/stdout", e = dir_ + "/stderr";
-    const int st =
-        std::system((std::string(FOOTHOLDS_CLI) + " " + args + " >" + o + " 2>" + e).c_str());
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : 128, slurp(o), slurp(e)};
-  }
+  using Outcome = footholds::testing::CliRun;
+  Outcome cli(const std::string& args) { return runFootholds(args, dir_); }
 
   /// Runs and checks everything a map must satisfy; returns it.
   json runAndCheck(const std::string& cloud, const std::string& flags, int width = 1280,
@@ -202,12 +191,6 @@ class Run : public ::testing::Test {
     EXPECT_LT(d[d.size() / 2], 0.01);  // the median candidate
   }
 
-  bool emptyOrAbsent(const std::string& d) {
-    struct stat st {};
-    if (::stat(d.c_str(), &st) != 0) return true;
-    return std::system(("test -z \"$(ls -A '" + d + "')\"").c_str()) == 0;
-  }
-
   std::string dir_;
 };
 
@@ -285,7 +268,7 @@ TEST_F(Run, BadInputLeavesNothingBehind) {
     EXPECT_EQ(r.err.rfind("footholds: error: ", 0), 0u) << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
     EXPECT_NE(r.err.find(c.what), std::string::npos) << r.err;
-    EXPECT_TRUE(emptyOrAbsent(out)) << c.args;
+    EXPECT_TRUE(absentOrEmpty(out)) << c.args;
   }
 }
 
