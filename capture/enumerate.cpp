@@ -84,8 +84,9 @@ std::uint32_t violationsOf(const Context& c, const TerrainSegment& seg, double d
   if (L.friction && !(frictionRatio(m, c.f.sigma * s_world) <= *L.friction)) v |= kFriction;
   if (L.max_slope && std::fabs(s_world) > c.tan_max_slope) v |= kSlope;
   if (L.edge_margin) {
-    const double e1 = std::hypot(base.x - seg.p1.x, base.z - seg.p1.z);
-    const double e2 = std::hypot(base.x - seg.p2.x, base.z - seg.p2.z);
+    // Measured from where each end may really be: its position less its uncertainty.
+    const double e1 = std::hypot(base.x - seg.p1.x, base.z - seg.p1.z) - seg.u1;
+    const double e2 = std::hypot(base.x - seg.p2.x, base.z - seg.p2.z) - seg.u2;
     if (std::min(e1, e2) < *L.edge_margin) v |= kEdge;
   }
   if (L.clearance && !clearanceHolds(c, a, base.x, *L.clearance)) v |= kClearance;
@@ -138,8 +139,9 @@ void atRest(const TerrainIndex& t, const State& s, const Limits& L, std::vector<
   if (L.friction && !(std::fabs(slope) <= *L.friction)) v |= kFriction;
   if (L.max_slope && *L.max_slope < 90.0 && std::fabs(slope) > std::tan(*L.max_slope * kPi / 180.0))
     v |= kSlope;
-  if (L.edge_margin && std::min(std::hypot(s.x - seg->p1.x, zb - seg->p1.z),
-                                std::hypot(s.x - seg->p2.x, zb - seg->p2.z)) < *L.edge_margin)
+  if (L.edge_margin && std::min(std::hypot(s.x - seg->p1.x, zb - seg->p1.z) - seg->u1,
+                                std::hypot(s.x - seg->p2.x, zb - seg->p2.z) - seg->u2) <
+                           *L.edge_margin)
     v |= kEdge;
   if (L.clearance && c.com_height < *L.clearance) v |= kClearance;
   c.violations = v;

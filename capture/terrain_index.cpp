@@ -9,7 +9,22 @@
 
 namespace footholds::capture {
 
-TerrainIndex::TerrainIndex(const Terrain& terrain) : terrain_(terrain) {
+TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& uncertainty)
+    : terrain_(terrain) {
+  if (!uncertainty.empty()) {
+    FOOTHOLDS_REQUIRE(uncertainty.size() == terrain.size(),
+                      "vertex_uncertainty has " + std::to_string(uncertainty.size()) +
+                          " polyline(s), the terrain " + std::to_string(terrain.size()));
+    for (std::size_t p = 0; p < terrain.size(); ++p) {
+      const std::string where = "vertex_uncertainty[" + std::to_string(p) + "]";
+      FOOTHOLDS_REQUIRE(uncertainty[p].size() == terrain[p].size(),
+                        where + " has " + std::to_string(uncertainty[p].size()) + " value(s) for " +
+                            std::to_string(terrain[p].size()) + " vertices");
+      for (double u : uncertainty[p])
+        FOOTHOLDS_REQUIRE(std::isfinite(u) && u >= 0.0 && u <= 1e3,
+                          where + " holds a value outside [0, 1000] m");
+    }
+  }
   for (std::size_t p = 0; p < terrain.size(); ++p) {
     const Polyline& line = terrain[p];
     const std::string where = "terrain[" + std::to_string(p) + "]";
@@ -32,6 +47,7 @@ TerrainIndex::TerrainIndex(const Terrain& terrain) : terrain_(terrain) {
       s.x_lo = std::min(s.p1.x, s.p2.x);
       s.x_hi = std::max(s.p1.x, s.p2.x);
       s.z_hi = std::max(s.p1.z, s.p2.z);
+      if (!uncertainty.empty()) s.u1 = uncertainty[p][v], s.u2 = uncertainty[p][v + 1];
       segments_.push_back(s);
     }
   }

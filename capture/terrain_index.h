@@ -19,6 +19,8 @@ struct TerrainSegment {
   bool start_owned_by_previous = false;
   double x_lo = 0.0, x_hi = 0.0;  ///< x extent
   double z_hi = 0.0;              ///< highest point
+  /// How far p1 / p2 may be off [m] (VertexUncertainty); the edge check adds it to the margin.
+  double u1 = 0.0, u2 = 0.0;
   /// Height of the segment at x (non-vertical segments), interpolated from the nearer end.
   [[nodiscard]] double zAt(double x) const {
     const double t = (x - p1.x) / (p2.x - p1.x);
@@ -30,8 +32,9 @@ struct TerrainSegment {
 class TerrainIndex {
  public:
   /// Validates and indexes a terrain. @throws Error (usage) naming the first bad polyline or
-  /// vertex: fewer than 2 vertices, or a non-finite coordinate.
-  explicit TerrainIndex(const Terrain& terrain);
+  /// vertex: fewer than 2 vertices, or a non-finite coordinate; an uncertainty list whose
+  /// shape differs from the terrain's, or a negative or non-finite uncertainty.
+  explicit TerrainIndex(const Terrain& terrain, const VertexUncertainty& uncertainty = {});
 
   [[nodiscard]] const std::vector<TerrainSegment>& segments() const { return segments_; }
   [[nodiscard]] const Terrain& terrain() const { return terrain_; }

@@ -32,6 +32,10 @@ struct State {
 using Polyline = std::vector<Point2>;
 /// Polygonal terrain: polylines separated by gaps (unknown or missing ground).
 using Terrain = std::vector<Polyline>;
+/// Per vertex of a Terrain (same shape): how far the vertex's position may be off [m], >= 0.
+/// A measured step edge carries the uncertainty of its measurement; the edge-margin check
+/// keeps footholds edge_margin away from where the edge may really be. Empty: all zero.
+using VertexUncertainty = std::vector<std::vector<double>>;
 
 /// A closed interval [lo, hi]; an infinite end is unbounded.
 struct Range {

@@ -28,6 +28,19 @@ int doMain(int argc, char** argv) {
   app.add_option("--outliers", cam.outlier_fraction, "Outlier fraction")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", cam.seed, "Random seed");
+  app.add_option("--flying", cam.tof.flying_fraction,
+                 "Time-of-flight: fraction of depth-edge pixels given a mixed range")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--haze", cam.tof.haze_fraction,
+                 "Time-of-flight: fraction of far pixels given a short low-signal return")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--dropout", cam.tof.dropout, "Fraction of pixels returned invalid")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_flag("--organized", cam.organized,
+               "One point per pixel (WIDTH x HEIGHT), invalid ones as (0, 0, 0)");
+  app.add_flag("--camera-frame", cam.camera_frame,
+               "Points in the camera's optical frame (x right, y down, z forward); the truth "
+               "file then holds the camera's pose for --pose");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -36,7 +49,13 @@ int doMain(int argc, char** argv) {
   try {
     const datasets::Scene scene = datasets::makeScene(name);
     const auto pts = datasets::renderDepth(scene, cam, place);
-    perception::savePcd(perception::PointCloud(pts), out);
+    if (cam.organized) {
+      perception::savePcd(perception::PointCloud(pts, static_cast<std::size_t>(cam.width),
+                                                 static_cast<std::size_t>(cam.height)),
+                          out);
+    } else {
+      perception::savePcd(perception::PointCloud(pts), out);
+    }
     if (!truth.empty()) {
       const perception::Vec3 com = place.toWorld(0.0, 0.0, scene.com_height);
       const perception::Vec3 origin = place.toWorld(cam.x, cam.y, cam.z);
@@ -50,6 +69,8 @@ int doMain(int argc, char** argv) {
                             {"direction", {dir.first, dir.second}},
                             {"sensor_origin", {origin.x, origin.y, origin.z}},
                             {"steps_s", scene.steps_x},
+                            {"camera_pose", datasets::cameraPose(cam, place)},
+                            {"camera_frame", cam.camera_frame},
                             {"profile", prof}};
       pipeline::writeFileAtomically(truth, doc.dump(1) + "\n");
     }

@@ -7,6 +7,7 @@
 // same exact profile h(s, 0).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -29,6 +30,18 @@ struct Scene {
 Scene makeScene(const std::string& name);
 const std::vector<std::string>& sceneNames();
 
+/// Time-of-flight artefacts (as a Kinect v2 shows them), each off at 0.
+struct TofArtifacts {
+  /// Fraction of the pixels at a depth edge (a 4-neighbour 0.1 m farther or nearer) given a
+  /// mixed range between the two surfaces ("flying pixels").
+  double flying_fraction = 0.0;
+  /// Fraction of the far pixels (true range beyond haze_range, or no return) given a short
+  /// low-signal return, uniform in [haze_min, haze_max] along the pixel's ray.
+  double haze_fraction = 0.0;
+  double haze_range = 5.0, haze_min = 0.6, haze_max = 1.4;  ///< [m]
+  double dropout = 0.0;  ///< fraction of pixels returned invalid
+};
+
 /// A pinhole depth camera in the scene's local frame, looking along +x and pitched down.
 struct DepthCamera {
   double x = -0.2, y = 0.0, z = 1.3;        ///< position [m]
@@ -38,6 +51,22 @@ struct DepthCamera {
   double max_range = 8.0;                   ///< [m]
   double range_noise = 0.004;               ///< standard deviation of the range [m]
   double outlier_fraction = 0.0;  ///< fraction of returns replaced by spurious ones in mid-air
+  std::uint64_t seed = 1;
+  TofArtifacts tof;
+  /// One point per pixel, row by row (width x height), invalid pixels as (0, 0, 0) of the
+  /// output frame: an organized cloud, as depth cameras record.
+  bool organized = false;
+  /// Points in the camera's optical frame (x right, y down, z forward) instead of the world.
+  bool camera_frame = false;
+};
+
+/// A spinning multi-beam lidar in the scene's local frame: rings of evenly spaced elevation.
+struct SpinningLidar {
+  double x = 0.0, y = 0.0, z = 1.8;           ///< position [m]
+  int rings = 32;                             ///< beams
+  double fov_lo_deg = -25.0, fov_hi_deg = 5.0;  ///< elevation of the lowest and highest beam
+  double azimuth_step_deg = 0.2;
+  double max_range = 8.0, range_noise = 0.01;  ///< [m]
   std::uint64_t seed = 1;
 };
 
@@ -50,8 +79,17 @@ struct Placement {
   [[nodiscard]] std::pair<double, double> direction() const;
 };
 
-/// Renders the scene: one point per pixel whose ray hits the ground (world frame).
+/// Renders the scene: one point per pixel whose ray hits the ground (world frame), or as
+/// cam.organized / cam.camera_frame say.
 std::vector<perception::Point3f> renderDepth(const Scene& scene, const DepthCamera& cam,
+                                             const Placement& place = {});
+
+/// The camera's optical frame in the world: x, y, z, qx, qy, qz, qw (world = R p + t), the
+/// form of --pose.
+std::array<double, 7> cameraPose(const DepthCamera& cam, const Placement& place = {});
+
+/// Renders the scene as a spinning lidar sees it (world frame, unorganized).
+std::vector<perception::Point3f> renderLidar(const Scene& scene, const SpinningLidar& lidar,
                                              const Placement& place = {});
 
 /// The exact profile h(s, 0) along the push line at spacing `step`, from s0 to s1 (NaN where

@@ -1,7 +1,7 @@
 # Clouds (PCD, PLY) and OctoMaps to the push-plane height profile. PCL and OctoMap stay in
 # this module's .cpp files; its headers expose plain types and opaque handles.
 find_package(MPI COMPONENTS C)  # Debian's PCL config needs MPI found first
-find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search)
+find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search sample_consensus segmentation)
 find_package(octomap REQUIRED)
 
 # ROS 1 bags through Debian's rosbag_storage, sensor_msgs and pcl_conversions (optional).
@@ -52,9 +52,10 @@ if(FOOTHOLDS_WITH_ROSBAG)
 endif()
 
 footholds_library(perception
-  SOURCES atomic_file.cpp options.cpp perception.cpp point_cloud.cpp push_plane.cpp stages.cpp
+  SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp perception.cpp point_cloud.cpp push_plane.cpp
+          stages.cpp
           ${FOOTHOLDS_BAG_SOURCES}
-  HEADERS atomic_file.h options.h perception.h point_cloud.h push_plane.h stages.h)
+  HEADERS atomic_file.h edges.h frames.h options.h perception.h point_cloud.h push_plane.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
   PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})

@@ -96,6 +96,8 @@ LoadedInput loadBag(const std::string& path, const BagQuery& q) {
     in.points = static_cast<std::size_t>(msg->width) * msg->height;
     in.bag_time = t;
     in.bag_message = i;
+    in.frame_id = msg->header.frame_id;
+    in.stamp = msg->header.stamp.toSec();
     found = true;
     return false;
   });

@@ -41,6 +41,13 @@ void FilterOptions::validate() const {
                     "perception.outlier_neighbors must be in [0, 1000] (got " +
                         std::to_string(outlier_neighbors) + ")");
   positive(outlier_stddev, 100.0, "perception.outlier_stddev");
+  inRange(veil_angle, 0.0, 45.0, "perception.veil_angle");
+  FOOTHOLDS_REQUIRE(min_support >= 0 && min_support <= 8,
+                    "perception.min_support must be in [0, 8] (got " +
+                        std::to_string(min_support) + ")");
+  FOOTHOLDS_REQUIRE(min_points_per_voxel >= 1 && min_points_per_voxel <= 10000,
+                    "perception.min_points_per_voxel must be in [1, 10000] (got " +
+                        std::to_string(min_points_per_voxel) + ")");
 }
 
 void OctomapOptions::validate() const {
@@ -61,9 +68,39 @@ void SliceOptions::validate() const {
   FOOTHOLDS_REQUIRE(std::isfinite(step) && step >= 1e-3 && step <= 10.0,
                     "slice.step must be in [0.001, 10] (got " + show(step) + ")");
   inRange(max_gap, 0.0, 100.0, "slice.max_gap");
+  inRange(edge_min_height, 0.005, 10.0, "slice.edge_min_height");
+  inRange(max_half_width, 0.0, 10.0, "slice.max_half_width");
+  FOOTHOLDS_REQUIRE(min_points >= 0 && min_points <= 100000000,
+                    "slice.min_points must be in [0, 1e8] (got " + std::to_string(min_points) +
+                        ")");
+}
+
+void FrameOptions::validate() const {
+  FOOTHOLDS_REQUIRE(int(pose.has_value()) + int(up.has_value()) + int(level) <= 1,
+                    "frame: give at most one of pose (--pose), up (--up) and level (--level)");
+  if (pose) {
+    double q2 = 0.0;
+    for (int i = 0; i < 7; ++i) {
+      FOOTHOLDS_REQUIRE(std::isfinite((*pose)[i]) && std::fabs((*pose)[i]) <= 1e6,
+                        "frame.pose values must be finite and within +-1e6");
+      if (i >= 3) q2 += (*pose)[i] * (*pose)[i];
+    }
+    FOOTHOLDS_REQUIRE(std::fabs(std::sqrt(q2) - 1.0) <= 1e-3,
+                      "frame.pose: the quaternion QX,QY,QZ,QW must have unit length (got " +
+                          show(std::sqrt(q2)) + ")");
+  }
+  if (up) {
+    double n2 = 0.0;
+    for (double v : *up) {
+      FOOTHOLDS_REQUIRE(std::isfinite(v) && std::fabs(v) <= 1e6, "frame.up must be finite");
+      n2 += v * v;
+    }
+    FOOTHOLDS_REQUIRE(n2 > 1e-12, "frame.up must not be the zero vector");
+  }
 }
 
 void PerceptionOptions::validate() const {
+  frame.validate();
   filter.validate();
   octomap.validate();
   slice.validate();

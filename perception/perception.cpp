@@ -1,6 +1,7 @@
 #include "perception/perception.h"
 
 #include <chrono>
+#include <cstdio>
 
 namespace footholds::perception {
 namespace {
@@ -13,7 +14,8 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
-                               const PerceptionOptions& options, const std::string& save_octomap, const BagQuery* bag) {
+                               const PerceptionOptions& options, const std::string& save_octomap,
+                               const BagQuery* bag) {
   options.validate();
   const auto t0 = std::chrono::steady_clock::now();
   const LoadedInput in = loadInput(path, bag);
@@ -32,25 +34,74 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
   r.points = in.points;
   r.bag_time = in.bag_time;
   r.bag_message = in.bag_message;
+  r.frame_id = in.frame_id;
+  r.stamp = in.stamp;
+  SliceOptions slice = options.slice;
   auto t0 = std::chrono::steady_clock::now();
   if (in.cloud) {
+    const FilterOptions& f = options.filter;
     r.input = in.cloud;
+    r.world = cloudToWorld(*in.cloud, options.frame, in.viewpoint, f.drop_zero_points, &r.frame);
+    if (r.frame.source == "none") {
+      // Nothing says the cloud is z-up: check that its ground is.
+      r.frame.ground_tilt_deg = dominantPlaneTilt(*r.world);
+      if (r.frame.ground_tilt_deg && *r.frame.ground_tilt_deg > 5.0) {
+        char b[256];
+        std::snprintf(b, sizeof b,
+                      "the cloud's dominant plane is %.1f deg from horizontal and no frame was "
+                      "given: if the cloud is not z-up, give --pose, --up or --level",
+                      *r.frame.ground_tilt_deg);
+        r.warnings.emplace_back(b);
+      }
+    }
+    checkComAboveGround(*r.world, plane, f.crop_depth);
+    r.sensor_origin = sensor_origin;
+    if (!r.sensor_origin && (r.frame.source == "pose" || r.frame.source == "viewpoint"))
+      r.sensor_origin = r.frame.origin();
+    r.timings.frame_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    r.filtered = filterCloud(*in.cloud, plane, options.filter, options.slice, &r.counts);
+    // A sparse strip is widened (doubled) until it holds min_points, up to max_half_width.
+    r.strip_points = countStripPoints(*r.world, plane, f, slice.half_width);
+    while (r.strip_points < static_cast<std::size_t>(slice.min_points) &&
+           slice.half_width < slice.max_half_width) {
+      slice.half_width = std::min(2.0 * slice.half_width, slice.max_half_width);
+      r.strip_points = countStripPoints(*r.world, plane, f, slice.half_width);
+    }
+    if (slice.half_width != options.slice.half_width) {
+      char b[256];
+      std::snprintf(b, sizeof b,
+                    "sparse cloud: the slice strip was widened from %.3f to %.3f m "
+                    "(slice.max_half_width) to hold %zu points",
+                    options.slice.half_width, slice.half_width, r.strip_points);
+      r.warnings.emplace_back(b);
+    }
+    const Vec3 view = r.sensor_origin.value_or(r.frame.origin());
+    PointCloud cropped;
+    r.filtered = filterCloud(*r.world, plane, f, slice, &r.counts, view, &cropped);
+    r.cropped = cropped;
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    const RayClip clip{&plane, &options.filter, &options.slice};
-    r.map = buildOccupancyMap(*r.filtered, sensor_origin, options.octomap, &r.ray_casting,
+    const RayClip clip{&plane, &options.filter, &slice};
+    r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
                               options.filter.crop ? &clip : nullptr);
     r.timings.octomap_ms = msSince(t0);
   } else {
     r.map = in.map;
   }
+  r.half_width = slice.half_width;
   r.map_leaves = r.map->leafCount();
   t0 = std::chrono::steady_clock::now();
-  r.profile = sliceProfile(*r.map, r.filtered ? &*r.filtered : nullptr, plane, options.filter,
-                           options.slice);
+  r.profile = sliceProfile(*r.map, r.cropped ? &*r.cropped : nullptr, plane, options.filter, slice);
   r.timings.slice_ms = msSince(t0);
+  if (r.profile.sampleCount() < 2 && in.cloud) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "no terrain in the push plane: %zu points within %.3f m of it; widen the strip "
+                  "(slice.max_half_width, slice.min_points), join sparser samples "
+                  "(slice.max_gap = %.3f m) or check --com and --vel",
+                  r.strip_points, slice.half_width, slice.max_gap);
+    r.warnings.emplace_back(b);
+  }
   return r;
 }
 

@@ -4,7 +4,9 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "perception/frames.h"
 #include "perception/options.h"
 #include "perception/point_cloud.h"
 #include "perception/push_plane.h"
@@ -14,7 +16,7 @@
 namespace footholds::perception {
 
 struct PerceptionTimings {
-  double load_ms = 0.0, filter_ms = 0.0, octomap_ms = 0.0, slice_ms = 0.0;
+  double load_ms = 0.0, frame_ms = 0.0, filter_ms = 0.0, octomap_ms = 0.0, slice_ms = 0.0;
 };
 
 struct PerceptionResult {
@@ -23,11 +25,22 @@ struct PerceptionResult {
   std::size_t points = 0;      ///< points in the file (0 for a map)
   std::optional<double> bag_time;          ///< a bag message's time since the bag's start
   std::optional<std::size_t> bag_message;  ///< its index on the topic
+  std::string frame_id;                    ///< a bag message's frame_id
+  std::optional<double> stamp;             ///< ... and its stamp [s]
+  FrameInfo frame;             ///< how the cloud was put into the world frame
+  std::optional<Vec3> sensor_origin;  ///< used for ray casting (given, or the pose's origin)
+  double half_width = 0.0;     ///< the strip half-width used (widened for sparse clouds)
+  std::size_t strip_points = 0;  ///< points in that strip
+  /// Problems worth a look (a tilted cloud without a frame option, a sparse strip):
+  /// `footholds: warning: ...` lines and footholds.json `warnings`.
+  std::vector<std::string> warnings;
   FilterCounts counts;         ///< filter counts (zeros for a map input)
   bool ray_casting = false;    ///< whether free space was carved from a sensor origin
   std::size_t map_leaves = 0;  ///< leaves of the occupancy map
   PerceptionTimings timings;
   std::optional<PointCloud> input;     ///< the cloud as loaded (not for a map input)
+  std::optional<PointCloud> world;     ///< the cloud in the world frame (not for a map input)
+  std::optional<PointCloud> cropped;   ///< the corridor's points that placed the edges
   std::optional<PointCloud> filtered;  ///< the points that were fused (not for a map input)
   std::optional<OccupancyMap> map;
 };

@@ -54,7 +54,10 @@ Timed runOnce(const Case& c, const PerceptionOptions& opt) {
   std::optional<perception::LoadedInput> in;
   t.load = timeMs([&] { in = perception::loadInput(c.path); });
   std::optional<perception::PointCloud> f;
-  t.filter = timeMs([&] { f = perception::filterCloud(*in->cloud, plane, opt.filter, opt.slice); });
+  perception::PointCloud cropped;
+  t.filter = timeMs([&] {
+    f = perception::filterCloud(*in->cloud, plane, opt.filter, opt.slice, nullptr, {}, &cropped);
+  });
   std::optional<perception::OccupancyMap> map;
   const perception::RayClip clip{&plane, &opt.filter, &opt.slice};
   t.octomap = timeMs([&] {
@@ -62,7 +65,7 @@ Timed runOnce(const Case& c, const PerceptionOptions& opt) {
                                         opt.filter.crop ? &clip : nullptr);
   });
   t.slice = timeMs(
-      [&] { t.profile = perception::sliceProfile(*map, &*f, plane, opt.filter, opt.slice); });
+      [&] { t.profile = perception::sliceProfile(*map, &cropped, plane, opt.filter, opt.slice); });
   t.fused = f->size();
   t.points = in->points;
   return t;

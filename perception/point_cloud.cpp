@@ -261,6 +261,13 @@ LoadedInput loadPcd(const std::string& path) {
   in.format = "pcd";
   in.points = declared;
   in.cloud = fromBlob(path, blob);
+  if (std::isfinite(origin[0]) && std::isfinite(origin[1]) && std::isfinite(origin[2]) &&
+      std::isfinite(orientation.x()) && std::isfinite(orientation.y()) &&
+      std::isfinite(orientation.z()) && std::isfinite(orientation.w()) &&
+      orientation.norm() > 0.5f)
+    in.viewpoint = std::array<double, 7>{origin[0],        origin[1],        origin[2],
+                                         orientation.x(), orientation.y(), orientation.z(),
+                                         orientation.w()};
   return in;
 }
 
@@ -406,6 +413,18 @@ PointCloud::PointCloud(const std::vector<Point3f>& points) : impl_(std::make_sha
   impl_->cloud->reserve(points.size());
   for (const Point3f& p : points) impl_->cloud->push_back(pcl::PointXYZ(p.x, p.y, p.z));
 }
+
+PointCloud::PointCloud(const std::vector<Point3f>& points, std::size_t width, std::size_t height)
+    : PointCloud(points) {
+  FOOTHOLDS_REQUIRE(width * height == points.size() && width > 0,
+                    "an organized cloud needs width x height points");
+  impl_->cloud->width = static_cast<std::uint32_t>(width);
+  impl_->cloud->height = static_cast<std::uint32_t>(height);
+  impl_->cloud->is_dense = false;
+}
+
+std::size_t PointCloud::width() const { return impl_->cloud->width; }
+std::size_t PointCloud::height() const { return impl_->cloud->height; }
 
 std::size_t PointCloud::size() const { return impl_->cloud->size(); }
 

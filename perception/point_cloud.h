@@ -2,6 +2,7 @@
 // PCL and OctoMap types (which stay inside perception's .cpp files), plus loading.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -21,6 +22,12 @@ class PointCloud {
  public:
   PointCloud();
   explicit PointCloud(const std::vector<Point3f>& points);
+  /// An organized cloud: width x height points, row by row. @throws Error (usage) when the
+  /// sizes disagree.
+  PointCloud(const std::vector<Point3f>& points, std::size_t width, std::size_t height);
+  /// Its image layout: height 1 for an unorganized cloud.
+  [[nodiscard]] std::size_t width() const;
+  [[nodiscard]] std::size_t height() const;
   [[nodiscard]] std::size_t size() const;
   [[nodiscard]] bool empty() const { return size() == 0; }
   [[nodiscard]] Point3f at(std::size_t i) const;
@@ -64,6 +71,10 @@ struct LoadedInput {
   std::optional<OccupancyMap> map;
   std::optional<double> bag_time;         ///< the message's time since the bag's start [s]
   std::optional<std::size_t> bag_message;  ///< its index on the topic
+  std::string frame_id;                    ///< a bag message's header.frame_id
+  std::optional<double> stamp;             ///< ... and its header.stamp [s since the epoch]
+  /// A PCD's VIEWPOINT as x, y, z, qx, qy, qz, qw (the pose of its frame in the world).
+  std::optional<std::array<double, 7>> viewpoint;
 };
 
 /// Which message of a ROS 1 bag: on `topic`, the `message`-th, or the one nearest to `time`

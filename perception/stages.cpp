@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 #include <vector>
 
 #include "capture/error.h"
 #include "perception/detail/impl.h"
+#include "perception/edges.h"
 
 namespace footholds::perception {
 namespace {
@@ -38,21 +40,144 @@ std::pair<long, long> binRange(const FilterOptions& f, const SliceOptions& slice
           static_cast<long>(std::floor(f.crop_radius / slice.step + 1e-9))};
 }
 
+/// Organized clouds: whether pixel i survives the image-neighbour test (see filterCloud).
+class NeighbourTest {
+ public:
+  NeighbourTest(const PclCloud& c, const FilterOptions& f, const Vec3& o)
+      : c_(c),
+        w_(static_cast<long>(c.width)),
+        h_(static_cast<long>(c.height)),
+        cos_veil_(std::cos(f.veil_angle * 3.14159265358979323846 / 180.0)),
+        support_(f.min_support),
+        ox_(o.x),
+        oy_(o.y),
+        oz_(o.z) {}
+
+  [[nodiscard]] bool keep(std::size_t i) const {
+    const long u = static_cast<long>(i) % w_, v = static_cast<long>(i) / w_;
+    const pcl::PointXYZ& p = c_[i];
+    double rx = p.x - ox_, ry = p.y - oy_, rz = p.z - oz_;
+    const double rn = std::sqrt(rx * rx + ry * ry + rz * rz);
+    if (!(rn > 0.0)) return false;
+    rx /= rn, ry /= rn, rz /= rn;
+    // Neighbours in the order (-1,-1) (0,-1) (1,-1) (-1,0) | (1,0) (-1,1) (0,1) (1,1):
+    // index n and 7 - n are opposite.
+    static constexpr int kDu[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
+    static constexpr int kDv[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+    int veil[8];
+    int support = 0;
+    for (int n = 0; n < 8; ++n) {
+      veil[n] = -1;  // no neighbour
+      const long uu = u + kDu[n], vv = v + kDv[n];
+      if (uu < 0 || vv < 0 || uu >= w_ || vv >= h_) continue;
+      const pcl::PointXYZ& q = c_[static_cast<std::size_t>(vv * w_ + uu)];
+      if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) continue;
+      const double dx = q.x - p.x, dy = q.y - p.y, dz = q.z - p.z;
+      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const bool on_ray = d > 0.0 && std::fabs(dx * rx + dy * ry + dz * rz) > cos_veil_ * d;
+      veil[n] = on_ray ? 1 : 0;
+      support += on_ray ? 0 : 1;
+    }
+    if (support < support_) return false;
+    for (int n = 0; n < 4; ++n)
+      if (veil[n] == 1 && veil[7 - n] == 1) return false;  // hangs between two surfaces
+    return true;
+  }
+
+ private:
+  const PclCloud& c_;
+  long w_, h_;
+  double cos_veil_;
+  int support_;
+  double ox_, oy_, oz_;
+};
+
+/// The crop corridor as a point test in push-plane coordinates (the box filterCloud keeps).
+struct CorridorTest {
+  const PushPlane& plane;
+  double s0, s1, l, z0, z1;
+  [[nodiscard]] bool inside(const pcl::PointXYZ& p) const {
+    const double s = plane.s(p.x, p.y), lat = plane.lateral(p.x, p.y), z = p.z - plane.com().z;
+    return s >= s0 && s <= s1 && std::fabs(lat) <= l && z >= z0 && z <= z1;
+  }
+};
+
 }  // namespace
 
+void throwComBelow(double surface_z, double com_z) {
+  char b[200];
+  std::snprintf(b, sizeof b,
+                "--com is below the terrain: the recorded surface above it reaches z = %.3f m, "
+                "the CoM is at z = %.3f m, and nothing supports it from below",
+                surface_z, com_z);
+  throw Error(ErrorKind::kUsage, b);
+}
+
+void checkComAboveGround(const PointCloud& world, const PushPlane& plane, double depth) {
+  const Vec3& c = plane.com();
+  double above = -1e300;
+  bool below = false;
+  for (const pcl::PointXYZ& q : *world.impl().cloud) {
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
+    const double dx = q.x - c.x, dy = q.y - c.y;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 <= 0.01 && q.z > c.z && q.z <= c.z + 1.0) above = std::max(above, double{q.z});
+    if (d2 <= 0.0225 && q.z <= c.z && q.z >= c.z - depth) below = true;
+  }
+  if (above > -1e300 && !below) throwComBelow(above, c.z);
+}
+
+std::size_t countStripPoints(const PointCloud& cloud, const PushPlane& plane,
+                             const FilterOptions& f, double half_width) {
+  const CorridorTest box{plane, -f.crop_behind, f.crop_radius, half_width, -f.crop_depth, 0.0};
+  std::size_t n = 0;
+  for (const pcl::PointXYZ& p : *cloud.impl().cloud)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && box.inside(p)) ++n;
+  return n;
+}
+
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
-                       const SliceOptions& slice, FilterCounts* counts) {
+                       const SliceOptions& slice, FilterCounts* counts, const Vec3& view_origin,
+                       PointCloud* cropped) {
   FilterCounts c;
   const PclCloud& src = *in.impl().cloud;
   c.input = src.size();
   PclCloud::Ptr cur(new PclCloud);
   cur->reserve(src.size());
-  for (const pcl::PointXYZ& p : src)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) cur->push_back(p);
+  for (const pcl::PointXYZ& p : src) {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
+    if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) {
+      ++c.zero_points;
+      continue;
+    }
+    cur->push_back(p);
+  }
   c.finite = cur->size();
   if (cur->empty()) throw Error(ErrorKind::kInput, "the cloud has no finite point");
 
-  if (f.crop) {
+  const bool organized = src.height > 1 && src.width > 1 &&
+                         static_cast<std::size_t>(src.width) * src.height == src.size();
+  if (organized && f.flying_pixels) {
+    // The image-neighbour test needs the layout: run it on the source, only for the points
+    // the crop keeps.
+    const auto m = f.crop_margin;
+    const CorridorTest box{
+        plane, -f.crop_behind - m, f.crop_radius + m, slice.half_width + m, -f.crop_depth - m, m};
+    const NeighbourTest test(src, f, view_origin);
+    PclCloud::Ptr out(new PclCloud);
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      const pcl::PointXYZ& p = src[i];
+      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
+      if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) continue;
+      if (f.crop && !box.inside(p)) continue;
+      if (!test.keep(i)) {
+        ++c.flying_pixels;
+        continue;
+      }
+      out->push_back(p);
+    }
+    cur = out;
+  } else if (f.crop) {
     // The corridor reaches crop_margin beyond the slice range on every side, so that no
     // voxel-grid leaf the slice uses straddles the crop: cropping then leaves the profile
     // unchanged (up to float rounding of the voxel centroids).
@@ -75,10 +200,13 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
                                        std::to_string(f.crop_depth) +
                                        " m below it): check --com and --vel");
   }
+  if (cropped) *cropped = wrap(cur);
   if (f.voxel_size > 0.0) {
     pcl::VoxelGrid<pcl::PointXYZ> grid;
     const auto leaf = static_cast<float>(f.voxel_size);
     grid.setLeafSize(leaf, leaf, leaf);
+    if (f.min_points_per_voxel > 1)
+      grid.setMinimumPointsNumberPerVoxel(static_cast<unsigned>(f.min_points_per_voxel));
     grid.setInputCloud(cur);
     PclCloud::Ptr out(new PclCloud);
     grid.filter(*out);
@@ -302,16 +430,33 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
     }
   }
 
-  terrain2d::HeightProfile profile;
-  double last_s = kNegInf;
+  std::vector<capture::Point2> observed;
   for (long k = kmin; k <= kmax; ++k) {
     const double zk = z[static_cast<std::size_t>(k - kmin)];
-    if (zk == kNegInf) continue;
-    const double s = static_cast<double>(k) * step;
-    if (profile.runs.empty() || s - last_s > slice.max_gap + 1e-9) profile.runs.emplace_back();
-    profile.runs.back().push_back({s, zk});
-    last_s = s;
+    if (zk != kNegInf) observed.push_back({static_cast<double>(k) * step, zk});
   }
+  // The strip's own points place the steps and the ends of the surfaces.
+  std::vector<capture::Point2> strip;
+  if (points && slice.edges) {
+    for (const pcl::PointXYZ& p : *points->impl().cloud) {
+      if (std::fabs(plane.lateral(p.x, p.y)) > hw || p.z > z_hi || p.z < z_lo) continue;
+      const double s = plane.s(p.x, p.y);
+      // The slice range and one step beyond (inside the crop margin: the same points with
+      // and without the crop).
+      if (s < -f.crop_behind - step || s > f.crop_radius + step) continue;
+      strip.push_back({s, p.z});
+    }
+    std::sort(strip.begin(), strip.end(),
+              [](const capture::Point2& a, const capture::Point2& b) { return a.x < b.x; });
+  }
+  EdgeParams ep;
+  ep.step = step;
+  ep.resolution = res;
+  ep.max_gap = slice.max_gap;
+  ep.min_height = slice.edge_min_height;
+  ep.s_min = static_cast<double>(kmin) * step;
+  ep.s_max = static_cast<double>(kmax) * step;
+  terrain2d::HeightProfile profile = refineEdges(observed, strip, ep);
   return profile;
 }
 

@@ -15,7 +15,9 @@ namespace footholds::perception {
 /// Points left after each filtering step.
 struct FilterCounts {
   std::size_t input = 0;
-  std::size_t finite = 0;     ///< after dropping NaN / Inf
+  std::size_t zero_points = 0;  ///< invalid (0, 0, 0) returns dropped (before `finite`)
+  std::size_t finite = 0;     ///< after dropping NaN / Inf (and the invalid returns)
+  std::size_t flying_pixels = 0;  ///< organized clouds: mixed pixels, haze, isolated returns dropped
   std::size_t cropped = 0;    ///< after cropping to the push-plane corridor
   std::size_t voxelized = 0;  ///< after the voxel grid
   std::size_t inliers = 0;    ///< after statistical outlier removal
@@ -24,10 +26,26 @@ struct FilterCounts {
 /// Drops non-finite points, crops to the corridor around the push plane (from crop_behind
 /// behind to crop_radius ahead, slice.half_width to each side, from crop_depth below the CoM
 /// up to the CoM, all widened by crop_margin), then applies the voxel grid and outlier
-/// removal (PCL).
+/// removal (PCL). On an organized cloud (height > 1) with flying_pixels on, pixels are also
+/// dropped that hang between two surfaces along the line of sight from `view_origin` (mixed
+/// pixels at depth edges) or have fewer than min_support image neighbours on their own
+/// surface (haze, isolated returns). `cropped`: the corridor's points before the voxel grid
+/// (the points that place edges).
 /// @throws Error (input) when no finite point is left, or none in the corridor.
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
-                       const SliceOptions& slice, FilterCounts* counts = nullptr);
+                       const SliceOptions& slice, FilterCounts* counts = nullptr,
+                       const Vec3& view_origin = {}, PointCloud* cropped = nullptr);
+
+/// A CoM inside or under the ground is a bad --com: the recorded surface lies just above it
+/// in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below
+/// (within 0.15 m horizontally, down to `depth`). @throws Error (usage) saying so.
+void checkComAboveGround(const PointCloud& world, const PushPlane& plane, double depth);
+[[noreturn]] void throwComBelow(double surface_z, double com_z);
+
+/// Points of the cloud in the strip |lateral| <= half_width, over the slice range and from
+/// crop_depth below the CoM up to it (how dense the strip is, before choosing its width).
+std::size_t countStripPoints(const PointCloud& cloud, const PushPlane& plane,
+                             const FilterOptions& f, double half_width);
 
 /// Limits ray casting to the corridor that filterCloud crops to (see buildOccupancyMap).
 struct RayClip {
@@ -49,6 +67,8 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
 /// highest occupied voxel below the CoM inside the strip (|lateral| <= half_width), its height
 /// refined to the median of `points` inside that voxel layer when points are given. Runs split
 /// where nothing occupied was seen for longer than max_gap.
+/// With slice.edges and points, every step and surface end is then placed from the points
+/// (perception/edges.h).
 terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud* points,
                                       const PushPlane& plane, const FilterOptions& f,
                                       const SliceOptions& slice);

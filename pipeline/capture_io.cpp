@@ -104,7 +104,8 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   const Reader rd(source);
   if (!doc.is_object()) rd.malformed("the document", "must be a JSON object");
   rd.onlyKeys(doc, "",
-              {"gravity", "state", "terrain", "resolution", "limits", "shooting", "method"});
+              {"gravity", "state", "terrain", "vertex_uncertainty", "resolution", "limits",
+               "shooting", "method"});
   CaptureProblem p;
   capture::CaptureOptions& o = p.options;
   if (auto g = rd.optionalNumber(doc, "gravity", "")) o.gravity = *g;
@@ -132,6 +133,18 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
     p.terrain.push_back(std::move(poly));
   }
 
+  if (doc.contains("vertex_uncertainty") && !doc.at("vertex_uncertainty").is_null()) {
+    const json& vu = doc.at("vertex_uncertainty");
+    if (!vu.is_array()) rd.malformed("vertex_uncertainty", "must be a list of lists (as terrain)");
+    for (std::size_t i = 0; i < vu.size(); ++i) {
+      const std::string name = "vertex_uncertainty[" + std::to_string(i) + "]";
+      if (!vu[i].is_array()) rd.malformed(name, "must be a list of numbers");
+      std::vector<double> line;
+      for (std::size_t j = 0; j < vu[i].size(); ++j)
+        line.push_back(rd.number(vu[i][j], name + "[" + std::to_string(j) + "]"));
+      p.vertex_uncertainty.push_back(std::move(line));
+    }
+  }
   if (auto r = rd.optionalNumber(doc, "resolution", "")) o.resolution = *r;
   if (doc.contains("method") && !doc.at("method").is_null()) {
     if (!doc.at("method").is_string()) rd.malformed("method", "must be a string");
@@ -177,7 +190,7 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   try {
     o.validate();
     capture::validateState(p.state);
-    const capture::TerrainIndex check(p.terrain);
+    const capture::TerrainIndex check(p.terrain, p.vertex_uncertainty);
   } catch (const Error& e) {
     throw Error(e.kind(), source + ": " + e.what());
   }
@@ -189,7 +202,7 @@ CaptureProblem loadCaptureProblem(const std::string& path) {
 }
 
 CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRequest& request) {
-  const capture::TerrainIndex index(problem.terrain);
+  const capture::TerrainIndex index(problem.terrain, problem.vertex_uncertainty);
   CaptureReport r;
   capture::enumerateCandidates(index, problem.state, problem.options, r.candidates);
   r.straight_path = capture::firstCapturePoint(index, problem.state, 0.0, problem.options);

@@ -15,6 +15,8 @@ namespace footholds::pipeline {
 struct CaptureProblem {
   capture::State state;
   capture::Terrain terrain;
+  /// Optional, the terrain's shape: how far each vertex may be off [m] (the edge check uses it).
+  capture::VertexUncertainty vertex_uncertainty;
   capture::CaptureOptions options;  ///< gravity, resolution, limits, shooting, method
 };
 

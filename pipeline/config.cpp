@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -86,6 +87,28 @@ class Section {
       fail(full(key), "must be a number or null");
     }
     out = d;
+  }
+  /// A list of exactly N numbers, or null = not given.
+  template <std::size_t N>
+  void numbers(const char* key, std::size_t n, std::optional<std::array<double, N>>& out) {
+    if (!has(key)) return;
+    const YAML::Node v = take(key);
+    if (v.IsNull()) {
+      out.reset();
+      return;
+    }
+    if (!v.IsSequence() || v.size() != n)
+      fail(full(key), "must be a list of " + std::to_string(n) + " numbers or null");
+    std::array<double, N> a{};
+    for (std::size_t i = 0; i < n; ++i) {
+      try {
+        a[i] = v[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(full(key), "must be a list of " + std::to_string(n) + " numbers");
+      }
+      if (!std::isfinite(a[i])) fail(full(key), "must be finite");
+    }
+    out = a;
   }
   Section sub(const char* key) { return Section(take(key), full(key), source_); }
   /// A key that is present with a value (null means: keep the default).
@@ -173,6 +196,14 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
   Config c;
   Section top(root, "", source);
   {
+    Section s = top.sub("frame");
+    perception::FrameOptions& fr = c.perception.frame;
+    s.numbers("pose", 7, fr.pose);
+    s.numbers("up", 3, fr.up);
+    s.boolean("level", fr.level);
+    s.done();
+  }
+  {
     Section s = top.sub("perception");
     perception::FilterOptions& f = c.perception.filter;
     s.number("crop_radius", f.crop_radius);
@@ -183,6 +214,11 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.number("voxel_size", f.voxel_size);
     s.integer("outlier_neighbors", f.outlier_neighbors);
     s.number("outlier_stddev", f.outlier_stddev);
+    s.boolean("drop_zero_points", f.drop_zero_points);
+    s.boolean("flying_pixels", f.flying_pixels);
+    s.number("veil_angle", f.veil_angle);
+    s.integer("min_support", f.min_support);
+    s.integer("min_points_per_voxel", f.min_points_per_voxel);
     s.done();
   }
   {
@@ -203,6 +239,10 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.number("half_width", o.half_width);
     s.number("step", o.step);
     s.number("max_gap", o.max_gap);
+    s.boolean("edges", o.edges);
+    s.number("edge_min_height", o.edge_min_height);
+    s.number("max_half_width", o.max_half_width);
+    s.integer("min_points", o.min_points);
     s.done();
   }
   {
@@ -269,6 +309,14 @@ std::string defaultConfigYaml() {
   return R"(# footholds configuration: every key is optional; these are the defaults.
 # Lengths in metres, angles in degrees.
 
+frame:                   # the cloud's frame (at most one of pose, up, level; null = not given)
+  pose: null             # [x, y, z, qx, qy, qz, qw]: the cloud's frame in the z-up world
+                         # (world = R p + t); the sensor is at (x, y, z) unless --sensor-origin
+  up: null               # [x, y, z]: the up direction in the cloud's frame (e.g. from an IMU);
+                         # the world is the cloud's frame rotated to make it +z
+  level: false           # level the cloud by its dominant plane (sample consensus)
+                         # with none of these, a PCD VIEWPOINT other than the identity is the pose
+
 perception:              # filtering of the recorded cloud (PCL)
   crop: true             # crop to the region that matters (false: use the whole cloud)
   crop_radius: 4.0       # keep points up to this far ahead of the CoM along the push
@@ -278,6 +326,12 @@ perception:              # filtering of the recorded cloud (PCL)
   voxel_size: 0.02       # voxel-grid leaf; 0 turns the voxel grid off
   outlier_neighbors: 20  # statistical outlier removal: neighbours (mean K); 0 turns it off
   outlier_stddev: 2.0    # ... and the standard-deviation multiplier
+  drop_zero_points: true # returns at exactly (0, 0, 0) of the cloud's frame are invalid markers
+  flying_pixels: true    # organized clouds (HEIGHT > 1): drop mixed pixels at depth edges,
+                         # low-signal haze and isolated returns, from the image neighbours
+  veil_angle: 6.0        # ... a neighbour this close (deg) to the line of sight is a depth jump
+  min_support: 2         # ... a pixel needs this many of its 8 neighbours on its own surface
+  min_points_per_voxel: 1  # voxel-grid leaves with fewer points are dropped (sparse haze)
 
 octomap:                 # fusion into an OctoMap
   resolution: 0.02       # voxel edge
@@ -292,6 +346,10 @@ slice:                   # the height profile along the push plane
   half_width: 0.05       # strip half-width across the plane
   step: 0.02             # sample spacing along the plane
   max_gap: 0.06          # longer stretches with nothing occupied split the profile
+  edges: true            # place steps and surface ends from the points (below the bin size)
+  edge_min_height: 0.04  # a height change at least this large is a step (a vertical riser)
+  max_half_width: 0.25   # sparse clouds: the strip is widened (doubled) up to this half-width
+  min_points: 200        # ... while it holds fewer points than this
 
 terrain:                 # polygonal terrain from the profile (CGAL)
   tolerance: 0.01        # maximum deviation of every sample from its polyline

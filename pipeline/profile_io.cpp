@@ -21,8 +21,24 @@ std::string profileJson(const perception::PushPlane& plane, const perception::Pe
     runs.push_back(std::move(jr));
   }
   doc["runs"] = std::move(runs);
+  if (!r.profile.steps.empty()) {
+    json steps = json::array();
+    for (const auto& list : r.profile.steps) {
+      json js = json::array();
+      for (const terrain2d::ProfileStep& st : list)
+        js.push_back({{"s", st.s},
+                      {"z_before", st.z_before},
+                      {"z_after", st.z_after},
+                      {"uncertainty", st.uncertainty}});
+      steps.push_back(std::move(js));
+    }
+    doc["steps"] = std::move(steps);
+    doc["end_uncertainty"] = r.profile.end_uncertainty;
+  }
+  if (!r.warnings.empty()) doc["warnings"] = r.warnings;
   doc["input"] = inputJson(r, cloud);
   doc["timings_ms"] = {{"load", r.timings.load_ms},
+                       {"frame", r.timings.frame_ms},
                        {"filter", r.timings.filter_ms},
                        {"octomap", r.timings.octomap_ms},
                        {"slice", r.timings.slice_ms}};
@@ -54,6 +70,46 @@ terrain2d::HeightProfile parseProfileJson(const std::string& text, const std::st
       run.push_back({s, z});
     }
     p.runs.push_back(std::move(run));
+  }
+  auto number = [&](const json& v, const std::string& name) {
+    if (!v.is_number()) throw Error(ErrorKind::kInput, name + " must be a number");
+    return v.get<double>();
+  };
+  if (doc.contains("steps") && !doc["steps"].is_null()) {
+    const json& steps = doc["steps"];
+    if (!steps.is_array() || steps.size() != p.runs.size())
+      throw Error(ErrorKind::kInput, source + ": steps must be one list per run");
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      const std::string name = source + ": steps[" + std::to_string(i) + "]";
+      if (!steps[i].is_array()) throw Error(ErrorKind::kInput, name + " must be a list");
+      std::vector<terrain2d::ProfileStep> list;
+      for (std::size_t j = 0; j < steps[i].size(); ++j) {
+        const json& st = steps[i][j];
+        const std::string sn = name + "[" + std::to_string(j) + "]";
+        if (!st.is_object() || !st.contains("s") || !st.contains("z_before") ||
+            !st.contains("z_after"))
+          throw Error(ErrorKind::kInput, sn + " must be {s, z_before, z_after, uncertainty}");
+        terrain2d::ProfileStep ps;
+        ps.s = number(st["s"], sn + ".s");
+        ps.z_before = number(st["z_before"], sn + ".z_before");
+        ps.z_after = number(st["z_after"], sn + ".z_after");
+        if (st.contains("uncertainty"))
+          ps.uncertainty = number(st["uncertainty"], sn + ".uncertainty");
+        list.push_back(ps);
+      }
+      p.steps.push_back(std::move(list));
+    }
+  }
+  if (doc.contains("end_uncertainty") && !doc["end_uncertainty"].is_null()) {
+    const json& eu = doc["end_uncertainty"];
+    if (!eu.is_array() || eu.size() != p.runs.size())
+      throw Error(ErrorKind::kInput, source + ": end_uncertainty must be one pair per run");
+    for (std::size_t i = 0; i < eu.size(); ++i) {
+      const std::string name = source + ": end_uncertainty[" + std::to_string(i) + "]";
+      if (!eu[i].is_array() || eu[i].size() != 2)
+        throw Error(ErrorKind::kInput, name + " must be [start, end]");
+      p.end_uncertainty.push_back({number(eu[i][0], name + "[0]"), number(eu[i][1], name + "[1]")});
+    }
   }
   return p;
 }

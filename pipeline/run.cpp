@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <future>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <system_error>
 
 #include "capture/error.h"
@@ -31,33 +32,42 @@ std::string show(double v) {
 /// A CoM inside or under the ground is a bad --com: the recorded surface lies just above it
 /// in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below
 /// (within 0.15 m horizontally, down to crop_depth).
-void checkComAboveTerrain(const perception::LoadedInput& in, const perception::PushPlane& plane,
-                          double depth) {
+/// A CoM inside or under the ground is a bad --com (an occupancy map given as input; clouds
+/// are checked by the perception, perception::checkComAboveGround).
+void checkComAboveMap(const perception::PerceptionResult& p, const perception::PushPlane& plane,
+                      double depth) {
+  if (p.world || !p.map) return;
   const perception::Vec3& c = plane.com();
   double above = -1e300;
   bool below = false;
-  if (in.cloud) {
-    for (const perception::Point3f& p : in.cloud->points()) {
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-      const double d = std::hypot(p.x - c.x, p.y - c.y);
-      if (d <= 0.1 && p.z > c.z && p.z <= c.z + 1.0)
-        above = std::max(above, static_cast<double>(p.z));
-      if (d <= 0.15 && p.z <= c.z && p.z >= c.z - depth) below = true;
+  const double res = p.map->resolution();
+  for (double dz = res; dz <= 1.0; dz += res)
+    if (p.map->occupied(c.x, c.y, c.z + dz)) above = std::max(above, c.z + dz);
+  for (double dz = 0.0; dz <= depth && !below; dz += res)
+    below = p.map->occupied(c.x, c.y, c.z - dz);
+  if (above > -1e300 && !below) perception::throwComBelow(above, c.z);
+}
+
+/// A sensor origin below the ground under it (or below all the ground seen) is most likely
+/// a wrong --sensor-origin or frame.
+std::optional<std::string> sensorBelowTerrain(const perception::PerceptionResult& p,
+                                              const perception::PushPlane& plane) {
+  if (!p.sensor_origin) return std::nullopt;
+  const perception::Vec3& o = *p.sensor_origin;
+  const double so = plane.s(o.x, o.y);
+  double lowest = 1e300, under = -1e300;
+  for (const auto& run : p.profile.runs)
+    for (const capture::Point2& q : run) {
+      lowest = std::min(lowest, q.z);
+      if (std::fabs(q.x - so) <= 0.1 && std::fabs(plane.lateral(o.x, o.y)) <= 0.5)
+        under = std::max(under, q.z);
     }
-  } else if (in.map) {
-    const double res = in.map->resolution();
-    for (double dz = res; dz <= 1.0; dz += res)
-      if (in.map->occupied(c.x, c.y, c.z + dz)) above = std::max(above, c.z + dz);
-    for (double dz = 0.0; dz <= depth && !below; dz += res)
-      below = in.map->occupied(c.x, c.y, c.z - dz);
-  }
-  if (above > -1e300 && !below) {
-    throw Error(ErrorKind::kUsage,
-                "--com is below the terrain: the recorded surface above it "
-                "reaches z = " +
-                    show(above) + " m, the CoM is at z = " + show(c.z) +
-                    " m, and nothing supports it from below");
-  }
+  if (lowest == 1e300) return std::nullopt;
+  const double ground = under > -1e300 ? under : lowest;
+  if (o.z >= ground) return std::nullopt;
+  return "the sensor origin (z = " + show(o.z) + " m) lies below the terrain " +
+         (under > -1e300 ? "under it" : "seen") + " (z = " + show(ground) +
+         " m): check --sensor-origin and the cloud's frame";
 }
 
 nlohmann::json imageJson(const Image& im, const char* file, const char* frame) {
@@ -75,7 +85,8 @@ int RunResult::feasibleCount() const {
 
 double RunResult::totalMs() const {
   const perception::PerceptionTimings& t = perception.timings;
-  return t.load_ms + t.filter_ms + t.octomap_ms + t.slice_ms + simplify_ms + capture_ms + report_ms;
+  return t.load_ms + t.frame_ms + t.filter_ms + t.octomap_ms + t.slice_ms + simplify_ms +
+         capture_ms + report_ms;
 }
 
 RunResult runPipeline(const RunRequest& req) {
@@ -87,14 +98,17 @@ RunResult runPipeline(const RunRequest& req) {
   const perception::LoadedInput in =
       perception::loadInput(req.cloud, req.bag ? &*req.bag : nullptr);
   const double load_ms = msSince(t0);
-  checkComAboveTerrain(in, r.plane, req.config.perception.filter.crop_depth);
   r.perception =
       perception::runPerception(in, load_ms, r.plane, req.sensor_origin, req.config.perception);
+  checkComAboveMap(r.perception, r.plane, req.config.perception.filter.crop_depth);
+  r.warnings = r.perception.warnings;
+  if (auto w = sensorBelowTerrain(r.perception, r.plane)) r.warnings.push_back(*w);
 
   t0 = Clock::now();
   terrain2d::SimplifyOptions so;
   so.tolerance = req.config.terrain_tolerance;
-  r.problem.terrain = terrain2d::simplifyProfile(r.perception.profile, so, &r.simplify);
+  r.problem.terrain = terrain2d::simplifyProfile(r.perception.profile, so, &r.simplify,
+                                                 &r.problem.vertex_uncertainty);
   r.simplify_ms = msSince(t0);
 
   // The 2D state (INTERFACES.md, "Frames"): x0 = 0, z0 = p.z, vx0 = v . d, vz0 = vz.
@@ -130,7 +144,10 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
     terrain.push_back(std::move(l));
   }
   doc["terrain"] = std::move(terrain);
+  doc["vertex_uncertainty"] = r.problem.vertex_uncertainty;
+  doc["warnings"] = r.warnings;
   doc["terrain_stats"] = {{"tolerance", req.config.terrain_tolerance},
+                          {"steps", r.simplify.steps},
                           {"samples", r.simplify.samples},
                           {"vertices", r.simplify.vertices},
                           {"max_deviation", r.simplify.max_deviation},
@@ -142,10 +159,10 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
   };
   doc["capture"] = captureResultObject(r.problem, CaptureRequest{}, r.capture, &world);
   const perception::PerceptionTimings& t = r.perception.timings;
-  doc["timings_ms"] = {{"load", t.load_ms},         {"filter", t.filter_ms},
-                       {"octomap", t.octomap_ms},   {"slice", t.slice_ms},
-                       {"simplify", r.simplify_ms}, {"capture", r.capture_ms},
-                       {"report", r.report_ms}};
+  doc["timings_ms"] = {{"load", t.load_ms},       {"frame", t.frame_ms},
+                       {"filter", t.filter_ms},   {"octomap", t.octomap_ms},
+                       {"slice", t.slice_ms},     {"simplify", r.simplify_ms},
+                       {"capture", r.capture_ms}, {"report", r.report_ms}};
   doc["report"] = {
       {"side_view", imageJson(r.side, "report.png", "plane: u = u0 + k s, v = v0 - k z")},
       {"top_view", imageJson(r.top, "topdown.png", "world: u = u0 + k x, v = v0 - k y")}};

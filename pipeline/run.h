@@ -44,6 +44,8 @@ struct RunResult {
   CaptureReport capture;
   double simplify_ms = 0.0, capture_ms = 0.0, report_ms = 0.0;
   Image side, top;  ///< report.png (plane s, z) and topdown.png (world x, y)
+  /// The perception's warnings and the run's own (footholds.json `warnings`).
+  std::vector<std::string> warnings;
   [[nodiscard]] int feasibleCount() const;
   [[nodiscard]] double totalMs() const;
 };

@@ -18,16 +18,19 @@ nlohmann::json terrainArray(const capture::Terrain& terrain) {
 }  // namespace
 
 std::string terrainJson(const capture::Terrain& terrain, double tolerance,
-                        const terrain2d::SimplifyStats& stats) {
+                        const terrain2d::SimplifyStats& stats,
+                        const capture::VertexUncertainty& uncertainty) {
   nlohmann::json doc;
   doc["schema"] = "footholds.terrain/1";
   doc["tolerance"] = tolerance;
   doc["terrain"] = terrainArray(terrain);
+  if (!uncertainty.empty()) doc["vertex_uncertainty"] = uncertainty;
   doc["stats"] = {{"runs", stats.runs},
                   {"samples", stats.samples},
                   {"vertices", stats.vertices},
                   {"dropped_runs", stats.dropped_runs},
                   {"risers_snapped", stats.risers_snapped},
+                  {"steps", stats.steps},
                   {"max_deviation", stats.max_deviation}};
   return doc.dump(2) + "\n";
 }

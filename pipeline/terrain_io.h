@@ -9,8 +9,10 @@
 
 namespace footholds::pipeline {
 
+/// With `uncertainty` (the terrain's shape), also `vertex_uncertainty`.
 std::string terrainJson(const capture::Terrain& terrain, double tolerance,
-                        const terrain2d::SimplifyStats& stats);
+                        const terrain2d::SimplifyStats& stats,
+                        const capture::VertexUncertainty& uncertainty = {});
 
 /// The `terrain` value alone, as JSON text (for embedding in other documents).
 std::string terrainArrayJson(const capture::Terrain& terrain);

@@ -107,46 +107,114 @@ double maxDeviation(const std::vector<capture::Point2>& samples, const capture::
   return worst;
 }
 
+namespace {
+
+/// Makes riser segments of a simplified run vertical when the tolerance still holds.
+std::size_t snapRisers(const std::vector<capture::Point2>& run, const SimplifyOptions& opt,
+                       capture::Polyline& poly) {
+  if (!opt.snap_risers || poly.size() < 2) return 0;
+  const double spacing = medianSpacing(run);
+  capture::Polyline snapped = poly;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i + 1 < snapped.size(); ++i) {
+    capture::Point2& a = snapped[i];
+    capture::Point2& b = snapped[i + 1];
+    const double dx = b.x - a.x;
+    if (dx <= 0.0 || dx > 1.5 * spacing || std::fabs(b.z - a.z) <= 2.0 * opt.tolerance) continue;
+    // At the run's ends the end point stays put; elsewhere both meet at the middle.
+    const double x = i == 0 ? a.x : (i + 2 == snapped.size() ? b.x : 0.5 * (a.x + b.x));
+    a.x = b.x = x;
+    ++n;
+  }
+  // Keep the tolerance guarantee: snap only if every sample is still within it.
+  if (n == 0 || maxDeviation(run, snapped) > opt.tolerance) return 0;
+  poly = std::move(snapped);
+  return n;
+}
+
+}  // namespace
+
 capture::Terrain simplifyProfile(const HeightProfile& profile, const SimplifyOptions& opt,
-                                 SimplifyStats* stats) {
+                                 SimplifyStats* stats, capture::VertexUncertainty* uncertainty) {
   opt.validate();
+  FOOTHOLDS_REQUIRE(profile.steps.empty() || profile.steps.size() == profile.runs.size(),
+                    "the profile's steps must be one list per run");
+  FOOTHOLDS_REQUIRE(
+      profile.end_uncertainty.empty() || profile.end_uncertainty.size() == profile.runs.size(),
+      "the profile's end uncertainties must be one pair per run");
   SimplifyStats st;
   capture::Terrain terrain;
+  capture::VertexUncertainty unc;
   for (std::size_t r = 0; r < profile.runs.size(); ++r) {
     ++st.runs;
     st.samples += profile.runs[r].size();
     const std::vector<capture::Point2> run = cleanRun(profile.runs[r], r);
-    if (run.size() < 2) {
+    const std::vector<ProfileStep> none;
+    const std::vector<ProfileStep>& steps = profile.steps.empty() ? none : profile.steps[r];
+    if (run.size() < 2 && steps.empty()) {
       st.dropped_runs += run.empty() ? 0 : 1;
       continue;
     }
-    capture::Polyline poly = simplifyRun(run, opt);
-    if (opt.snap_risers && poly.size() >= 2) {
-      const double spacing = medianSpacing(run);
-      capture::Polyline snapped = poly;
-      std::size_t n = 0;
-      for (std::size_t i = 0; i + 1 < snapped.size(); ++i) {
-        capture::Point2& a = snapped[i];
-        capture::Point2& b = snapped[i + 1];
-        const double dx = b.x - a.x;
-        if (dx <= 0.0 || dx > 1.5 * spacing || std::fabs(b.z - a.z) <= 2.0 * opt.tolerance)
-          continue;
-        // At the run's ends the end point stays put; elsewhere both meet at the middle.
-        const double x = i == 0 ? a.x : (i + 2 == snapped.size() ? b.x : 0.5 * (a.x + b.x));
-        a.x = b.x = x;
-        ++n;
+    // The pieces between steps, each closed at the steps' exact s.
+    std::vector<std::vector<capture::Point2>> pieces(1);
+    std::vector<double> joint_u;
+    std::size_t next = 0;
+    for (const ProfileStep& step : steps) {
+      for (const double v : {step.s, step.z_before, step.z_after, step.uncertainty}) {
+        if (!std::isfinite(v))
+          throw Error(ErrorKind::kInput, "profile run " + std::to_string(r) +
+                                             " has a step that is not finite (NaN or Inf)");
       }
-      // Keep the tolerance guarantee: snap only if every sample is still within it.
-      if (n > 0 && maxDeviation(run, snapped) <= opt.tolerance) {
-        poly = std::move(snapped);
-        st.risers_snapped += n;
-      }
+      if (step.uncertainty < 0.0)
+        throw Error(ErrorKind::kInput,
+                    "profile run " + std::to_string(r) + " has a step of negative uncertainty");
+      if (!joint_u.empty() && step.s <= pieces.back().front().x)
+        throw Error(ErrorKind::kInput,
+                    "profile run " + std::to_string(r) + ": its steps must increase in s");
+      while (next < run.size() && run[next].x < step.s) pieces.back().push_back(run[next++]);
+      while (next < run.size() && run[next].x == step.s) ++next;  // on the riser itself
+      pieces.back().push_back({step.s, step.z_before});
+      pieces.emplace_back(1, capture::Point2{step.s, step.z_after});
+      joint_u.push_back(step.uncertainty);
+      ++st.steps;
     }
-    st.max_deviation = std::max(st.max_deviation, maxDeviation(run, poly));
+    while (next < run.size()) pieces.back().push_back(run[next++]);
+    capture::Polyline poly;
+    std::vector<double> u;
+    std::vector<capture::Point2> all;  // every sample, for the deviation
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      std::vector<capture::Point2>& piece = pieces[i];
+      all.insert(all.end(), piece.begin(), piece.end());
+      capture::Polyline part;
+      if (piece.size() >= 2) {
+        part = simplifyRun(piece, opt);
+        if (steps.empty()) st.risers_snapped += snapRisers(piece, opt, part);
+      } else {
+        part = piece;  // a step right at the run's end: a single vertex
+      }
+      const double u_start = i > 0 ? joint_u[i - 1] : 0.0;
+      const double u_end = i + 1 < pieces.size() ? joint_u[i] : 0.0;
+      for (std::size_t k = 0; k < part.size(); ++k) {
+        poly.push_back(part[k]);
+        u.push_back(k == 0 ? u_start : (k + 1 == part.size() ? u_end : 0.0));
+      }
+      if (part.size() == 1 && i > 0 && i + 1 < pieces.size()) u.back() = std::max(u_start, u_end);
+    }
+    if (poly.size() < 2) {
+      ++st.dropped_runs;
+      continue;
+    }
+    if (!profile.end_uncertainty.empty()) {
+      u.front() = std::max(u.front(), profile.end_uncertainty[r][0]);
+      u.back() = std::max(u.back(), profile.end_uncertainty[r][1]);
+    }
+    st.max_deviation = std::max(st.max_deviation, maxDeviation(all, poly));
     st.vertices += poly.size();
     terrain.push_back(std::move(poly));
+    unc.push_back(std::move(u));
   }
   if (stats) *stats = st;
+  if (uncertainty) *uncertainty = std::move(unc);
   return terrain;
 }
 

@@ -26,6 +26,7 @@ struct SimplifyStats {
   std::size_t vertices = 0;          ///< vertices of the terrain
   std::size_t dropped_runs = 0;      ///< runs of a single sample (no segment): dropped
   std::size_t risers_snapped = 0;    ///< riser segments made vertical
+  std::size_t steps = 0;             ///< measured steps of the profile made vertical segments
   double max_deviation = 0.0;        ///< measured: largest sample-to-polyline distance [m]
 };
 
@@ -39,9 +40,13 @@ std::vector<capture::Point2> cleanRun(const std::vector<capture::Point2>& run,
 capture::Polyline simplifyRun(const std::vector<capture::Point2>& run,
                               const SimplifyOptions& opt);
 
-/// Every run to a polyline (single-sample runs are dropped: they make no segment).
+/// Every run to a polyline (single-sample runs are dropped: they make no segment). A run's
+/// measured steps become vertical segments at their exact s; the stretches between them are
+/// simplified on their own. With `uncertainty`, each vertex's position uncertainty (the
+/// steps' and measured run ends'; 0 elsewhere) in the terrain's shape.
 capture::Terrain simplifyProfile(const HeightProfile& profile, const SimplifyOptions& opt,
-                                 SimplifyStats* stats = nullptr);
+                                 SimplifyStats* stats = nullptr,
+                                 capture::VertexUncertainty* uncertainty = nullptr);
 
 /// Largest distance from a sample to the polyline, each sample measured against the segments
 /// around its s (samples and polyline both increasing in s): an upper bound of the true

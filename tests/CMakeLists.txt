@@ -50,6 +50,12 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(pipeline_tests DISCOVERY_TIMEOUT 60)
 
+  # Perception, terrain and capture together on synthetic frames with exact profiles.
+  add_executable(terrain_accuracy_tests pipeline/terrain_accuracy_test.cpp)
+  target_link_libraries(terrain_accuracy_tests PRIVATE footholds::pipeline footholds_scenes
+                                                       GTest::gtest_main)
+  gtest_discover_tests(terrain_accuracy_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(cli_tests tools/cli_test.cpp)
   target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -69,6 +70,8 @@ std::string fmtMs(double ms) {
 /// Flags shared by the commands that read a recorded cloud.
 struct CloudArgs {
   std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap, topic;
+  std::string pose, up;
+  bool level = false;
   std::optional<double> time;
   std::optional<std::size_t> message;  // set per message of a bag
   bool quiet = false;
@@ -82,6 +85,14 @@ struct CloudArgs {
                     "Sensor position X,Y,Z: enables ray casting (free space)");
     app->add_option("--direction", direction,
                     "Push direction DX,DY (default: the horizontal velocity)");
+    app->add_option("--pose", pose,
+                    "X,Y,Z,QX,QY,QZ,QW: the pose of the cloud's frame in the z-up world "
+                    "(world = R p + t); the sensor is at X,Y,Z unless --sensor-origin");
+    app->add_option("--up", up,
+                    "X,Y,Z: the up direction in the cloud's frame (e.g. from an IMU); the world "
+                    "is the cloud's frame rotated to make it +z");
+    app->add_flag("--level", level,
+                  "Level the cloud by its dominant plane (sample consensus), as --up does");
     app->add_option("--config", config, "Configuration YAML (footholds config --defaults)");
     app->add_option("--save-octomap", save_octomap, "Also save the fused map as .bt");
     app->add_option("--topic", topic, "A ROS bag's sensor_msgs/PointCloud2 topic");
@@ -106,10 +117,38 @@ struct CloudArgs {
     if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
     return perception::BagQuery{topic, time, std::nullopt};
   }
+  /// The configuration, with the frame flags in place of its `frame` section when given.
   pipeline::Config loadConfig() const {
-    return config.empty() ? pipeline::Config{} : pipeline::loadConfig(config);
+    pipeline::Config c = config.empty() ? pipeline::Config{} : pipeline::loadConfig(config);
+    if (!pose.empty() || !up.empty() || level) {
+      perception::FrameOptions f;
+      if (!pose.empty()) {
+        const std::vector<double> v = parseNumbers(pose, 7, "--pose", "X,Y,Z,QX,QY,QZ,QW");
+        f.pose = std::array<double, 7>{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+      }
+      if (!up.empty()) {
+        const std::vector<double> v = parseNumbers(up, 3, "--up", "X,Y,Z");
+        f.up = std::array<double, 3>{v[0], v[1], v[2]};
+      }
+      f.level = level;
+      try {
+        f.validate();
+      } catch (const Error& e) {
+        std::string m = e.what();
+        for (const auto& [key, flag] :
+             {std::pair<std::string, std::string>{"frame.pose", "--pose"}, {"frame.up", "--up"}})
+          if (m.rfind(key, 0) == 0) m = flag + m.substr(key.size());
+        throw Error(ErrorKind::kUsage, m);
+      }
+      c.perception.frame = f;
+    }
+    return c;
   }
 };
+
+void printWarnings(const std::vector<std::string>& warnings, std::ostream& err) {
+  for (const std::string& w : warnings) err << "footholds: warning: " << oneLine(w) << "\n";
+}
 
 int runSlice(const CloudArgs& args, std::ostream& err) {
   const perception::PushPlane plane = args.plane();
@@ -120,6 +159,7 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
       args.cloud, plane, origin, config.perception, "", bag ? &*bag : nullptr);
   pipeline::writeFileAtomically(args.out, pipeline::profileJson(plane, r, args.cloud));
   if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);
+  printWarnings(r.warnings, err);
   if (!args.quiet) {
     const double total =
         r.timings.load_ms + r.timings.filter_ms + r.timings.octomap_ms + r.timings.slice_ms;
@@ -167,15 +207,19 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
   const pipeline::RunResult r = pipeline::runPipeline(req);
   pipeline::writeRunOutputs(args.out, req, r);
   if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
+  printWarnings(r.warnings, err);
   if (verbose && !args.quiet) {
     const perception::PerceptionResult& p = r.perception;
     const auto& c = p.counts;
     err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
         << p.points << " points\n";
+    err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source << ", "
+        << p.frame.zero_points << " invalid (0, 0, 0) returns, strip half-width " << p.half_width
+        << " m with " << p.strip_points << " points\n";
     if (p.filtered)
       err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
-          << ", in the corridor " << c.cropped << ", voxel grid " << c.voxelized
-          << ", outlier removal " << c.inliers << "\n";
+          << ", flying pixels " << c.flying_pixels << ", in the corridor " << c.cropped
+          << ", voxel grid " << c.voxelized << ", outlier removal " << c.inliers << "\n";
     err << "footholds:   octomap  " << fmtMs(p.timings.octomap_ms) << ": "
         << (p.filtered ? (p.ray_casting ? "ray casting from the sensor origin"
                                         : "occupied only (no sensor origin)")
@@ -186,8 +230,8 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
     char dev[32];
     std::snprintf(dev, sizeof dev, "%.4f", r.simplify.max_deviation);
     err << "footholds:   simplify " << fmtMs(r.simplify_ms) << ": " << r.simplify.vertices
-        << " vertices, max deviation " << dev << " m, " << r.simplify.risers_snapped
-        << " riser(s) made vertical\n";
+        << " vertices, max deviation " << dev << " m, " << r.simplify.steps << " measured step(s), "
+        << r.simplify.risers_snapped << " riser(s) made vertical\n";
     err << "footholds:   capture  " << fmtMs(r.capture_ms) << ": "
         << capture::methodName(r.problem.options.method) << ", " << r.capture.candidates.size()
         << " candidates\n";
@@ -244,8 +288,9 @@ int runTerrain(const TerrainArgs& args, std::ostream& err) {
   const terrain2d::HeightProfile profile =
       pipeline::parseProfileJson(pipeline::readFile(args.profile), args.profile);
   terrain2d::SimplifyStats st;
-  const capture::Terrain terrain = terrain2d::simplifyProfile(profile, opt, &st);
-  pipeline::writeFileAtomically(args.out, pipeline::terrainJson(terrain, opt.tolerance, st));
+  capture::VertexUncertainty unc;
+  const capture::Terrain terrain = terrain2d::simplifyProfile(profile, opt, &st, &unc);
+  pipeline::writeFileAtomically(args.out, pipeline::terrainJson(terrain, opt.tolerance, st, unc));
   if (!args.quiet) {
     char dev[32];
     std::snprintf(dev, sizeof dev, "%.4f", st.max_deviation);

@@ -76,14 +76,22 @@ TEST_P(SyntheticProfile, MatchesTheExactProfileWithinOneVoxelPlusNoise) {
   const std::vector<double> e = errors(scene, r.profile, opt.slice.step + res);
   ASSERT_GT(e.size(), 40u);
   for (double v : e) EXPECT_LE(v, tol) << name << " yaw " << yaw;
-  // Samples increase in s within a run, and runs are separated by more than max_gap.
+  // Samples increase in s within a run; a wider gap than max_gap inside a run only spans a
+  // measured step.
+  ASSERT_EQ(r.profile.steps.size(), r.profile.runs.size());
   for (std::size_t i = 0; i < r.profile.runs.size(); ++i) {
     const auto& run = r.profile.runs[i];
     for (std::size_t j = 1; j < run.size(); ++j) {
       EXPECT_GT(run[j].x, run[j - 1].x);
-      EXPECT_LE(run[j].x - run[j - 1].x, opt.slice.max_gap + 1e-9);
+      bool across_step = false;
+      for (const auto& st : r.profile.steps[i])
+        across_step = across_step || (st.s > run[j - 1].x && st.s < run[j].x);
+      if (!across_step) EXPECT_LE(run[j].x - run[j - 1].x, opt.slice.max_gap + 1e-9);
     }
-    if (i > 0) EXPECT_GT(run.front().x - r.profile.runs[i - 1].back().x, opt.slice.max_gap);
+    // Runs split where observed bins are more than max_gap apart (their ends then placed
+    // from the points, up to halfway into the gap) or at a step with a hidden far side: they
+    // never overlap.
+    if (i > 0) EXPECT_GT(run.front().x, r.profile.runs[i - 1].back().x) << name << " run " << i;
   }
   // Where the camera sees the ground well (0.4 to 2.4 m ahead), it is covered, in the
   // scenes without shadows (stairs down, the ditch and the blocks hide ground behind edges).
@@ -93,9 +101,12 @@ TEST_P(SyntheticProfile, MatchesTheExactProfileWithinOneVoxelPlusNoise) {
       bool hit = false;
       for (const auto& run : r.profile.runs)
         for (const capture::Point2& q : run) hit = hit || std::fabs(q.x - s) <= 0.011;
+      for (const auto& steps : r.profile.steps)  // a step's s is terrain too
+        for (const auto& st : steps) hit = hit || std::fabs(st.s - s) <= 0.011;
       covered += hit;
     }
-    EXPECT_GE(covered, total * 95 / 100) << name << " yaw " << yaw;
+    // (The bin next to a riser is dropped when no point lies a centimetre clear of it.)
+    EXPECT_GE(covered, total * 92 / 100) << name << " yaw " << yaw;
   }
 }
 

@@ -97,7 +97,8 @@ class Run : public ::testing::Test {
   void checkAgainstCaptureCommand(const json& m) {
     const json& c = m["capture"];
     json problem = {{"gravity", c["gravity"]}, {"state", c["state"]},
-                    {"terrain", m["terrain"]}, {"resolution", c["resolution"]},
+                    {"terrain", m["terrain"]}, {"vertex_uncertainty", m["vertex_uncertainty"]},
+                    {"resolution", c["resolution"]},
                     {"limits", c["limits"]},   {"method", c["method"]}};
     const std::string path = dir_ + "/problem.json";
     std::ofstream(path) << problem.dump();

@@ -1,0 +1,151 @@
+#include "perception/frames.h"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <cmath>
+
+#include "capture/error.h"
+#include "perception/detail/impl.h"
+
+namespace footholds::perception {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using Mat = std::array<double, 9>;
+
+bool isZero(const pcl::PointXYZ& p) { return p.x == 0.f && p.y == 0.f && p.z == 0.f; }
+bool finite(const pcl::PointXYZ& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+/// The dominant plane of up to 20,000 finite points: unit normal n and offset d (n.p + d = 0),
+/// or nothing when fewer than a fifth of them lie on one plane.
+std::optional<std::array<double, 4>> dominantPlane(const PclCloud& c) {
+  std::size_t n = 0;
+  for (const pcl::PointXYZ& p : c) n += finite(p) && !isZero(p) ? 1 : 0;
+  if (n < 50) return std::nullopt;
+  const std::size_t stride = std::max<std::size_t>(1, n / 20000);
+  PclCloud::Ptr sub(new PclCloud);
+  std::size_t k = 0;
+  for (const pcl::PointXYZ& p : c)
+    if (finite(p) && !isZero(p) && (k++ % stride) == 0) sub->push_back(p);
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(0.02);
+  seg.setMaxIterations(300);
+  seg.setInputCloud(sub);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coef;
+  seg.segment(inliers, coef);
+  if (coef.values.size() != 4 || inliers.indices.size() * 5 < sub->size()) return std::nullopt;
+  const double norm = std::sqrt(coef.values[0] * coef.values[0] + coef.values[1] * coef.values[1] +
+                                coef.values[2] * coef.values[2]);
+  if (!(norm > 0.0)) return std::nullopt;
+  return std::array<double, 4>{coef.values[0] / norm, coef.values[1] / norm, coef.values[2] / norm,
+                               coef.values[3] / norm};
+}
+
+bool identity(const Mat& R, const std::array<double, 3>& t) {
+  const Mat I{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (int i = 0; i < 9; ++i)
+    if (std::fabs(R[i] - I[i]) > 1e-9) return false;
+  return t[0] == 0.0 && t[1] == 0.0 && t[2] == 0.0;
+}
+
+}  // namespace
+
+Mat quaternionMatrix(double x, double y, double z, double w) {
+  const double n = std::sqrt(x * x + y * y + z * z + w * w);
+  FOOTHOLDS_REQUIRE(n > 0.0 && std::isfinite(n), "a quaternion must not be zero");
+  x /= n, y /= n, z /= n, w /= n;
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+          2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+          2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+}
+
+Mat rotationToUp(const std::array<double, 3>& up) {
+  const double n = std::sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+  FOOTHOLDS_REQUIRE(n > 0.0 && std::isfinite(n), "the up direction must not be zero");
+  const double a[3] = {up[0] / n, up[1] / n, up[2] / n};
+  // Axis a x z, angle acos(a . z) (Rodrigues); the half-turn about x when a = -z.
+  const double c = a[2];
+  if (c < -1.0 + 1e-12) return {1, 0, 0, 0, -1, 0, 0, 0, -1};
+  const double kx = a[1], ky = -a[0];  // a x (0, 0, 1)
+  const double f = 1.0 / (1.0 + c);
+  return {c + kx * kx * f, kx * ky * f, ky, kx * ky * f, c + ky * ky * f, -kx, -ky, kx, c};
+}
+
+PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
+                        const std::optional<std::array<double, 7>>& viewpoint, bool drop_zero,
+                        FrameInfo* info) {
+  frame.validate();
+  FrameInfo fi;
+  const PclCloud& src = *in.impl().cloud;
+  if (frame.pose) {
+    const auto& p = *frame.pose;
+    fi.source = "pose";
+    fi.rotation = quaternionMatrix(p[3], p[4], p[5], p[6]);
+    fi.translation = {p[0], p[1], p[2]};
+  } else if (frame.up) {
+    fi.source = "up";
+    fi.rotation = rotationToUp(*frame.up);
+  } else if (frame.level) {
+    const std::optional<std::array<double, 4>> plane = dominantPlane(src);
+    if (!plane)
+      throw Error(ErrorKind::kInput,
+                  "--level: no dominant plane in the cloud (fewer than a fifth of its points "
+                  "lie on one plane); give --up or --pose instead");
+    std::array<double, 3> n{(*plane)[0], (*plane)[1], (*plane)[2]};
+    // Up points to the side of the cloud's origin (where a sensor records from) when the
+    // origin is clear of the plane, else to +z of the cloud's frame.
+    const double side = (*plane)[3];  // n . 0 + d
+    const bool flip = std::fabs(side) > 0.1 ? side < 0.0 : n[2] < 0.0;
+    if (flip) n = {-n[0], -n[1], -n[2]};
+    fi.source = "level";
+    fi.rotation = rotationToUp(n);
+  } else if (viewpoint) {
+    const auto& v = *viewpoint;
+    const Mat R = quaternionMatrix(v[3], v[4], v[5], v[6]);
+    if (!identity(R, {v[0], v[1], v[2]})) {
+      fi.source = "viewpoint";
+      fi.rotation = R;
+      fi.translation = {v[0], v[1], v[2]};
+    }
+  }
+  std::size_t zeros = 0;
+  if (drop_zero)
+    for (const pcl::PointXYZ& p : src) zeros += isZero(p) ? 1 : 0;
+  fi.zero_points = zeros;
+  if (info) *info = fi;
+  if (fi.source == "none" && zeros == 0) return in;
+  PclCloud::Ptr out(new PclCloud(src));  // keeps width and height
+  const Mat& R = fi.rotation;
+  const auto& t = fi.translation;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (pcl::PointXYZ& p : *out) {
+    if (drop_zero && isZero(p)) {
+      p.x = p.y = p.z = nan;
+      continue;
+    }
+    const double x = p.x, y = p.y, z = p.z;
+    p.x = static_cast<float>(R[0] * x + R[1] * y + R[2] * z + t[0]);
+    p.y = static_cast<float>(R[3] * x + R[4] * y + R[5] * z + t[1]);
+    p.z = static_cast<float>(R[6] * x + R[7] * y + R[8] * z + t[2]);
+  }
+  out->is_dense = false;
+  return wrap(out);
+}
+
+std::optional<double> dominantPlaneTilt(const PointCloud& cloud) {
+  const std::optional<std::array<double, 4>> plane = dominantPlane(*cloud.impl().cloud);
+  if (!plane) return std::nullopt;
+  return std::acos(std::min(1.0, std::fabs((*plane)[2]))) * 180.0 / kPi;
+}
+
+}  // namespace footholds::perception

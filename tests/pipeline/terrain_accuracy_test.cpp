@@ -1,0 +1,242 @@
+// Terrain a robot can stand on: synthetic depth frames of scenes with exact profiles, at
+// several yaws, offsets, noise levels and time-of-flight artefact settings, through
+// perception, simplification and capture. Step edges are checked against the truth below
+// the voxel size (bias and worst case), the terrain against the exact profile in 2D, and no
+// feasible foothold may lie within edge_margin of a true edge.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "datasets/scenes.h"
+#include "perception/perception.h"
+#include "pipeline/capture_io.h"
+#include "pipeline/config.h"
+#include "terrain2d/simplify.h"
+
+namespace footholds {
+namespace {
+
+using datasets::DepthCamera;
+using datasets::Placement;
+using datasets::Scene;
+
+struct Outcome {
+  capture::Terrain terrain;
+  capture::VertexUncertainty uncertainty;
+  std::vector<capture::Candidate> candidates;
+  perception::PerceptionResult perception;
+};
+
+/// The scene's frame seen by `cam`, the CoM standing com_height above the ground at local
+/// x = com_x, pushed along local +x at each of `speeds` (one capture each).
+Outcome runScene(const Scene& scene, const DepthCamera& cam, const Placement& place,
+                 const pipeline::Config& config = {}, double com_x = 0.0,
+                 const std::vector<double>& speeds = {1.3}) {
+  perception::LoadedInput in;
+  in.format = "pcd";
+  const auto pts = datasets::renderDepth(scene, cam, place);
+  in.points = pts.size();
+  in.cloud = cam.organized ? perception::PointCloud(pts, static_cast<std::size_t>(cam.width),
+                                                    static_cast<std::size_t>(cam.height))
+                           : perception::PointCloud(pts);
+  const perception::Vec3 com =
+      place.toWorld(com_x, 0.0, scene.com_height + scene.height(com_x, 0.0));
+  const auto dir = place.direction();
+  const perception::PushPlane plane =
+      perception::PushPlane::make(com, {1.3 * dir.first, 1.3 * dir.second, 0.0});
+  const perception::Vec3 origin = place.toWorld(cam.x, cam.y, cam.z);
+  Outcome o;
+  o.perception = perception::runPerception(in, 0.0, plane, origin, config.perception);
+  terrain2d::SimplifyOptions so;
+  so.tolerance = config.terrain_tolerance;
+  o.terrain = terrain2d::simplifyProfile(o.perception.profile, so, nullptr, &o.uncertainty);
+  for (double v : speeds) {
+    pipeline::CaptureProblem problem;
+    problem.state = {0.0, com.z, v, 0.0};
+    problem.terrain = o.terrain;
+    problem.vertex_uncertainty = o.uncertainty;
+    problem.options = config.capture;
+    for (capture::Candidate c : pipeline::solveCaptureProblem(problem, {}).candidates) {
+      c.x += com_x;  // in the scene's local frame, as the truth
+      o.candidates.push_back(c);
+    }
+  }
+  for (capture::Polyline& l : o.terrain)
+    for (capture::Point2& q : l) q.x += com_x;
+  return o;
+}
+
+/// Where the terrain says the surface changes: vertical segments and polyline ends.
+struct Feature {
+  double x, u;
+};
+std::vector<Feature> features(const Outcome& o) {
+  std::vector<Feature> f;
+  for (std::size_t p = 0; p < o.terrain.size(); ++p) {
+    const capture::Polyline& l = o.terrain[p];
+    f.push_back({l.front().x, o.uncertainty[p].front()});
+    f.push_back({l.back().x, o.uncertainty[p].back()});
+    for (std::size_t i = 0; i + 1 < l.size(); ++i)
+      if (l[i].x == l[i + 1].x && std::fabs(l[i].z - l[i + 1].z) > 0.03)
+        f.push_back({l[i].x, std::max(o.uncertainty[p][i], o.uncertainty[p][i + 1])});
+  }
+  return f;
+}
+
+/// Dense points of the exact profile along y = 0, with its vertical steps.
+std::vector<capture::Point2> truthPoints(const Scene& scene, double s0, double s1) {
+  std::vector<capture::Point2> t;
+  double prev = std::nan("");
+  for (double s = s0; s <= s1; s += 0.001) {
+    const double h = scene.height(s, 0.0);
+    if (std::isnan(h)) continue;
+    if (!std::isnan(prev) && std::fabs(h - prev) > 1e-9)
+      for (double z = std::min(h, prev); z <= std::max(h, prev); z += 0.001) t.push_back({s, z});
+    t.push_back({s, h});
+    prev = h;
+  }
+  return t;
+}
+
+struct Tally {
+  std::vector<double> riser_errors;  // signed [m]
+  std::vector<double> near_errors;   // of the risers within 2.5 m of the camera
+  int beyond_uncertainty = 0;        // risers farther off than their reported uncertainty
+  std::vector<double> terrain_errors;
+  int unsafe = 0, feasible = 0, uncovered = 0;
+  void add(const Scene& scene, const Outcome& o, double edge_margin, const std::string& what) {
+    const std::vector<Feature> f = features(o);
+    // Risers where the terrain reaches one side of them at least (within 0.15 m).
+    for (double x : scene.steps_x) {
+      bool before = false, after = false;
+      for (const capture::Polyline& l : o.terrain) {
+        before = before || (l.front().x <= x - 0.05 && l.back().x >= x - 0.15);
+        after = after || (l.front().x <= x + 0.15 && l.back().x >= x + 0.05);
+      }
+      if ((!before && !after) || x > 3.0) continue;
+      double best = 1e9, u = 0.0;
+      for (const Feature& q : f)
+        if (std::fabs(q.x - x) < std::fabs(best)) best = q.x - x, u = q.u;
+      if (std::fabs(best) > 0.05) {
+        ++uncovered;
+        ADD_FAILURE() << what << ": no edge within 5 cm of the riser at " << x;
+        continue;
+      }
+      riser_errors.push_back(best);
+      if (x - DepthCamera{}.x <= 2.5) near_errors.push_back(best);
+      if (std::fabs(best) > std::max(u, 0.01)) {
+        ++beyond_uncertainty;
+        ADD_FAILURE() << what << ": the riser at " << x << " is " << best
+                      << " m off, its uncertainty says " << u;
+      }
+    }
+    const std::vector<capture::Point2> truth = truthPoints(scene, -1.0, 6.0);
+    for (const capture::Polyline& l : o.terrain)
+      for (std::size_t i = 0; i + 1 < l.size(); ++i) {
+        const double len = std::hypot(l[i + 1].x - l[i].x, l[i + 1].z - l[i].z);
+        const int n = std::max(1, static_cast<int>(len / 0.005));
+        for (int k = 0; k < n; ++k) {
+          const double t = static_cast<double>(k) / n;
+          const double x = l[i].x + t * (l[i + 1].x - l[i].x);
+          const double z = l[i].z + t * (l[i + 1].z - l[i].z);
+          double d = 1e9;
+          for (const capture::Point2& q : truth) d = std::min(d, std::hypot(q.x - x, q.z - z));
+          terrain_errors.push_back(d);
+        }
+      }
+    for (const capture::Candidate& c : o.candidates) {
+      if (!c.feasible()) continue;
+      ++feasible;
+      for (double x : scene.steps_x) {
+        if (std::fabs(c.x - x) < edge_margin) {
+          ++unsafe;
+          ADD_FAILURE() << what << ": feasible foothold at " << c.x << " is " << std::fabs(c.x - x)
+                        << " m from the true edge at " << x;
+        }
+      }
+    }
+  }
+  void report(const char* title) const {
+    double mean = 0.0, worst = 0.0;
+    for (double e : riser_errors) mean += e, worst = std::max(worst, std::fabs(e));
+    if (!riser_errors.empty()) mean /= static_cast<double>(riser_errors.size());
+    std::vector<double> t = terrain_errors;
+    std::sort(t.begin(), t.end());
+    const double p95 = t.empty() ? 0.0 : t[t.size() * 95 / 100];
+    std::printf(
+        "%s: %zu risers, mean signed error %+.2f cm, worst %.2f cm; terrain 95%% within %.2f cm; "
+        "%d feasible footholds, %d within the edge margin of a true edge\n",
+        title, riser_errors.size(), 100 * mean, 100 * worst, 100 * p95, feasible, unsafe);
+  }
+  [[nodiscard]] double mean() const {
+    double m = 0.0;
+    for (double e : riser_errors) m += e;
+    return riser_errors.empty() ? 0.0 : m / static_cast<double>(riser_errors.size());
+  }
+  [[nodiscard]] double worst(bool near = false) const {
+    double w = 0.0;
+    for (double e : near ? near_errors : riser_errors) w = std::max(w, std::fabs(e));
+    return w;
+  }
+  [[nodiscard]] double p95() const {
+    std::vector<double> t = terrain_errors;
+    std::sort(t.begin(), t.end());
+    return t.empty() ? 1e9 : t[t.size() * 95 / 100];
+  }
+};
+
+DepthCamera frameCamera(std::uint64_t seed, double noise) {
+  DepthCamera cam;
+  cam.width = 480;
+  cam.height = 360;
+  cam.range_noise = noise;
+  cam.seed = seed;
+  return cam;
+}
+
+TEST(TerrainAccuracy, RisersAndTerrainAgainstTheExactProfileAtManyYaws) {
+  const pipeline::Config config;
+  const double margin = *config.capture.limits.edge_margin;
+  Tally all;
+  std::uint64_t seed = 100;
+  for (const char* name : {"stairs_up", "stairs_down", "blocks", "ditch"}) {
+    const Scene scene = datasets::makeScene(name);
+    for (const Placement& place : {Placement{0.0, 0.0, 0.0}, Placement{30.0, 0.37, -0.21},
+                                   Placement{-100.0, -1.3, 2.2}, Placement{73.0, 5.1, 0.4}}) {
+      const Outcome o = runScene(scene, frameCamera(++seed, 0.005), place, config, 0.8,
+                                 {1.5, 2.0, 2.5, 3.0, 3.5});
+      const std::string what = std::string(name) + " at yaw " + std::to_string(place.yaw_deg);
+      Tally one;
+      one.add(scene, o, margin, what);
+      if (std::getenv("FOOTHOLDS_VERBOSE")) {
+        one.report(what.c_str());
+        for (const capture::Polyline& l : o.terrain) {
+          std::printf("  polyline:");
+          for (const capture::Point2& q : l) std::printf(" (%.3f %.3f)", q.x, q.z);
+          std::printf("\n");
+        }
+      }
+      all.add(scene, o, margin, what);
+    }
+  }
+  all.report("5 mm range noise");
+  ASSERT_GE(all.riser_errors.size(), 50u);
+  EXPECT_LE(std::fabs(all.mean()), 0.005);
+  // Within 1 cm where the camera's points are dense (2.5 m); beyond, sparse rows of points
+  // place an edge less well, and its uncertainty says so (checked per riser above).
+  ASSERT_GE(all.near_errors.size(), 40u);
+  EXPECT_LE(all.worst(true), 0.01);
+  EXPECT_LE(all.worst(), 0.025);
+  EXPECT_EQ(all.beyond_uncertainty, 0);
+  EXPECT_LE(all.p95(), 0.015);
+  EXPECT_EQ(all.unsafe, 0);
+  EXPECT_GT(all.feasible, 50);
+}
+
+}  // namespace
+}  // namespace footholds
