@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include "capture/error.h"
+
 namespace footholds::perception {
 namespace {
 
@@ -77,8 +79,15 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
     }
     const Vec3 view = r.sensor_origin.value_or(r.frame.origin());
     PointCloud cropped;
-    r.filtered = filterCloud(*r.world, plane, f, slice, &r.counts, view, &cropped);
+    try {
+      r.filtered = filterCloud(*r.world, plane, f, slice, &r.counts, view, &cropped);
+    } catch (const Error& e) {
+      // A cloud in the wrong frame most often fails here: say so in the one error line.
+      if (r.warnings.empty() || r.frame.source != "none") throw;
+      throw Error(e.kind(), std::string(e.what()) + " (" + r.warnings.front() + ")");
+    }
     r.cropped = cropped;
+    r.counts.zero_points += r.frame.zero_points;  // set aside when the frame was applied
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     const RayClip clip{&plane, &options.filter, &slice};

@@ -54,6 +54,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_executable(terrain_accuracy_tests pipeline/terrain_accuracy_test.cpp)
   target_link_libraries(terrain_accuracy_tests PRIVATE footholds::pipeline footholds_scenes
                                                        GTest::gtest_main)
+  target_compile_definitions(terrain_accuracy_tests PRIVATE
+    FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
   gtest_discover_tests(terrain_accuracy_tests DISCOVERY_TIMEOUT 60)
 
   add_executable(cli_tests tools/cli_test.cpp)

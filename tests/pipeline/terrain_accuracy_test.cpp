@@ -12,7 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "capture/error.h"
 #include "datasets/scenes.h"
+#include "perception/frames.h"
 #include "perception/perception.h"
 #include "pipeline/capture_io.h"
 #include "pipeline/config.h"
@@ -236,6 +238,176 @@ TEST(TerrainAccuracy, RisersAndTerrainAgainstTheExactProfileAtManyYaws) {
   EXPECT_LE(all.p95(), 0.015);
   EXPECT_EQ(all.unsafe, 0);
   EXPECT_GT(all.feasible, 50);
+}
+
+/// Heights of the profile's samples at s in [a, b] (their median).
+double levelAt(const terrain2d::HeightProfile& p, double a, double b) {
+  std::vector<double> z;
+  for (const auto& run : p.runs)
+    for (const capture::Point2& q : run)
+      if (q.x >= a && q.x <= b) z.push_back(q.z);
+  if (z.empty()) return std::nan("");
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
+TEST(Frames, ACameraFrameCloudWithItsPoseGivesTheWorldFrameTerrain) {
+  const Scene scene = datasets::makeScene("stairs_up");
+  const Placement place{37.0, 1.2, -0.4};
+  DepthCamera cam = frameCamera(7, 0.005);
+  cam.width = 320, cam.height = 240;
+  const Outcome world = runScene(scene, cam, place);
+  cam.camera_frame = true;
+  pipeline::Config posed;
+  posed.perception.frame.pose = datasets::cameraPose(cam, place);
+  const Outcome framed = runScene(scene, cam, place, posed);
+  EXPECT_EQ(framed.perception.frame.source, "pose");
+  ASSERT_EQ(world.terrain.size(), framed.terrain.size());
+  ASSERT_GE(world.terrain.size(), 1u);
+  // Every vertex of one terrain within 1 cm of the other's polyline.
+  for (std::size_t p = 0; p < world.terrain.size(); ++p)
+    EXPECT_LE(terrain2d::maxDeviation(world.terrain[p], framed.terrain[p]), 0.01) << p;
+  EXPECT_TRUE(framed.perception.warnings.empty());
+  // The same cloud without a frame option: its ground is 55 degrees off horizontal.
+  perception::LoadedInput in;
+  in.format = "pcd";
+  in.cloud = perception::PointCloud(datasets::renderDepth(scene, cam, place));
+  const perception::PushPlane plane = perception::PushPlane::make({0, 0, 1}, {0, 0, 1}, {{1, 0}});
+  try {
+    const perception::PerceptionResult r = perception::runPerception(in, 0.0, plane, {}, {});
+    ASSERT_FALSE(r.warnings.empty());
+    EXPECT_NE(r.warnings.front().find("from horizontal"), std::string::npos);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("from horizontal"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Frames, UpAndLevelMakeATiltedCloudZUp) {
+  const Scene scene = datasets::makeScene("flat");
+  DepthCamera cam = frameCamera(9, 0.003);
+  cam.width = 200, cam.height = 150;
+  std::vector<perception::Point3f> pts = datasets::renderDepth(scene, cam, {});
+  // Tilt the whole cloud by 20 degrees about x: up becomes (0, -sin 20, cos 20).
+  const double a = 20.0 * 3.14159265358979323846 / 180.0;
+  for (perception::Point3f& q : pts) {
+    const double y = q.y, z = q.z;
+    q.y = static_cast<float>(std::cos(a) * y - std::sin(a) * z);
+    q.z = static_cast<float>(std::sin(a) * y + std::cos(a) * z);
+  }
+  const perception::PointCloud tilted(pts);
+  ASSERT_TRUE(perception::dominantPlaneTilt(tilted));
+  EXPECT_NEAR(*perception::dominantPlaneTilt(tilted), 20.0, 0.5);
+  perception::FrameOptions up;
+  up.up = std::array<double, 3>{0.0, -std::sin(a), std::cos(a)};
+  perception::FrameInfo info;
+  const perception::PointCloud w = perception::cloudToWorld(tilted, up, std::nullopt, true, &info);
+  EXPECT_NEAR(*perception::dominantPlaneTilt(w), 0.0, 0.2);
+  perception::FrameOptions level;
+  level.level = true;
+  const perception::PointCloud l =
+      perception::cloudToWorld(tilted, level, std::nullopt, true, &info);
+  EXPECT_EQ(info.source, "level");
+  EXPECT_NEAR(*perception::dominantPlaneTilt(l), 0.0, 0.2);
+}
+
+TEST(Artifacts, TimeOfFlightHazeFlyingPixelsAndInvalidMarkersAreRemoved) {
+  const Scene scene = datasets::makeScene("stairs_up");
+  DepthCamera cam = frameCamera(21, 0.005);
+  cam.width = 320, cam.height = 240;
+  cam.organized = true;
+  cam.tof.flying_fraction = 0.6;
+  cam.tof.haze_fraction = 0.5;
+  cam.tof.dropout = 0.02;
+  // The top rows look beyond the scene: their low-signal returns, 1.5-3 m along the ray,
+  // hang 0.2-0.8 m above the stairs (as in the Kinect v2 frame of SOURCES.md).
+  cam.tof.haze_range = 3.0;
+  cam.tof.haze_min = 1.5;
+  cam.tof.haze_max = 3.0;
+  const Outcome o = runScene(scene, cam, {});
+  const perception::FilterCounts& c = o.perception.counts;
+  EXPECT_GT(c.zero_points, 1000u);
+  EXPECT_GT(c.flying_pixels, 200u);
+  // Each tread within 2 cm of its height (the CoM stands at s = 0, local x = 0).
+  const double treads[][3] = {
+      {0.6, 1.4, 0.0}, {1.55, 1.75, 0.15}, {1.85, 2.05, 0.30}, {2.15, 2.35, 0.45}};
+  for (const auto& t : treads) {
+    const double z = levelAt(o.perception.profile, t[0], t[1]);
+    ASSERT_FALSE(std::isnan(z)) << t[0];
+    EXPECT_NEAR(z, t[2], 0.02) << "tread at " << t[0];
+  }
+  // Without the filter the haze and mixed pixels become terrain.
+  pipeline::Config off;
+  off.perception.filter.flying_pixels = false;
+  const Outcome raw = runScene(scene, cam, {}, off);
+  double worst = 0.0;
+  for (const auto& t : treads) {
+    const double z = levelAt(raw.perception.profile, t[0], t[1]);
+    if (!std::isnan(z)) worst = std::max(worst, std::fabs(z - t[2]));
+  }
+  std::printf("tread error with the artefact filter off: %.3f m\n", worst);
+  EXPECT_GT(worst, 0.05);  // the test has teeth: the artefacts are there to remove
+}
+
+TEST(Sparse, ALidarScanWidensTheStripAndSaysSo) {
+  const Scene scene = datasets::makeScene("flat");
+  datasets::SpinningLidar lidar;
+  lidar.rings = 16;
+  perception::LoadedInput in;
+  in.format = "pcd";
+  in.cloud = perception::PointCloud(datasets::renderLidar(scene, lidar, {}));
+  const perception::PushPlane plane = perception::PushPlane::make({0.0, 0.0, 1.0}, {1.0, 0.2, 0.0});
+  const perception::PerceptionOptions opt;
+  const perception::PerceptionResult r =
+      perception::runPerception(in, 0.0, plane, perception::Vec3{0.0, 0.0, 1.8}, opt);
+  EXPECT_GT(r.half_width, opt.slice.half_width);
+  EXPECT_LE(r.half_width, opt.slice.max_half_width);
+  bool said = false;
+  for (const std::string& w : r.warnings) said = said || w.find("widened") != std::string::npos;
+  EXPECT_TRUE(said);
+  // Off: the strip stays, and an empty result names the keys to change.
+  perception::PerceptionOptions narrow;
+  narrow.slice.max_half_width = 0.0;
+  narrow.slice.max_gap = 0.0;
+  const perception::PerceptionResult n =
+      perception::runPerception(in, 0.0, plane, perception::Vec3{0.0, 0.0, 1.8}, narrow);
+  EXPECT_EQ(n.half_width, narrow.slice.half_width);
+  if (n.profile.sampleCount() < 2) {
+    ASSERT_FALSE(n.warnings.empty());
+    EXPECT_NE(n.warnings.back().find("slice.max_half_width"), std::string::npos);
+  }
+}
+
+TEST(RealData, KinectFrameLevelledHasItsFloorTreadsAndNoInvalidReturns) {
+  perception::LoadedInput in =
+      perception::loadInput(std::string(FOOTHOLDS_DATASETS) + "/real/kinect_stairs_0000.pcd");
+  ASSERT_TRUE(in.cloud);
+  EXPECT_EQ(in.cloud->height(), 424u);
+  perception::PerceptionOptions opt;
+  opt.frame.level = true;
+  const perception::PushPlane plane =
+      perception::PushPlane::make({0.1, -0.35, 0.0}, {0.0, 1.0, 0.0});
+  const perception::PerceptionResult r = perception::runPerception(in, 0.0, plane, {}, opt);
+  EXPECT_EQ(r.counts.zero_points, 109u);  // SOURCES: 109 invalid returns at (0, 0, 0)
+  ASSERT_TRUE(r.world);
+  EXPECT_LT(*perception::dominantPlaneTilt(*r.world), 1.0);  // the floor is horizontal
+  // Floor, two treads and the level above, as measured on the levelled cloud.
+  const terrain2d::HeightProfile& p = r.profile;
+  ASSERT_FALSE(p.steps.empty());
+  std::vector<terrain2d::ProfileStep> steps;
+  for (const auto& list : p.steps) steps.insert(steps.end(), list.begin(), list.end());
+  ASSERT_GE(steps.size(), 3u);
+  EXPECT_NEAR(steps[0].z_before, -0.965, 0.02);
+  EXPECT_NEAR(steps[0].z_after, -0.888, 0.02);
+  EXPECT_NEAR(steps[1].z_after, -0.789, 0.02);
+  EXPECT_NEAR(steps[1].s - steps[0].s, 0.30, 0.03);
+  // Without a frame the camera-frame cloud is recognised as tilted.
+  const perception::PerceptionOptions none;
+  try {
+    const perception::PerceptionResult raw = perception::runPerception(in, 0.0, plane, {}, none);
+    ASSERT_FALSE(raw.warnings.empty());
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--level"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
