@@ -131,10 +131,15 @@ struct Tally {
       }
       riser_errors.push_back(best);
       if (x - DepthCamera{}.x <= 2.5) near_errors.push_back(best);
-      if (std::fabs(best) > std::max(u, 0.01)) {
+      // The edge of the upper surface (its nosing) may err towards that surface only within
+      // its uncertainty: that way a foothold near it would stand on air. (Erring away from
+      // it, the tread is taken to end sooner: safe, and bounded by the worst error.)
+      const bool upper_after = scene.height(x + 0.01, 0.0) > scene.height(x - 0.01, 0.0);
+      const double unsafe_error = upper_after ? -best : best;
+      if (unsafe_error > std::max(u, 0.003)) {
         ++beyond_uncertainty;
         ADD_FAILURE() << what << ": the riser at " << x << " is " << best
-                      << " m off, its uncertainty says " << u;
+                      << " m off towards its upper surface, its uncertainty says " << u;
       }
     }
     const std::vector<capture::Point2> truth = truthPoints(scene, -1.0, 6.0);
@@ -192,10 +197,11 @@ struct Tally {
   }
 };
 
+/// A 640 x 480 depth frame (307,200 pixels, as the 300k-point frames).
 DepthCamera frameCamera(std::uint64_t seed, double noise) {
   DepthCamera cam;
-  cam.width = 480;
-  cam.height = 360;
+  cam.width = 640;
+  cam.height = 480;
   cam.range_noise = noise;
   cam.seed = seed;
   return cam;
@@ -229,15 +235,47 @@ TEST(TerrainAccuracy, RisersAndTerrainAgainstTheExactProfileAtManyYaws) {
   all.report("5 mm range noise");
   ASSERT_GE(all.riser_errors.size(), 50u);
   EXPECT_LE(std::fabs(all.mean()), 0.005);
-  // Within 1 cm where the camera's points are dense (2.5 m); beyond, sparse rows of points
-  // place an edge less well, and its uncertainty says so (checked per riser above).
-  ASSERT_GE(all.near_errors.size(), 40u);
-  EXPECT_LE(all.worst(true), 0.01);
-  EXPECT_LE(all.worst(), 0.025);
+  EXPECT_LE(all.worst(), 0.01);
   EXPECT_EQ(all.beyond_uncertainty, 0);
   EXPECT_LE(all.p95(), 0.015);
   EXPECT_EQ(all.unsafe, 0);
   EXPECT_GT(all.feasible, 50);
+}
+
+TEST(TerrainAccuracy, OtherNoiseLevelsAndTimeOfFlightArtefacts) {
+  const pipeline::Config config;
+  const double margin = *config.capture.limits.edge_margin;
+  struct Case {
+    const char* scene;
+    double yaw, noise;
+    bool tof;
+  };
+  Tally all;
+  std::uint64_t seed = 300;
+  for (const Case& c :
+       {Case{"stairs_up", 15.0, 0.002, false}, Case{"stairs_down", -60.0, 0.008, false},
+        Case{"blocks", 160.0, 0.008, false}, Case{"stairs_up", 45.0, 0.005, true},
+        Case{"stairs_down", -135.0, 0.005, true}, Case{"blocks", 100.0, 0.005, true}}) {
+    const Scene scene = datasets::makeScene(c.scene);
+    DepthCamera cam = frameCamera(++seed, c.noise);
+    if (c.tof) {
+      cam.organized = true;
+      cam.tof.flying_fraction = 0.5;
+      cam.tof.dropout = 0.01;
+    }
+    const Outcome o =
+        runScene(scene, cam, Placement{c.yaw, -0.7, 0.9}, config, 0.8, {1.5, 2.0, 2.5, 3.0, 3.5});
+    all.add(scene, o, margin,
+            std::string(c.scene) + " noise " + std::to_string(c.noise) +
+                (c.tof ? " with artefacts" : ""));
+  }
+  all.report("2-8 mm noise, time-of-flight artefacts");
+  ASSERT_GE(all.riser_errors.size(), 20u);
+  EXPECT_LE(std::fabs(all.mean()), 0.005);
+  EXPECT_LE(all.worst(), 0.015);
+  EXPECT_EQ(all.beyond_uncertainty, 0);
+  EXPECT_LE(all.p95(), 0.015);
+  EXPECT_EQ(all.unsafe, 0);
 }
 
 /// Heights of the profile's samples at s in [a, b] (their median).
