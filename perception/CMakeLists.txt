@@ -73,7 +73,8 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
   add_executable(perception_benchmark perception_benchmark.cpp)
   target_link_libraries(perception_benchmark PRIVATE footholds::perception footholds_scenes)
   target_compile_definitions(perception_benchmark PRIVATE
-    FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA_DIR}")
+    FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA_DIR}"
+    FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
   if(BUILD_TESTING)
     add_test(NAME benchmark.perception_smoke COMMAND perception_benchmark --quick)
   endif()

@@ -160,7 +160,14 @@ struct Transition {
 };
 
 std::vector<Transition> findTransitions(const std::vector<Point2>& run, const EdgeParams& p) {
-  std::vector<Transition> out;
+  // Jumps: maximal chains of consecutive bins each more than half a step height apart, in
+  // one direction. Chains of one direction at most two bins apart merge (a riser's cell may
+  // hold a mix of both levels, as elevation maps export it).
+  struct Jump {
+    std::size_t i, j;
+    bool up;
+  };
+  std::vector<Jump> jumps;
   const double jump = 0.5 * p.min_height;
   for (std::size_t m = 0; m + 1 < run.size();) {
     const double d = run[m + 1].z - run[m].z;
@@ -174,24 +181,34 @@ std::vector<Transition> findTransitions(const std::vector<Point2>& run, const Ed
       if (std::fabs(e) <= jump || (e > 0) != (d > 0)) break;
       ++j;
     }
-    if (std::fabs(run[j].z - run[m].z) >= p.min_height &&
-        run[j].x - run[m].x <= p.max_gap + 2.0 * p.step) {
-      Transition t;
-      t.i = m;
-      t.j = j;
-      out.push_back(t);
+    if (!jumps.empty() && jumps.back().up == (d > 0) && m <= jumps.back().j + 2 &&
+        run[m].x - run[jumps.back().j].x <= 2.5 * p.step) {
+      jumps.back().j = j;
+    } else {
+      jumps.push_back({m, j, d > 0});
     }
     m = j;
   }
-  // Levels from up to three bins on each side (not reaching into a neighbour's transition),
-  // and windows that do not overlap.
+  std::vector<Transition> out;
+  for (const Jump& g : jumps) {
+    if (std::fabs(run[g.j].z - run[g.i].z) >= p.min_height &&
+        run[g.j].x - run[g.i].x <= p.max_gap + 2.0 * p.step) {
+      Transition t;
+      t.i = g.i;
+      t.j = g.j;
+      out.push_back(t);
+    }
+  }
+  // Levels from up to six bins on each side (not reaching into a neighbour's transition):
+  // the median holds against the bins beside a riser that creep towards the other level.
+  // Windows do not overlap.
   for (std::size_t q = 0; q < out.size(); ++q) {
     Transition& t = out[q];
     const std::size_t lo = q > 0 ? out[q - 1].j : 0;
     const std::size_t hi = q + 1 < out.size() ? out[q + 1].i : run.size() - 1;
     std::vector<double> a, b;
-    for (std::size_t k = (t.i >= lo + 2 ? t.i - 2 : lo); k <= t.i; ++k) a.push_back(run[k].z);
-    for (std::size_t k = t.j; k <= std::min(hi, t.j + 2); ++k) b.push_back(run[k].z);
+    for (std::size_t k = (t.i >= lo + 5 ? t.i - 5 : lo); k <= t.i; ++k) a.push_back(run[k].z);
+    for (std::size_t k = t.j; k <= std::min(hi, t.j + 5); ++k) b.push_back(run[k].z);
     t.za = median(a);
     t.zb = median(b);
     t.tol = std::clamp(0.3 * std::fabs(t.zb - t.za), 0.01, 0.03);
@@ -238,13 +255,13 @@ void placeStep(const std::vector<Point2>& run, const Strip& strip, const EdgePar
     t.u_a = ea->u;
     t.start_b = t.s;
     t.u_b = t.u;
-    t.connected = ea->s >= t.s - gap;
+    t.connected = ea->s + ea->u >= t.s - gap;  // the lower surface reaches the riser
   } else {
     t.end_a = t.s;
     t.u_a = t.u;
     t.start_b = std::max(eb->s, t.s);
     t.u_b = eb->u;
-    t.connected = eb->s <= t.s + gap;
+    t.connected = eb->s - eb->u <= t.s + gap;
   }
   if (t.connected) t.end_a = t.start_b = t.s, t.u_a = t.u_b = t.u;
   // The heights at the edge: the level's points a little clear of it (the riser face's

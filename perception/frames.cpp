@@ -22,33 +22,60 @@ bool finite(const pcl::PointXYZ& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
 
-/// The dominant plane of up to 20,000 finite points: unit normal n and offset d (n.p + d = 0),
-/// or nothing when fewer than a fifth of them lie on one plane.
-std::optional<std::array<double, 4>> dominantPlane(const PclCloud& c) {
+/// Up to `limit` finite, valid points of a cloud, evenly picked.
+PclCloud::Ptr subsample(const PclCloud& c, std::size_t limit) {
   std::size_t n = 0;
   for (const pcl::PointXYZ& p : c) n += finite(p) && !isZero(p) ? 1 : 0;
-  if (n < 50) return std::nullopt;
-  const std::size_t stride = std::max<std::size_t>(1, n / 20000);
   PclCloud::Ptr sub(new PclCloud);
+  const std::size_t stride = std::max<std::size_t>(1, n / limit);
   std::size_t k = 0;
   for (const pcl::PointXYZ& p : c)
     if (finite(p) && !isZero(p) && (k++ % stride) == 0) sub->push_back(p);
+  return sub;
+}
+
+struct Plane {
+  std::array<double, 4> coef;  ///< unit normal n and d: n . p + d = 0
+  std::size_t inliers = 0;
+};
+
+/// The plane with the most points within 2 cm (sample consensus), optionally one whose
+/// normal lies within 5 degrees of z.
+std::optional<Plane> fitPlane(const PclCloud::Ptr& sub, int iterations, bool horizontal) {
+  if (sub->size() < 50) return std::nullopt;
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setModelType(horizontal ? pcl::SACMODEL_PERPENDICULAR_PLANE : pcl::SACMODEL_PLANE);
+  if (horizontal) {
+    seg.setAxis(Eigen::Vector3f(0.f, 0.f, 1.f));
+    seg.setEpsAngle(static_cast<float>(5.0 * kPi / 180.0));
+  }
   seg.setMethodType(pcl::SAC_RANSAC);
   seg.setDistanceThreshold(0.02);
-  seg.setMaxIterations(300);
+  seg.setMaxIterations(iterations);
   seg.setInputCloud(sub);
   pcl::PointIndices inliers;
   pcl::ModelCoefficients coef;
   seg.segment(inliers, coef);
-  if (coef.values.size() != 4 || inliers.indices.size() * 5 < sub->size()) return std::nullopt;
+  if (coef.values.size() != 4 || inliers.indices.empty()) return std::nullopt;
   const double norm = std::sqrt(coef.values[0] * coef.values[0] + coef.values[1] * coef.values[1] +
                                 coef.values[2] * coef.values[2]);
   if (!(norm > 0.0)) return std::nullopt;
-  return std::array<double, 4>{coef.values[0] / norm, coef.values[1] / norm, coef.values[2] / norm,
-                               coef.values[3] / norm};
+  return Plane{
+      {coef.values[0] / norm, coef.values[1] / norm, coef.values[2] / norm, coef.values[3] / norm},
+      inliers.indices.size()};
+}
+
+/// The dominant plane, when a fifth of the points at least lie on it.
+std::optional<std::array<double, 4>> dominantPlane(const PclCloud& c) {
+  const PclCloud::Ptr sub = subsample(c, 10000);
+  const std::optional<Plane> p = fitPlane(sub, 500, false);
+  if (!p || p->inliers * 5 < sub->size()) return std::nullopt;
+  return p->coef;
+}
+
+double tiltDeg(const std::array<double, 4>& n) {
+  return std::acos(std::min(1.0, std::fabs(n[2]))) * 180.0 / kPi;
 }
 
 bool identity(const Mat& R, const std::array<double, 3>& t) {
@@ -143,9 +170,17 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
 }
 
 std::optional<double> dominantPlaneTilt(const PointCloud& cloud) {
-  const std::optional<std::array<double, 4>> plane = dominantPlane(*cloud.impl().cloud);
-  if (!plane) return std::nullopt;
-  return std::acos(std::min(1.0, std::fabs((*plane)[2]))) * 180.0 / kPi;
+  // A cheap look: a few thousand points. A z-up cloud has a near-horizontal plane (a floor, a
+  // tread) holding a good share of them, even where a tilted plane (through a staircase's
+  // nosings) holds more.
+  const PclCloud::Ptr sub = subsample(*cloud.impl().cloud, 4000);
+  const std::optional<Plane> p = fitPlane(sub, 200, false);
+  if (!p || p->inliers * 5 < sub->size()) return std::nullopt;
+  const double tilt = tiltDeg(p->coef);
+  if (tilt <= 5.0) return tilt;
+  const std::optional<Plane> h = fitPlane(sub, 200, true);
+  if (h && h->inliers * 3 >= p->inliers) return tiltDeg(h->coef);
+  return tilt;
 }
 
 }  // namespace footholds::perception

@@ -41,7 +41,9 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
                         FrameInfo* info);
 
 /// The angle [deg] from horizontal of the cloud's dominant plane (sample consensus on a
-/// subsample of its finite points), or nothing when no plane holds enough of them.
+/// subsample of its finite points), or nothing when no plane holds a fifth of them. When a
+/// near-horizontal plane (within 5 deg) holds a third as many points as the dominant one, its
+/// angle instead: a z-up staircase, whose nosings can line up on a steeper plane.
 std::optional<double> dominantPlaneTilt(const PointCloud& cloud);
 
 }  // namespace footholds::perception

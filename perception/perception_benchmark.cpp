@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "datasets/scenes.h"
+#include "perception/frames.h"
 #include "perception/perception.h"
 
 namespace {
@@ -102,6 +103,61 @@ double profileDifference(const terrain2d::HeightProfile& a, const terrain2d::Hei
   return d;
 }
 
+/// The cost of the frame, artefact and edge steps on one cloud (medians over reps), each
+/// measured as the difference of the stage with the step on and off.
+struct StepCosts {
+  double load = 0, tilt = 0, level = 0, artefacts = 0, edges = 0, voxel = 0;
+};
+
+StepCosts stepCosts(const Case& c, int reps, const perception::FrameOptions& frame) {
+  std::vector<double> l, t, lv, a, e, v;
+  const PushPlane plane = PushPlane::make(c.com, c.vel);
+  for (int i = 0; i < reps; ++i) {
+    std::optional<perception::LoadedInput> in;
+    l.push_back(timeMs([&] { in = perception::loadInput(c.path); }));
+    perception::FrameInfo info;
+    std::optional<perception::PointCloud> world;
+    const double to_world = timeMs(
+        [&] { world = perception::cloudToWorld(*in->cloud, frame, in->viewpoint, true, &info); });
+    t.push_back(timeMs([&] { (void)perception::dominantPlaneTilt(*world); }));
+    perception::FrameOptions lev;
+    lev.level = true;
+    lv.push_back(timeMs([&] {
+                   (void)perception::cloudToWorld(*in->cloud, lev, std::nullopt, true, &info);
+                 }) -
+                 (frame.given() ? 0.0 : to_world * 0.0));
+    const Vec3 origin = c.origin.value_or(Vec3{});
+    auto filterMs = [&](const PerceptionOptions& o, perception::PointCloud* cropped) {
+      return timeMs([&] {
+        (void)perception::filterCloud(*world, plane, o.filter, o.slice, nullptr, origin, cropped);
+      });
+    };
+    // (Outlier removal off in these: it is slower on more points, which would hide the
+    // voxel grid's own cost.)
+    PerceptionOptions on, no_fly, no_vox;
+    for (PerceptionOptions* o : {&on, &no_fly, &no_vox}) o->filter.outlier_neighbors = 0;
+    no_fly.filter.flying_pixels = false;
+    no_vox.filter.voxel_size = 0.0;
+    perception::PointCloud cropped;
+    const double f_on = filterMs(on, &cropped);
+    a.push_back(std::max(0.0, f_on - filterMs(no_fly, nullptr)));
+    v.push_back(std::max(0.0, f_on - filterMs(no_vox, nullptr)));
+    const perception::PointCloud f =
+        perception::filterCloud(*world, plane, on.filter, on.slice, nullptr, origin);
+    const perception::OccupancyMap map =
+        perception::buildOccupancyMap(f, c.origin, on.octomap, nullptr, nullptr);
+    PerceptionOptions no_edges;
+    no_edges.slice.edges = false;
+    const double s_on =
+        timeMs([&] { (void)perception::sliceProfile(map, &cropped, plane, on.filter, on.slice); });
+    const double s_off = timeMs([&] {
+      (void)perception::sliceProfile(map, &cropped, plane, no_edges.filter, no_edges.slice);
+    });
+    e.push_back(std::max(0.0, s_on - s_off));
+  }
+  return {median(l), median(t), median(lv), median(a), median(e), median(v)};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,5 +241,46 @@ int main(int argc, char** argv) {
   std::printf(
       "\nratios: stage time / load time of the default pipeline; crop and naive: "
       "filter + octomap + slice after loading; 'same': the same samples, heights within 1e-5 m.\n");
+
+  // The frame, artefact and edge steps, as ratios to the load time; the artefact filter and
+  // the edge refinement together against the voxel grid. Organized clouds (the Kinect v2
+  // frame, a synthetic 640x480 time-of-flight frame) exercise the image-neighbour filter.
+  struct Organized {
+    Case c;
+    perception::FrameOptions frame;
+  };
+  std::vector<Organized> organized;
+  perception::FrameOptions level;
+  level.level = true;
+  organized.push_back({{"kinect_v2",
+                        std::string(FOOTHOLDS_DATASETS) + "/real/kinect_stairs_0000.pcd",
+                        {0.1, -0.35, 0.0},
+                        {0, 1, 0},
+                        std::nullopt},
+                       level});
+  if (!quick) {
+    datasets::DepthCamera cam;
+    cam.width = 640, cam.height = 480, cam.organized = true;
+    cam.tof.flying_fraction = 0.3, cam.tof.dropout = 0.01;
+    const auto pts = datasets::renderDepth(datasets::makeScene("stairs_up"), cam, {});
+    const std::string path = "/tmp/footholds_bench_tof_640x480.pcd";
+    perception::savePcd(perception::PointCloud(pts, 640, 480), path);
+    organized.push_back(
+        {{"tof_640x480", path, {0, 0, 1.0}, {1, 0, 0}, Vec3{cam.x, cam.y, cam.z}}, {}});
+  }
+  std::printf("\n%-12s %9s | %8s %8s %8s %8s %8s | %14s\n", "cloud", "load[ms]", "tilt/L",
+              "level/L", "artef/L", "edges/L", "voxel/L", "(art+edg)/vox");
+  auto row = [&](const Case& c, const perception::FrameOptions& f) {
+    const StepCosts k = stepCosts(c, reps, f);
+    std::printf("%-12s %9.1f | %8.3f %8.3f %8.3f %8.3f %8.3f | %14.2f\n", c.name.c_str(), k.load,
+                k.tilt / k.load, k.level / k.load, k.artefacts / k.load, k.edges / k.load,
+                k.voxel / k.load, (k.artefacts + k.edges) / std::max(1e-9, k.voxel));
+  };
+  for (const Case& c : cases) row(c, {});
+  for (const Organized& o : organized) row(o.c, o.frame);
+  std::printf(
+      "\nsteps: tilt = the dominant-plane check without a frame option; level = --level; artef = "
+      "the image-neighbour filter (organized clouds only; zero elsewhere); edges = edge "
+      "refinement in the slice; voxel = the voxel grid (each: stage on minus off).\n");
   return all_same ? 0 : 1;
 }

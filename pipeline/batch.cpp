@@ -1,6 +1,7 @@
 #include "pipeline/batch.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -85,6 +86,7 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out) {
   try {
     RunRequest req = row.request;
     if (!row.config.empty()) req.config = loadConfig(row.config);
+    if (row.frame) req.config.perception.frame = *row.frame;
     req.parallel_report = false;
     const RunResult r = runPipeline(req);
     const std::string dir = out + "/" + row.id;
@@ -113,10 +115,11 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
   std::size_t lineno = 0;
   std::vector<std::string> header;
   std::map<std::string, std::size_t> col;
-  static const char* kKnown[] = {"name",     "cloud",    "com_x", "com_y", "com_z",
-                                 "vel_x",    "vel_y",    "vel_z", "origin_x", "origin_y",
-                                 "origin_z", "dir_x",    "dir_y", "config",   "topic",
-                                 "time"};
+  static const char* kKnown[] = {"name",   "cloud",   "com_x",    "com_y",    "com_z",    "vel_x",
+                                 "vel_y",  "vel_z",   "origin_x", "origin_y", "origin_z", "dir_x",
+                                 "dir_y",  "config",  "topic",    "time",     "pose_x",   "pose_y",
+                                 "pose_z", "pose_qx", "pose_qy",  "pose_qz",  "pose_qw",  "up_x",
+                                 "up_y",   "up_z",    "level"};
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
   };
@@ -170,6 +173,36 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     r.request.sensor_origin = optionalTriple("origin_x", "origin_y", "origin_z");
     if (!cell("dir_x").empty() || !cell("dir_y").empty())
       r.request.direction = std::make_pair(number("dir_x"), number("dir_y"));
+    {
+      // The frame columns: a pose (all seven), an up direction (all three), or level.
+      perception::FrameOptions fr;
+      const char* pose[] = {"pose_x",  "pose_y",  "pose_z", "pose_qx",
+                            "pose_qy", "pose_qz", "pose_qw"};
+      int given = 0;
+      for (const char* k : pose) given += cell(k).empty() ? 0 : 1;
+      if (given > 0) {
+        if (given != 7) fail("a pose needs all seven columns pose_x .. pose_qw");
+        std::array<double, 7> v{};
+        for (int i = 0; i < 7; ++i) v[static_cast<std::size_t>(i)] = number(pose[i]);
+        fr.pose = v;
+      }
+      if (const auto up = optionalTriple("up_x", "up_y", "up_z"))
+        fr.up = std::array<double, 3>{up->x, up->y, up->z};
+      const std::string lv = cell("level");
+      if (!lv.empty()) {
+        if (lv != "true" && lv != "false" && lv != "1" && lv != "0")
+          fail("column 'level' must be true, false, 1 or 0 (got '" + lv + "')");
+        fr.level = lv == "true" || lv == "1";
+      }
+      if (fr.given()) {
+        try {
+          fr.validate();
+        } catch (const Error& e) {
+          fail(e.what());
+        }
+        r.frame = fr;
+      }
+    }
     const std::string cfg = cell("config");
     if (!cfg.empty())
       r.config = fs::path(cfg).is_absolute() ? cfg : (fs::path(base_dir) / cfg).string();

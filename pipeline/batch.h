@@ -20,11 +20,14 @@ struct ManifestRow {
   std::string id;         ///< sub-folder name: the `name` column, or run-NNNN
   RunRequest request;     ///< config left at the defaults when `config` is empty
   std::string config;     ///< configuration file of this run (loaded when it runs)
+  /// The frame columns (pose_*, up_*, level), in place of the config's `frame` section.
+  std::optional<perception::FrameOptions> frame;
 };
 
 /// Parses a manifest: CSV with a header line. Columns (any order): cloud, com_x, com_y, com_z,
 /// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config,
-/// topic, time (optional; a cell may be empty). A ROS bag row names its topic; without a
+/// topic, time, pose_x, pose_y, pose_z, pose_qx, pose_qy, pose_qz, pose_qw, up_x, up_y, up_z,
+/// level (optional; a cell may be empty; level is true/false or 1/0). A ROS bag row names its topic; without a
 /// time it becomes one run per message (<name>-msg-NNNN). Relative paths are relative to
 /// `base_dir`; `#` lines and blank lines are skipped. @throws Error (usage) naming the line
 /// and column.

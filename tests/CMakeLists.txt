@@ -69,7 +69,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-  add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp tools/bad_input_test.cpp)
+  add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp tools/bad_input_test.cpp
+                           tools/frames_test.cpp)
   target_link_libraries(run_tests PRIVATE footholds::perception GTest::gtest_main
                                           nlohmann_json::nlohmann_json ${OpenCV_LIBS})
   target_include_directories(run_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

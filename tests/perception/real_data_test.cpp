@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "perception/perception.h"
@@ -37,6 +39,96 @@ TEST(RealData, OriEntranceStairsShowTheTreadHeights) {
         if (p.x + 1.6 >= t.x0 && p.x + 1.6 <= t.x1) z.push_back(p.z);
     ASSERT_GE(z.size(), 5u) << "tread at " << t.z;
     EXPECT_NEAR(median(z), t.z, 0.02) << "tread from x = " << t.x0;
+  }
+}
+
+/// The s that best separates a step's two levels in the strip's own points: the fewest
+/// points of the upper level on the lower side plus of the lower level on the upper side
+/// (an independent placement of the edge, exhaustive over the points' s).
+double separatingS(const PerceptionResult& r, const PushPlane& plane, double hw,
+                   const terrain2d::ProfileStep& st) {
+  std::vector<std::pair<double, int>> pts;  // s, +1 upper level, -1 lower level
+  const bool up = st.z_after > st.z_before;
+  const double tol = 0.3 * std::fabs(st.z_after - st.z_before);
+  for (const Point3f& q : r.cropped->points()) {
+    if (std::fabs(plane.lateral(q.x, q.y)) > hw) continue;
+    const double s = plane.s(q.x, q.y);
+    if (std::fabs(s - st.s) > 0.08) continue;
+    if (std::fabs(q.z - st.z_before) < tol) pts.emplace_back(s, up ? -1 : +1);
+    if (std::fabs(q.z - st.z_after) < tol) pts.emplace_back(s, up ? +1 : -1);
+  }
+  std::sort(pts.begin(), pts.end());
+  // Upper after (step up) or before (step down) the edge: count the misplaced for each cut.
+  double best_s = st.s;
+  long best = 1L << 40;
+  for (std::size_t i = 0; i <= pts.size(); ++i) {
+    long bad = 0;
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      const bool after = j >= i;
+      const bool upper = pts[j].second > 0;
+      bad += (up ? (upper != after) : (upper == after)) ? 1 : 0;
+    }
+    if (bad < best) {
+      best = bad;
+      best_s = i == 0
+                   ? pts.front().first
+                   : (i == pts.size() ? pts.back().first : 0.5 * (pts[i - 1].first + pts[i].first));
+    }
+  }
+  return best_s;
+}
+
+TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
+  struct Cloud {
+    const char* file;
+    Vec3 com;
+    std::optional<Vec3> origin;
+    std::vector<double> treads;  // SOURCES.md
+  };
+  for (const Cloud& c : {Cloud{"ori_entrance_stairs_06.pcd",
+                               {1.6, 0.85, 1.5},
+                               Vec3{-0.029, -0.006, 0.988},
+                               {0.60, 0.77, 0.94, 1.10, 1.28}}}) {
+    const PushPlane plane = PushPlane::make(c.com, {1.0, 0.0, 0.0});
+    const PerceptionOptions opt;
+    const PerceptionResult r = runPerception(kReal + "/" + c.file, plane, c.origin, opt);
+    std::vector<terrain2d::ProfileStep> steps;
+    for (const auto& list : r.profile.steps) steps.insert(steps.end(), list.begin(), list.end());
+    ASSERT_EQ(steps.size(), 4u) << c.file;          // the four risers, each a vertical segment
+    for (std::size_t i = 1; i < steps.size(); ++i)  // treads about 0.3 m deep
+      EXPECT_NEAR(steps[i].s - steps[i - 1].s, 0.30, 0.03) << c.file;
+    for (const terrain2d::ProfileStep& st : steps) {
+      const double s_points = separatingS(r, plane, r.half_width, st);
+      EXPECT_NEAR(st.s, s_points, 0.01) << c.file << " step at s = " << st.s;
+      // Each side of a step is one of the recorded tread heights.
+      double da = 1e9, db = 1e9;
+      for (double z : c.treads) {
+        da = std::min(da, std::fabs(st.z_before - z));
+        db = std::min(db, std::fabs(st.z_after - z));
+      }
+      EXPECT_LE(da, 0.025) << c.file << " step at s = " << st.s << " from " << st.z_before;
+      EXPECT_LE(db, 0.025) << c.file << " step at s = " << st.s << " to " << st.z_after;
+    }
+  }
+}
+
+TEST(RealData, GridStairsShowTheirTreadHeights) {
+  // A grating seen from above (SOURCES.md: treads near -0.80, -0.56, -0.385, -0.195, -0.02):
+  // each height holds a stretch of at least 3 consecutive samples within 2 cm.
+  const PushPlane plane = PushPlane::make({-0.2, 0.0, 0.3}, {1.0, 0.0, 0.0});
+  const PerceptionResult r =
+      runPerception(kReal + "/quadruped_grid_stairs.pcd", plane, std::nullopt, PerceptionOptions{});
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();  // a z-up cloud
+  for (double z : {-0.80, -0.56, -0.385, -0.195, -0.02}) {
+    std::size_t best = 0;
+    for (const auto& run : r.profile.runs) {
+      std::size_t n = 0;
+      for (const capture::Point2& p : run) {
+        n = std::fabs(p.z - z) <= 0.02 ? n + 1 : 0;
+        best = std::max(best, n);
+      }
+    }
+    EXPECT_GE(best, 3u) << "tread at " << z;
   }
 }
 

@@ -71,6 +71,9 @@ TEST_F(Bag, RunMakesOneRunPerMessage) {
     EXPECT_EQ(m["input"]["bag"]["topic"], "/points");
     EXPECT_EQ(m["input"]["bag"]["message"], i);
     EXPECT_NEAR(m["input"]["bag"]["time"].get<double>(), 0.5 * i, 1e-6);
+    // The message's header, as written (write_test_bag.cpp).
+    EXPECT_EQ(m["input"]["bag"]["frame_id"], "map");
+    EXPECT_NEAR(m["input"]["bag"]["stamp"].get<double>(), 1700000000.0 + 0.5 * i, 1e-6);
     EXPECT_EQ(m["input"]["points"].get<int>(), points(scenes[i])) << scenes[i];
     EXPECT_TRUE(exists(run + "/report.png"));
   }

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "test_support.h"
 
@@ -197,9 +198,16 @@ TEST_F(Cli, SavedOctomapSlicesTheSame) {
   std::map<long, double> za;
   for (const json& run : a["runs"])
     for (const json& p : run) za[std::lround(p[0].get<double>() / 0.02)] = p[1].get<double>();
+  // Beside a measured step the refined profile has the step instead of bin samples.
+  std::vector<double> steps;
+  for (const json& list : a["steps"])
+    for (const json& st : list) steps.push_back(st["s"].get<double>());
   int same = 0, n = 0;
   for (const json& run : b["runs"])
     for (const json& p : run) {
+      bool beside = false;
+      for (double s : steps) beside = beside || std::fabs(p[0].get<double>() - s) < 0.03;
+      if (beside) continue;
       ++n;
       auto it = za.find(std::lround(p[0].get<double>() / 0.02));
       // From the map alone the height is the voxel centre, not refined by the points.
