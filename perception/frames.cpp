@@ -173,12 +173,12 @@ std::optional<double> dominantPlaneTilt(const PointCloud& cloud) {
   // A cheap look: a few thousand points. A z-up cloud has a near-horizontal plane (a floor, a
   // tread) holding a good share of them, even where a tilted plane (through a staircase's
   // nosings) holds more.
-  const PclCloud::Ptr sub = subsample(*cloud.impl().cloud, 4000);
-  const std::optional<Plane> p = fitPlane(sub, 200, false);
+  const PclCloud::Ptr sub = subsample(*cloud.impl().cloud, 2500);
+  const std::optional<Plane> p = fitPlane(sub, 150, false);
   if (!p || p->inliers * 5 < sub->size()) return std::nullopt;
   const double tilt = tiltDeg(p->coef);
   if (tilt <= 5.0) return tilt;
-  const std::optional<Plane> h = fitPlane(sub, 200, true);
+  const std::optional<Plane> h = fitPlane(sub, 150, true);
   if (h && h->inliers * 3 >= p->inliers) return tiltDeg(h->coef);
   return tilt;
 }

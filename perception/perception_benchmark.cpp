@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "capture/error.h"
 #include "datasets/scenes.h"
 #include "perception/frames.h"
 #include "perception/perception.h"
@@ -123,9 +124,12 @@ StepCosts stepCosts(const Case& c, int reps, const perception::FrameOptions& fra
     perception::FrameOptions lev;
     lev.level = true;
     lv.push_back(timeMs([&] {
-                   (void)perception::cloudToWorld(*in->cloud, lev, std::nullopt, true, &info);
-                 }) -
-                 (frame.given() ? 0.0 : to_world * 0.0));
+      try {
+        (void)perception::cloudToWorld(*in->cloud, lev, std::nullopt, true, &info);
+      } catch (const Error&) {  // no dominant plane: the time to find that out
+      }
+    }));
+    (void)to_world;
     const Vec3 origin = c.origin.value_or(Vec3{});
     auto filterMs = [&](const PerceptionOptions& o, perception::PointCloud* cropped) {
       return timeMs([&] {

@@ -47,7 +47,7 @@ class NeighbourTest {
       : c_(c),
         w_(static_cast<long>(c.width)),
         h_(static_cast<long>(c.height)),
-        cos_veil_(std::cos(f.veil_angle * 3.14159265358979323846 / 180.0)),
+        cos2_veil_(std::pow(std::cos(f.veil_angle * 3.14159265358979323846 / 180.0), 2)),
         support_(f.min_support),
         ox_(o.x),
         oy_(o.y),
@@ -73,8 +73,9 @@ class NeighbourTest {
       const pcl::PointXYZ& q = c_[static_cast<std::size_t>(vv * w_ + uu)];
       if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) continue;
       const double dx = q.x - p.x, dy = q.y - p.y, dz = q.z - p.z;
-      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const bool on_ray = d > 0.0 && std::fabs(dx * rx + dy * ry + dz * rz) > cos_veil_ * d;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      const double along = dx * rx + dy * ry + dz * rz;
+      const bool on_ray = d2 > 0.0 && along * along > cos2_veil_ * d2;
       veil[n] = on_ray ? 1 : 0;
       support += on_ray ? 0 : 1;
     }
@@ -87,7 +88,7 @@ class NeighbourTest {
  private:
   const PclCloud& c_;
   long w_, h_;
-  double cos_veil_;
+  double cos2_veil_;
   int support_;
   double ox_, oy_, oz_;
 };
@@ -405,49 +406,57 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
     i = j;
   }
 
-  // Refine each bin's height with the points in its top voxel layer.
+  // The strip's points (s, z), sorted by s, in one pass: they refine each bin's height to the
+  // median of the points in its top voxel layer, and place the steps and surface ends.
   std::vector<double> z(top);
-  if (points) {
-    std::vector<std::pair<long, float>> in_layer;
-    for (const pcl::PointXYZ& p : *points->impl().cloud) {
-      if (std::fabs(plane.lateral(p.x, p.y)) > hw) continue;
-      const long k = std::lround(plane.s(p.x, p.y) / step);
-      if (k < kmin || k > kmax) continue;
-      const double t = top[static_cast<std::size_t>(k - kmin)];
-      if (t == kNegInf || p.z < t - res || p.z > t + res) continue;
-      in_layer.emplace_back(k, p.z);
-    }
-    std::sort(in_layer.begin(), in_layer.end());
-    for (std::size_t i = 0; i < in_layer.size();) {
-      std::size_t j = i;
-      while (j < in_layer.size() && in_layer[j].first == in_layer[i].first) ++j;
-      const std::size_t n = j - i;
-      const double med = (n % 2)
-                             ? in_layer[i + n / 2].second
-                             : 0.5 * (in_layer[i + n / 2 - 1].second + in_layer[i + n / 2].second);
-      z[static_cast<std::size_t>(in_layer[i].first - kmin)] = med;
-      i = j;
-    }
-  }
-
-  std::vector<capture::Point2> observed;
-  for (long k = kmin; k <= kmax; ++k) {
-    const double zk = z[static_cast<std::size_t>(k - kmin)];
-    if (zk != kNegInf) observed.push_back({static_cast<double>(k) * step, zk});
-  }
-  // The strip's own points place the steps and the ends of the surfaces.
   std::vector<capture::Point2> strip;
-  if (points && slice.edges) {
+  if (points) {
+    const double s_lo = -f.crop_behind - step, s_hi = f.crop_radius + step;
+    strip.reserve(points->size() / 4);
     for (const pcl::PointXYZ& p : *points->impl().cloud) {
-      if (std::fabs(plane.lateral(p.x, p.y)) > hw || p.z > z_hi || p.z < z_lo) continue;
+      if (p.z < z_lo - res || p.z > z_hi + res) continue;
+      if (std::fabs(plane.lateral(p.x, p.y)) > hw) continue;
       const double s = plane.s(p.x, p.y);
-      // The slice range and one step beyond (inside the crop margin: the same points with
-      // and without the crop).
-      if (s < -f.crop_behind - step || s > f.crop_radius + step) continue;
+      if (s < s_lo || s > s_hi) continue;
       strip.push_back({s, p.z});
     }
     std::sort(strip.begin(), strip.end(),
               [](const capture::Point2& a, const capture::Point2& b) { return a.x < b.x; });
+    // A bin's points are contiguous: k = round(s / step) grows with s.
+    std::vector<double> layer;
+    for (std::size_t i = 0; i < strip.size();) {
+      const long k = std::lround(strip[i].x / step);
+      std::size_t j = i;
+      while (j < strip.size() && std::lround(strip[j].x / step) == k) ++j;
+      if (k >= kmin && k <= kmax) {
+        const double t = top[static_cast<std::size_t>(k - kmin)];
+        layer.clear();
+        if (t != kNegInf)
+          for (std::size_t q = i; q < j; ++q)
+            if (strip[q].z >= t - res && strip[q].z <= t + res) layer.push_back(strip[q].z);
+        if (!layer.empty()) {
+          std::sort(layer.begin(), layer.end());
+          const std::size_t n = layer.size();
+          z[static_cast<std::size_t>(k - kmin)] =
+              (n % 2) ? layer[n / 2] : 0.5 * (layer[n / 2 - 1] + layer[n / 2]);
+        }
+      }
+      i = j;
+    }
+    // The edges use the points from crop_depth below the CoM up to it.
+    if (slice.edges) {
+      strip.erase(
+          std::remove_if(strip.begin(), strip.end(),
+                         [&](const capture::Point2& q) { return q.z < z_lo || q.z > z_hi; }),
+          strip.end());
+    } else {
+      strip.clear();
+    }
+  }
+  std::vector<capture::Point2> observed;
+  for (long k = kmin; k <= kmax; ++k) {
+    const double zk = z[static_cast<std::size_t>(k - kmin)];
+    if (zk != kNegInf) observed.push_back({static_cast<double>(k) * step, zk});
   }
   EdgeParams ep;
   ep.step = step;

@@ -110,7 +110,7 @@ struct Tally {
   std::vector<double> near_errors;   // of the risers within 2.5 m of the camera
   int beyond_uncertainty = 0;        // risers farther off than their reported uncertainty
   std::vector<double> terrain_errors;
-  int unsafe = 0, feasible = 0, uncovered = 0;
+  int unsafe = 0, feasible = 0, uncovered = 0, on_face = 0, candidates = 0;
   void add(const Scene& scene, const Outcome& o, double edge_margin, const std::string& what) {
     const std::vector<Feature> f = features(o);
     // Risers where the terrain reaches one side of them at least (within 0.15 m).
@@ -157,6 +157,17 @@ struct Tally {
         }
       }
     for (const capture::Candidate& c : o.candidates) {
+      // No candidate, feasible or not, on a riser face: between a step's two levels.
+      for (double x : scene.steps_x) {
+        if (std::fabs(c.x - x) > 0.02) continue;
+        const double a = scene.height(x - 0.03, 0.0), b = scene.height(x + 0.03, 0.0);
+        if (c.z > std::min(a, b) + 0.03 && c.z < std::max(a, b) - 0.03) {
+          ++on_face;
+          ADD_FAILURE() << what << ": a candidate at (" << c.x << ", " << c.z
+                        << ") lies on the riser face at " << x;
+        }
+      }
+      ++candidates;
       if (!c.feasible()) continue;
       ++feasible;
       for (double x : scene.steps_x) {
@@ -239,6 +250,8 @@ TEST(TerrainAccuracy, RisersAndTerrainAgainstTheExactProfileAtManyYaws) {
   EXPECT_EQ(all.beyond_uncertainty, 0);
   EXPECT_LE(all.p95(), 0.015);
   EXPECT_EQ(all.unsafe, 0);
+  EXPECT_EQ(all.on_face, 0);
+  EXPECT_GT(all.candidates, 1000);
   EXPECT_GT(all.feasible, 50);
 }
 
