@@ -42,8 +42,8 @@ void FilterOptions::validate() const {
                         std::to_string(outlier_neighbors) + ")");
   positive(outlier_stddev, 100.0, "perception.outlier_stddev");
   inRange(veil_angle, 0.0, 45.0, "perception.veil_angle");
-  FOOTHOLDS_REQUIRE(min_support >= 0 && min_support <= 8,
-                    "perception.min_support must be in [0, 8] (got " +
+  FOOTHOLDS_REQUIRE(min_support >= 0 && min_support <= 4,
+                    "perception.min_support must be in [0, 4] (got " +
                         std::to_string(min_support) + ")");
   FOOTHOLDS_REQUIRE(min_points_per_voxel >= 1 && min_points_per_voxel <= 10000,
                     "perception.min_points_per_voxel must be in [1, 10000] (got " +

@@ -25,7 +25,7 @@ struct FilterOptions {
   bool flying_pixels = true;
   /// A neighbour within this angle [deg] of the line of sight lies on a depth jump (veil).
   double veil_angle = 6.0;
-  /// A pixel needs this many image neighbours (of 8) on its own surface.
+  /// A pixel needs this many of its 4 image neighbours on its own surface.
   int min_support = 2;
   /// Voxel-grid leaves with fewer points are dropped (sparse haze in unorganized clouds);
   /// 1 keeps every leaf.

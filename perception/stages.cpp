@@ -60,13 +60,12 @@ class NeighbourTest {
     const double rn = std::sqrt(rx * rx + ry * ry + rz * rz);
     if (!(rn > 0.0)) return false;
     rx /= rn, ry /= rn, rz /= rn;
-    // Neighbours in the order (-1,-1) (0,-1) (1,-1) (-1,0) | (1,0) (-1,1) (0,1) (1,1):
-    // index n and 7 - n are opposite.
-    static constexpr int kDu[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
-    static constexpr int kDv[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
-    int veil[8];
+    // The 4 neighbours in the order (0,-1) (-1,0) | (1,0) (0,1): n and 3 - n are opposite.
+    static constexpr int kDu[4] = {0, -1, 1, 0};
+    static constexpr int kDv[4] = {-1, 0, 0, 1};
+    int veil[4];
     int support = 0;
-    for (int n = 0; n < 8; ++n) {
+    for (int n = 0; n < 4; ++n) {
       veil[n] = -1;  // no neighbour
       const long uu = u + kDu[n], vv = v + kDv[n];
       if (uu < 0 || vv < 0 || uu >= w_ || vv >= h_) continue;
@@ -80,8 +79,8 @@ class NeighbourTest {
       support += on_ray ? 0 : 1;
     }
     if (support < support_) return false;
-    for (int n = 0; n < 4; ++n)
-      if (veil[n] == 1 && veil[7 - n] == 1) return false;  // hangs between two surfaces
+    for (int n = 0; n < 2; ++n)
+      if (veil[n] == 1 && veil[3 - n] == 1) return false;  // hangs between two surfaces
     return true;
   }
 

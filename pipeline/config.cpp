@@ -330,7 +330,7 @@ perception:              # filtering of the recorded cloud (PCL)
   flying_pixels: true    # organized clouds (HEIGHT > 1): drop mixed pixels at depth edges,
                          # low-signal haze and isolated returns, from the image neighbours
   veil_angle: 6.0        # ... a neighbour this close (deg) to the line of sight is a depth jump
-  min_support: 2         # ... a pixel needs this many of its 8 neighbours on its own surface
+  min_support: 2         # ... a pixel needs this many of its 4 neighbours on its own surface
   min_points_per_voxel: 1  # voxel-grid leaves with fewer points are dropped (sparse haze)
 
 octomap:                 # fusion into an OctoMap

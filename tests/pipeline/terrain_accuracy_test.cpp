@@ -285,7 +285,9 @@ TEST(TerrainAccuracy, OtherNoiseLevelsAndTimeOfFlightArtefacts) {
   all.report("2-8 mm noise, time-of-flight artefacts");
   ASSERT_GE(all.riser_errors.size(), 20u);
   EXPECT_LE(std::fabs(all.mean()), 0.005);
-  EXPECT_LE(all.worst(), 0.015);
+  // Where mixed pixels replaced a nosing's last row, the nosing comes out early (the safe way:
+  // the tread is taken to end sooner), by up to two rows.
+  EXPECT_LE(all.worst(), 0.02);
   EXPECT_EQ(all.beyond_uncertainty, 0);
   EXPECT_LE(all.p95(), 0.015);
   EXPECT_EQ(all.unsafe, 0);

@@ -153,6 +153,32 @@ TEST_F(Frames, APoseGivesTheSensorOriginAndTheWorldTerrain) {
     ++compared;
   }
   EXPECT_GT(compared, 150);
+
+  // The same pose as the PCD's VIEWPOINT (tx ty tz qw qx qy qz): used without a frame flag.
+  std::string pcd = slurp(dir_ + "/c.pcd");
+  const auto at = pcd.find("VIEWPOINT");
+  ASSERT_NE(at, std::string::npos);
+  const auto eol = pcd.find('\n', at);
+  const json& q = t["camera_pose"];
+  const std::string vp = "VIEWPOINT " + q[0].dump() + " " + q[1].dump() + " " + q[2].dump() + " " +
+                         q[6].dump() + " " + q[3].dump() + " " + q[4].dump() + " " + q[5].dump();
+  pcd.replace(at, eol - at, vp);
+  std::ofstream(dir_ + "/v.pcd", std::ios::binary) << pcd;
+  const auto v = cli("run " + dir_ + "/v.pcd" + push + " --out " + dir_ + "/ov");
+  ASSERT_EQ(v.code, 0) << v.err;
+  const json mv = json::parse(slurp(dir_ + "/ov/footholds.json"));
+  EXPECT_EQ(mv["input"]["frame"]["source"], "viewpoint");
+  // The --pose run's terrain and sensor origin (PCD stores the viewpoint as float).
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(mv["input"]["sensor_origin"][i].get<double>(),
+                mc["input"]["sensor_origin"][i].get<double>(), 1e-6);
+  int agree = 0;
+  for (double x = 0.5; x < 2.6; x += 0.01) {
+    double a = 0, b = 0;
+    if (!height(mv["terrain"], x, &a) || !height(mc["terrain"], x, &b)) continue;
+    agree += std::fabs(a - b) <= 0.01 ? 1 : 0;
+  }
+  EXPECT_GE(agree, compared * 95 / 100);
 }
 
 TEST_F(Frames, ASensorOriginBelowTheTerrainIsAWarning) {
