@@ -246,22 +246,26 @@ void placeStep(const std::vector<Point2>& run, const Strip& strip, const EdgePar
   // else from the upper surface's own points.
   const std::optional<Estimate> riser = fe ? fe : (up ? eb : ea);
   if (!riser || riser->s < sa - 2.0 * p.step || riser->s > sb + 2.0 * p.step) return;
-  if (!ea || !eb) return;
   t.s = riser->s;
   t.u = riser->u;
   const double gap = p.resolution;
+  // Where the lower side has too few points to say where it ends: before a step up it meets
+  // the riser (its bins reach the transition); after a step down it starts within its first
+  // bin, a gap after the riser (the shadow is not ground). Never a sloped riser.
   if (up) {
-    t.end_a = std::min(ea->s, t.s);
-    t.u_a = ea->u;
+    t.end_a = ea ? std::min(ea->s, t.s) : t.s;
+    t.u_a = ea ? ea->u : t.u;
     t.start_b = t.s;
     t.u_b = t.u;
-    t.connected = ea->s + ea->u >= t.s - gap;  // the lower surface reaches the riser
+    t.connected = !ea || ea->s + ea->u >= t.s - gap;  // the lower surface reaches the riser
   } else {
+    const Estimate b =
+        eb.value_or(Estimate{std::max(run[t.j].x - 0.5 * p.step, t.s + 1e-3), p.step});
     t.end_a = t.s;
     t.u_a = t.u;
-    t.start_b = std::max(eb->s, t.s);
-    t.u_b = eb->u;
-    t.connected = eb->s - eb->u <= t.s + gap;
+    t.start_b = std::max(b.s, t.s);
+    t.u_b = b.u;
+    t.connected = eb && eb->s - eb->u <= t.s + gap;
   }
   if (t.connected) t.end_a = t.start_b = t.s, t.u_a = t.u_b = t.u;
   // The heights at the edge: the level's points a little clear of it (the riser face's
@@ -314,7 +318,6 @@ void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
   }
   std::optional<Estimate> est = surfaceEnd(strip, z0, tol, s_ref, dir, far, L, inner_end);
   if (!est) return;
-  est->s = at_end ? std::min(est->s, far) : std::max(est->s, far);
   // A face going down from the end (a wall under the edge, seen from across a gap): its own
   // points place the edge, as a riser's.
   if (const std::optional<Estimate> face =
@@ -323,6 +326,7 @@ void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
     if (std::fabs(face->s - est->s) <= 0.03 && face->sigma <= 0.008 && face->z_span >= 0.03)
       est = face;
   }
+  est->s = at_end ? std::min(est->s, far) : std::max(est->s, far);
   // Trim the samples beyond the end, then close the run at it.
   if (at_end) {
     while (v.size() > 1 && v.back().x >= est->s) v.pop_back();

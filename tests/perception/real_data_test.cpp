@@ -94,12 +94,18 @@ TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
     const PerceptionResult r = runPerception(kReal + "/" + c.file, plane, c.origin, opt);
     std::vector<terrain2d::ProfileStep> steps;
     for (const auto& list : r.profile.steps) steps.insert(steps.end(), list.begin(), list.end());
-    ASSERT_EQ(steps.size(), 4u) << c.file;          // the four risers, each a vertical segment
-    for (std::size_t i = 1; i < steps.size(); ++i)  // treads about 0.3 m deep
-      EXPECT_NEAR(steps[i].s - steps[i - 1].s, 0.30, 0.03) << c.file;
+    // Ahead of the CoM the four risers of SOURCES.md, each a vertical segment, 0.3 m apart.
+    std::vector<terrain2d::ProfileStep> ahead;
+    for (const terrain2d::ProfileStep& st : steps)
+      if (st.s > 0.0) ahead.push_back(st);
+    ASSERT_EQ(ahead.size(), 4u) << c.file;
+    for (std::size_t i = 1; i < ahead.size(); ++i)
+      EXPECT_NEAR(ahead[i].s - ahead[i - 1].s, 0.30, 0.03) << c.file;
     for (const terrain2d::ProfileStep& st : steps) {
       const double s_points = separatingS(r, plane, r.half_width, st);
       EXPECT_NEAR(st.s, s_points, 0.01) << c.file << " step at s = " << st.s;
+      if (st.s <= 0.0) continue;  // behind the CoM SOURCES.md records no heights
+      if (st.s <= 0.0) continue;  // behind the CoM SOURCES.md records no heights
       // Each side of a step is one of the recorded tread heights.
       double da = 1e9, db = 1e9;
       for (double z : c.treads) {

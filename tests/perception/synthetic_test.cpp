@@ -86,7 +86,16 @@ TEST_P(SyntheticProfile, MatchesTheExactProfileWithinOneVoxelPlusNoise) {
       bool across_step = false;
       for (const auto& st : r.profile.steps[i])
         across_step = across_step || (st.s > run[j - 1].x && st.s < run[j].x);
-      if (!across_step) EXPECT_LE(run[j].x - run[j - 1].x, opt.slice.max_gap + 1e-9);
+      // A run's ends placed from the points (a riser it ends at, a measured edge) may lie
+      // farther from its last bin.
+      const bool measured_end = (j == 1 && r.profile.end_uncertainty[i][0] > 0.0) ||
+                                (j + 1 == run.size() && r.profile.end_uncertainty[i][1] > 0.0);
+      across_step = across_step || measured_end;
+      if (!across_step)
+        EXPECT_LE(run[j].x - run[j - 1].x, opt.slice.max_gap + 1e-9)
+            << name << " yaw " << yaw << ": samples at " << run[j - 1].x << " and " << run[j].x
+            << " (z " << run[j - 1].z << ", " << run[j].z << "), " << r.profile.steps[i].size()
+            << " steps in the run";
     }
     // Runs split where observed bins are more than max_gap apart (their ends then placed
     // from the points, up to halfway into the gap) or at a step with a hidden far side: they
