@@ -1,5 +1,5 @@
-// Enumeration benchmark (seed Algorithm 3), exact vs shooting, at resolution 0.01, on:
-//   Fig9     the seed's Fig. 9 state over a flat 2 m segment;
+// Enumeration benchmark (paper Algorithm 3), exact vs shooting, at resolution 0.01, on:
+//   Fig9     the paper's Fig. 9 state over a flat 2 m segment;
 //   Stairs   a 7-step staircase;
 //   Ridged   a 10,000-segment ridged terrain.
 // All limits of the default robot profile are checked. After the runs it prints, for each

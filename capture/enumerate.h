@@ -1,7 +1,7 @@
-// Seed Algorithm 3: enumerate the capture points and their parabolic CoM paths (seed
-// eq. (15)) on a polygonal terrain, on the candidate grid of shared/spec/INTERFACES.md, and
+// Paper Algorithm 3: enumerate the capture points and their parabolic CoM paths (paper
+// eq. (15)) on a polygonal terrain, on the candidate grid of docs/INTERFACES.md, and
 // classify each against the limits of feasibility.h. Two methods: the exact solver (closed
-// forms, exact.h) and the seed's shooting method (shooting.h).
+// forms, exact.h) and the paper's shooting method (shooting.h).
 #pragma once
 
 #include <cstdint>
@@ -42,7 +42,7 @@ struct Candidate {
   int polyline = 0;              ///< terrain polyline index
   int segment = 0;               ///< segment index in the polyline
   long k = 0;                    ///< grid index: x = x0 + k * resolution * sign(vx)
-  double a = 0.0, b = 0.0;       ///< the capture path, seed eq. (15), world frame
+  double a = 0.0, b = 0.0;       ///< the capture path, paper eq. (15), world frame
   double com_height = 0.0;       ///< gamma: CoM height above the foothold at rest [m]
   std::uint32_t violations = 0;  ///< bit set of Violation
   int iterations = 0;            ///< bisection steps (shooting method; 0 for exact)

@@ -1,5 +1,5 @@
 // The one error type of the library. Every module throws it for bad input; the CLI maps its
-// kind to an exit code (shared/spec/INTERFACES.md): usage 2, input 3, internal 1.
+// kind to an exit code (docs/INTERFACES.md): usage 2, input 3, internal 1.
 #pragma once
 
 #include <stdexcept>

@@ -1,9 +1,9 @@
 // The exact capture solver: closed forms from the conserved orbital energy of the NIP on a
-// parabolic path (shared/design/CAPTURE_MATH.md, "Exact capture condition"). No integration.
+// parabolic path (docs/CAPTURE_MATH.md, "Exact capture condition"). No integration.
 //
 // Everything is solved in the forward frame of the motion: D = sigma (x - x0) with
 // sigma = sign(vx0), so that the CoM always moves towards +D at speed |vx0|. This is the
-// seed's mirroring for vx0 < 0 (x -> 2 x0 - x: a unchanged, b flips).
+// paper's mirroring for vx0 < 0 (x -> 2 x0 - x: a unchanged, b flips).
 #pragma once
 
 #include <array>
@@ -25,11 +25,11 @@ struct ForwardFrame {
   static ForwardFrame of(const State& s, double g);
   [[nodiscard]] double distance(double x) const { return sigma * (x - x0); }
   [[nodiscard]] double worldX(double d) const { return x0 + sigma * d; }
-  /// The world-frame b of seed eq. (15): vz0 / vx0.
+  /// The world-frame b of paper eq. (15): vz0 / vx0.
   [[nodiscard]] double worldB() const { return sigma * b; }
 };
 
-/// A parabola (seed eq. (15)) that captures at a foothold D ahead, with the quantities of
+/// A parabola (paper eq. (15)) that captures at a foothold D ahead, with the quantities of
 /// CAPTURE_MATH.md: H = z0 + b D - zb (initial tangent line above the base) and
 /// gamma = a D^2 + H (CoM height above the base at rest).
 struct ExactCapture {
@@ -47,7 +47,7 @@ std::optional<ExactCapture> exactCurvature(const State& s, Point2 base, double g
 
 /// Orbital energy of the parabolic NIP in base-centred coordinates X = x - xb (per unit
 /// mass, with f(X) = a X^2 + beta X + gamma): E = 1/2 Xd^2 (gamma - a X^2)^2
-/// + g (a X^4 / 4 - gamma X^2 / 2). Conserved by seed eq. (3); zero at rest above the base.
+/// + g (a X^4 / 4 - gamma X^2 / 2). Conserved by paper eq. (3); zero at rest above the base.
 double parabolaOrbitalEnergy(double a, double gamma, double X, double Xd, double g);
 
 /// Capture points on one segment, ascending in forward distance (at most two).

@@ -1,4 +1,4 @@
-// Contact and kinematic limits of a capture candidate (shared/design/CAPTURE_MATH.md,
+// Contact and kinematic limits of a capture candidate (docs/CAPTURE_MATH.md,
 // "Contact and kinematic limits"). A candidate is feasible when every configured check holds;
 // the checks that fail are reported as a bit set of Violation.
 //
@@ -16,7 +16,7 @@
 namespace footholds::capture {
 
 enum Violation : std::uint32_t {
-  kComHeight = 1u << 0,  ///< "com_height": gamma outside [h_min, h_max] (seed eq. (12))
+  kComHeight = 1u << 0,  ///< "com_height": gamma outside [h_min, h_max] (paper eq. (12))
   kLegLength = 1u << 1,  ///< "leg_length": CoM-foothold distance at touchdown or at rest
   kLegForce = 1u << 2,   ///< "leg_force": leg force [g] along the motion outside its range
   kFriction = 1u << 3,   ///< "friction": the leg force leaves the friction cone
@@ -49,7 +49,7 @@ Limits defaultRobotLimits();
 
 /// A captured parabolic motion in base-centred forward coordinates X in [-D, 0]:
 /// f(X) = a X^2 + beta X + gamma is the CoM height above the base, h(X) = gamma - a X^2 the
-/// denominator of seed eq. (3).
+/// denominator of paper eq. (3).
 struct CapturedMotion {
   double a = 0.0;
   double beta = 0.0;   ///< 2 a D + b

@@ -1,5 +1,5 @@
 // Linear inverted pendulum (LIP) closed forms: the classic capture point results the exact
-// solver must reproduce (shared/design/CAPTURE_MATH.md, "Classic results").
+// solver must reproduce (docs/CAPTURE_MATH.md, "Classic results").
 #pragma once
 
 #include <cmath>
@@ -16,9 +16,9 @@ inline std::optional<double> lipCapturePointFlat(const State& s, double zb, doub
   return s.x + s.vx * std::sqrt((s.z - zb) / g);
 }
 
-/// Seed eq. (11): straight CoM path of slope k = vz0 / vx0, ground at height xi_z:
+/// Paper eq. (11): straight CoM path of slope k = vz0 / vx0, ground at height xi_z:
 /// xi = x0 + k vx0^2 / (2g) + vx0 sqrt((z0 - xi_z) / g + (k vx0 / (2g))^2).
-/// Empty when vx0 = 0 or the root is not real. Written for vx0 > 0 as in the seed; for
+/// Empty when vx0 = 0 or the root is not real. Written for vx0 > 0 as in the paper; for
 /// vx0 < 0 the mirrored solution is returned (the sign of vx0 carries through the formula).
 inline std::optional<double> lipCapturePointSloped(const State& s, double xi_z, double g) {
   if (s.vx == 0.0) return std::nullopt;

@@ -1,6 +1,6 @@
 // CoM paths z(x) for the nonlinear inverted pendulum (NIP), and the NIP dynamics.
 //
-// A path constrains the CoM to z(x) in the push plane. The parabola of seed eq. (15) is the
+// A path constrains the CoM to z(x) in the push plane. The parabola of paper eq. (15) is the
 // family the capture core enumerates; any other path can be integrated by the shooting method.
 #pragma once
 
@@ -18,7 +18,7 @@ class ComPath {
   [[nodiscard]] virtual double ddz(double x) const = 0;  ///< d2z/dx2 [1/m]
 };
 
-/// Seed eq. (15): z(x) = a (x - x0)^2 + b (x - x0) + z0, so z'' = 2a (a is the paper's
+/// Paper eq. (15): z(x) = a (x - x0)^2 + b (x - x0) + z0, so z'' = 2a (a is the paper's
 /// coefficient, not a curvature). b = vz0 / vx0 makes the path tangent to the initial velocity.
 class ParabolaPath final : public ComPath {
  public:
@@ -53,18 +53,18 @@ class MirroredPath final : public ComPath {
 };
 
 /// The denominator of eqs. (3)/(4): h = (z - zb) - (x - xb) z'. The motion is defined only
-/// while h > 0; h = 0 is the rod-tangency singularity (seed eqs. (14), (16)).
+/// while h > 0; h = 0 is the rod-tangency singularity (paper eqs. (14), (16)).
 inline double pendulumDenominator(const ComPath& path, double x, Point2 base) {
   return (path.z(x) - base.z) - (x - base.x) * path.dz(x);
 }
 
-/// Seed eq. (3), horizontal NIP dynamics: xdd = (x - xb)(g + xd^2 z'') / h.
+/// Paper eq. (3), horizontal NIP dynamics: xdd = (x - xb)(g + xd^2 z'') / h.
 inline double horizontalAcceleration(const ComPath& path, double x, double xd, Point2 base,
                                      double g) {
   return (x - base.x) * (g + xd * xd * path.ddz(x)) / pendulumDenominator(path, x, base);
 }
 
-/// Seed eq. (4), vertical NIP dynamics: zdd = ((z - zb) xd^2 z'' + (x - xb) g z') / h.
+/// Paper eq. (4), vertical NIP dynamics: zdd = ((z - zb) xd^2 z'' + (x - xb) g z') / h.
 inline double verticalAcceleration(const ComPath& path, double x, double xd, Point2 base,
                                    double g) {
   return ((path.z(x) - base.z) * xd * xd * path.ddz(x) + (x - base.x) * g * path.dz(x)) /

@@ -63,7 +63,7 @@ Shot shoot(const ComPath& path, double x0, double xd0, Point2 base, double g,
       shot.outcome = ShotOutcome::kHorizon;
       return shot;
     }
-    // Classic RK4 on (x, xd), seed eq. (3).
+    // Classic RK4 on (x, xd), paper eq. (3).
     const double k1x = v;
     const double k2x = v + 0.5 * dt * k1v;
     const double k2v = acc(x + 0.5 * dt * k1x, k2x);
@@ -117,7 +117,7 @@ ShootingResult shootingCurvature(const State& s, Point2 base, double g, const Sh
   if (!(d > 0.0)) return r;
   const double H = f.z0 + f.b * d - base.z;
   if (!(H > 0.0)) return r;  // the base is above the initial tangent: tangency from the start
-  // gamma = a D^2 + H in [z_min, z_max] gives the a range (seed Sec. III-C, Fig. 7).
+  // gamma = a D^2 + H in [z_min, z_max] gives the a range (paper Sec. III-C, Fig. 7).
   const Range z = searchRange(opt, com_height);
   double a_min = (z.lo - H) / (d * d);
   double a_max = (z.hi - H) / (d * d);

@@ -1,5 +1,5 @@
-// The seed's shooting-and-bisection method (Algorithms 1 and 2), with RK4 integration of
-// seed eq. (3). A second, independent method: it handles any path family (ComPath), and it
+// The paper's shooting-and-bisection method (Algorithms 1 and 2), with RK4 integration of
+// paper eq. (3). A second, independent method: it handles any path family (ComPath), and it
 // checks the exact solver. Works in the forward frame (the CoM moves towards +x).
 #pragma once
 
@@ -14,12 +14,12 @@ namespace footholds::capture {
 /// Shooting parameters (problem file key "shooting"), with the documented defaults.
 struct ShootingOptions {
   double dt = 0.001;                  ///< RK4 step [s]
-  double position_tolerance = 0.001;  ///< delta_p of seed eq. (13) [m]
-  double velocity_tolerance = 0.001;  ///< delta_v of seed eq. (13) [m/s]
+  double position_tolerance = 0.001;  ///< delta_p of paper eq. (13) [m]
+  double velocity_tolerance = 0.001;  ///< delta_v of paper eq. (13) [m/s]
   double horizon = 5.0;               ///< maximum integrated time per shot [s]
   int max_iterations = 60;            ///< N_it, bisection steps of Algorithms 1 and 2
   /// Algorithm 2 searches a over the parabolas whose CoM height above the base at rest lies
-  /// in [z_min, z_max] (seed Sec. III-C: a_min, a_max). That range is the com_height limit
+  /// in [z_min, z_max] (paper Sec. III-C: a_min, a_max). That range is the com_height limit
   /// when one is set, else this one [m].
   Range com_height_search{0.01, 10.0};
 
@@ -28,10 +28,10 @@ struct ShootingOptions {
 };
 
 enum class ShotOutcome {
-  kCaptured,    ///< |xb - x| < delta_p and |xd| < delta_v (seed eq. (13))
+  kCaptured,    ///< |xb - x| < delta_p and |xd| < delta_v (paper eq. (13))
   kOvershoot,   ///< x > xb: the CoM passed over the base
   kUndershoot,  ///< xd < 0: the CoM turned back before the base
-  kTangency,    ///< h <= 0: the rod became tangent to the path (seed eq. (14))
+  kTangency,    ///< h <= 0: the rod became tangent to the path (paper eq. (14))
   kHorizon,     ///< none of the above within the horizon, or too stiff to integrate (a step
                 ///< below dt / 4096 would be needed): no verdict
 };
@@ -44,7 +44,7 @@ struct Shot {
   int steps = 0;
 };
 
-/// Integrates seed eq. (3) with RK4 from (x0, xd0 > 0) towards a base ahead (base.x > x0),
+/// Integrates paper eq. (3) with RK4 from (x0, xd0 > 0) towards a base ahead (base.x > x0),
 /// stopping early on capture, overshoot, undershoot or tangency. The step is opt.dt, halved
 /// (down to dt / 4096) where the speed would change by more than 5% in one step, or where one
 /// step would cover more than a quarter of the remaining way to the base.
@@ -63,13 +63,13 @@ struct ShootingResult {
 /// opt.com_height_search (for either open end of the limit too).
 Range searchRange(const ShootingOptions& opt, const std::optional<Range>& com_height);
 
-/// Seed Algorithm 2: the a of the parabola (seed eq. (15)) through the state that makes
+/// Paper Algorithm 2: the a of the parabola (paper eq. (15)) through the state that makes
 /// `base` a capture point, by bisection on a in [a_min, a_max] (from searchRange) starting
 /// from a_max. State in world coordinates, vx != 0 (mirrored internally when vx < 0).
 ShootingResult shootingCurvature(const State& s, Point2 base, double g, const ShootingOptions& opt,
                                  const std::optional<Range>& com_height = std::nullopt);
 
-/// Seed Algorithm 1: the capture point on the segment (p1, p2) for a given path, by
+/// Paper Algorithm 1: the capture point on the segment (p1, p2) for a given path, by
 /// bisection on xb starting from the far end. State in world coordinates, vx != 0; `path`
 /// in world coordinates.
 ShootingResult shootingCapturePoint(const ComPath& path, const State& s, Point2 p1, Point2 p2,

@@ -1,6 +1,6 @@
 // Plain value types of the 2D capture-point core, in the push plane.
 //
-// Conventions (shared/design/CAPTURE_MATH.md): horizontal coordinate x [m], height z [m],
+// Conventions (docs/CAPTURE_MATH.md): horizontal coordinate x [m], height z [m],
 // gravity g along -z. A terrain is a list of polylines; a gap between polylines is ground that
 // was not seen. These types cross module boundaries, so they are plain structs of doubles.
 #pragma once

@@ -68,8 +68,7 @@ if(FOOTHOLDS_WITH_ROSBAG)
 endif()
 
 if(FOOTHOLDS_BUILD_BENCHMARKS)
-  get_filename_component(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
-                         ABSOLUTE)
+  set(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/datasets/real")  # in the repository
   add_executable(perception_benchmark perception_benchmark.cpp)
   target_link_libraries(perception_benchmark PRIVATE footholds::perception footholds_scenes)
   target_compile_definitions(perception_benchmark PRIVATE

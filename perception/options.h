@@ -1,5 +1,5 @@
 // Options of the perception stages, with the documented defaults (config sections
-// `perception`, `octomap`, `slice` of shared/spec/INTERFACES.md). validate() names the key.
+// `perception`, `octomap`, `slice` of docs/INTERFACES.md). validate() names the key.
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// The push plane (shared/spec/INTERFACES.md, "Frames"): the vertical plane through the CoM p
+// The push plane (docs/INTERFACES.md, "Frames"): the vertical plane through the CoM p
 // containing the horizontal velocity direction d. Plane coordinates of a world point q:
 // s = (q - p) . (dx, dy, 0), z = q.z; lateral offset l = (q - p) . (-dy, dx, 0).
 #pragma once

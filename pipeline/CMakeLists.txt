@@ -13,8 +13,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(footholds_pipeline PRIVATE Threads::Threads)
 
 if(FOOTHOLDS_BUILD_BENCHMARKS)
-  get_filename_component(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
-                         ABSOLUTE)
+  set(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/datasets/real")  # in the repository
   add_executable(run_benchmark run_benchmark.cpp)
   target_link_libraries(run_benchmark PRIVATE footholds::pipeline footholds_scenes)
   target_compile_definitions(run_benchmark PRIVATE FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA_DIR}")

@@ -1,4 +1,4 @@
-// The capture problem file and its result (shared/spec/INTERFACES.md, `footholds capture`):
+// The capture problem file and its result (docs/INTERFACES.md, `footholds capture`):
 // parsing with validation that names the bad field, solving, and the footholds.capture/1
 // result document.
 #pragma once

@@ -1,4 +1,4 @@
-// The run configuration (YAML, shared/spec/INTERFACES.md "Configuration"): every key optional,
+// The run configuration (YAML, docs/INTERFACES.md "Configuration"): every key optional,
 // defaults documented in defaultConfigYaml(); unknown keys and out-of-range values are errors
 // naming the key.
 #pragma once

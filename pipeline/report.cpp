@@ -137,7 +137,7 @@ Image renderSideView(const RunResult& r, const ReportOptions& opt) {
   const Frame f = fit(a0, a1, b0, b1, plot);
   axes(img, f, plot, "s along the push [m]", "z [m]");
 
-  // The com_height band above each foothold segment (seed eq. (12)).
+  // The com_height band above each foothold segment (paper eq. (12)).
   if (lim.com_height) {
     cv::Mat overlay = img.clone();
     const double lo = std::isfinite(lim.com_height->lo) ? lim.com_height->lo : 0.0;

@@ -1,7 +1,7 @@
 // Image reports of a run (OpenCV, included only in report.cpp):
-// - the side view of the push plane, as the seed's Fig. 10: terrain polylines, the CoM with
+// - the side view of the push plane, as the paper's Fig. 10: terrain polylines, the CoM with
 //   its velocity, feasible footholds red and infeasible blue, the CoM paths of the feasible
-//   ones (the solver's parabolas, seed eq. (15)), the com_height band, metric axes, a legend
+//   ones (the solver's parabolas, paper eq. (15)), the com_height band, metric axes, a legend
 //   and a title line;
 // - the top view: the mapped area coloured by height, the push line and the footholds.
 #pragma once

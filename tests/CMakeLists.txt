@@ -22,13 +22,14 @@ target_link_libraries(capture_no_alloc_test PRIVATE footholds::capture GTest::gt
 gtest_discover_tests(capture_no_alloc_test DISCOVERY_TIMEOUT 60)
 
 if(NOT FOOTHOLDS_CAPTURE_ONLY)
-  # Real recorded clouds: shared/ beside the repository (as in CI).
-  get_filename_component(FOOTHOLDS_REAL_DATA "${PROJECT_SOURCE_DIR}/../shared/datasets/real"
-                         ABSOLUTE)
-  if(NOT EXISTS "${FOOTHOLDS_REAL_DATA}/ori_entrance_stairs_06.pcd")
-    message(WARNING "The real recorded clouds are not at ${FOOTHOLDS_REAL_DATA} (shared/ must "
-                    "sit beside the repository): the tests that read them will fail.")
-  endif()
+  # Real recorded clouds, in the repository (datasets/real, provenance in its README).
+  set(FOOTHOLDS_REAL_DATA "${PROJECT_SOURCE_DIR}/datasets/real")
+  foreach(f ori_entrance_stairs_06.pcd drc_tilted_steps.pcd drc_cinder_blocks_close.pcd
+            quadruped_grid_stairs.pcd kinect_stairs_0000.pcd freiburg_geb079.bt)
+    if(NOT EXISTS "${FOOTHOLDS_REAL_DATA}/${f}")
+      message(FATAL_ERROR "datasets/real/${f} is missing: the tests need it (see datasets/README.md)")
+    endif()
+  endforeach()
   add_executable(perception_tests
     perception/loader_test.cpp
     perception/synthetic_test.cpp
@@ -110,3 +111,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(install.find_package_footholds PROPERTIES TIMEOUT 300)
 endif()
+
+# A clone stands on its own: no tracked file names a path outside the repository.
+add_test(NAME repo.no_outside_paths
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/no_outside_paths.sh ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-// The footholds command line (shared/spec/INTERFACES.md): parses flags, runs a command, and
+// The footholds command line (docs/INTERFACES.md): parses flags, runs a command, and
 // maps every error to one stderr line `footholds: error: ...` and the documented exit code.
 #pragma once
 

@@ -14,7 +14,7 @@ namespace {
 constexpr double g = kDefaultGravity;
 
 TEST(Enumerate, GridFollowsTheVelocityAndEveryCandidateIsACapture) {
-  const State s{1.0, 0.8, 1.0, -0.4};  // seed Fig. 9
+  const State s{1.0, 0.8, 1.0, -0.4};  // paper Fig. 9
   const TerrainIndex terrain(Terrain{{{0.0, 0.0}, {3.0, 0.0}}});
   CaptureOptions opt;
   std::vector<Candidate> out;
@@ -152,7 +152,7 @@ TEST(Enumerate, ShootingAgreesWithExactOnCommonCandidates) {
     EXPECT_EQ(it->second.iterations, 0);
     EXPECT_EQ(c.x, it->second.x);
   }
-  // Shooting searches only com_height [0.3, 1.5] (the seed's a_min, a_max): exact candidates
+  // Shooting searches only com_height [0.3, 1.5] (the paper's a_min, a_max): exact candidates
   // inside that window are found by shooting too.
   std::map<long, bool> sh;
   for (const Candidate& c : shoot) sh[c.k] = true;

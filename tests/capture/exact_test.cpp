@@ -14,7 +14,7 @@ namespace {
 constexpr double g = kDefaultGravity;
 
 TEST(ExactCurvature, MakesTheOrbitalEnergyZeroAtTouchdown) {
-  const State s{1.0, 0.8, 1.0, -0.4};  // seed Fig. 9
+  const State s{1.0, 0.8, 1.0, -0.4};  // paper Fig. 9
   for (double xb : {1.05, 1.1, 1.2, 1.25, 1.3}) {
     for (double zb : {-0.2, 0.0, 0.1}) {
       const auto cap = exactCurvature(s, {xb, zb}, g);

@@ -1,4 +1,4 @@
-// The classic results (CAPTURE_MATH.md): flat ground and seed eq. (11), reproduced by the
+// The classic results (CAPTURE_MATH.md): flat ground and paper eq. (11), reproduced by the
 // exact solver to 1e-9 m and by the shooting method within its tolerance.
 #include "capture/lip.h"
 

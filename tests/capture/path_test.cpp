@@ -25,7 +25,7 @@ TEST(MirroredPath, ReflectsAboutX0) {
 }
 
 TEST(NipDynamics, Eq3AndEq4SatisfyThePathConstraintAndTheRodDirection) {
-  // zdd = z' xdd + z'' xd^2 (seed eq. (2)), and the net force minus gravity is along the rod.
+  // zdd = z' xdd + z'' xd^2 (paper eq. (2)), and the net force minus gravity is along the rod.
   const double g = 9.81;
   const ParabolaPath p(0.7, -0.2, 0.0, 0.9);
   const Point2 base{0.35, 0.05};

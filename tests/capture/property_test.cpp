@@ -2,7 +2,7 @@
 // - the closed-form a of Algorithm 2 captures under the test's own integrator, a + eps
 //   undershoots and a - eps overshoots;
 // - shooting Algorithm 2 agrees with the closed form wherever it converges, within the
-//   energy its capture tolerance (seed eq. (13)) allows;
+//   energy its capture tolerance (paper eq. (13)) allows;
 // - mirror symmetry for negative velocity, pointwise and for whole enumerations.
 #include <gtest/gtest.h>
 

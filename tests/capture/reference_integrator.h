@@ -1,5 +1,5 @@
 // An independent integrator for the tests: the point-mass pendulum on a parabolic CoM path,
-// derived here from seed eqs. (1)-(2) (not from the library's eq. (3) code), integrated with
+// derived here from paper eqs. (1)-(2) (not from the library's eq. (3) code), integrated with
 // RK4 at a step scaled to the pendulum's own time constant.
 #pragma once
 

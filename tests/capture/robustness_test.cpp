@@ -108,7 +108,7 @@ TEST_P(Robustness, FiniteOutputsAndMethodsAgree) {
       ASSERT_TRUE(finite(c));
       const auto it = ex.find({c.k, c.polyline * 1000 + c.segment});
       if (it == ex.end()) {
-        // Shooting's acceptance (seed eq. (13): within dp of the base, slower than dv) can
+        // Shooting's acceptance (paper eq. (13): within dp of the base, slower than dv) can
         // differ from the exact condition only at the scale of its tolerance: footholds
         // within 2 dp of the CoM.
         EXPECT_LT(std::fabs(c.x - p.s.x), 2.0 * dp)

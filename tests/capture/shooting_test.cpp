@@ -37,7 +37,7 @@ TEST(Shoot, StopsAtTheHorizon) {
 }
 
 TEST(ShootingCurvature, AgreesWithTheClosedFormAndReportsIterations) {
-  const State s{1.0, 0.8, 1.0, -0.4};  // seed Fig. 9
+  const State s{1.0, 0.8, 1.0, -0.4};  // paper Fig. 9
   ShootingOptions opt;
   for (double xb : {1.18, 1.22, 1.26, 1.3}) {
     const Point2 base{xb, 0.0};
@@ -54,7 +54,7 @@ TEST(ShootingCurvature, AgreesWithTheClosedFormAndReportsIterations) {
 }
 
 TEST(ShootingCurvature, NotFoundWhenEvenTheHighestPathOvershoots) {
-  // The seed's Algorithm 2: starting at a_max, an overshoot means no capture in range.
+  // The paper's Algorithm 2: starting at a_max, an overshoot means no capture in range.
   const State s{0.0, 1.0, 3.0, 0.0};
   ShootingOptions opt;
   const ShootingResult r =

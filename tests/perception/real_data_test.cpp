@@ -1,4 +1,4 @@
-// Perception on the real recorded clouds of shared/datasets/real (facts from SOURCES.md).
+// Perception on the real recorded clouds of datasets/real (facts from datasets/README.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -22,7 +22,7 @@ double median(std::vector<double> v) {
 
 TEST(RealData, OriEntranceStairsShowTheTreadHeights) {
   // Pushed along +x in the strip y = 0.85: landing 0.60 up to x = 2.45, treads 0.77, 0.94,
-  // 1.10 (about 0.3 m deep), top landing 1.28 from x = 3.4 (SOURCES.md).
+  // 1.10 (about 0.3 m deep), top landing 1.28 from x = 3.4 (datasets/README.md).
   const PushPlane plane = PushPlane::make({1.6, 0.85, 1.5}, {1.0, 0.0, 0.0});
   const PerceptionResult r = runPerception(kReal + "/ori_entrance_stairs_06.pcd", plane,
                                            Vec3{-0.029, -0.006, 0.988}, PerceptionOptions{});
@@ -83,7 +83,7 @@ TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
     const char* file;
     Vec3 com;
     std::optional<Vec3> origin;
-    std::vector<double> treads;  // SOURCES.md
+    std::vector<double> treads;  // datasets/README.md
   };
   for (const Cloud& c : {Cloud{"ori_entrance_stairs_06.pcd",
                                {1.6, 0.85, 1.5},
@@ -94,7 +94,7 @@ TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
     const PerceptionResult r = runPerception(kReal + "/" + c.file, plane, c.origin, opt);
     std::vector<terrain2d::ProfileStep> steps;
     for (const auto& list : r.profile.steps) steps.insert(steps.end(), list.begin(), list.end());
-    // Ahead of the CoM the four risers of SOURCES.md, each a vertical segment, 0.3 m apart.
+    // Ahead of the CoM the four risers of datasets/README.md, each a vertical segment, 0.3 m apart.
     std::vector<terrain2d::ProfileStep> ahead;
     for (const terrain2d::ProfileStep& st : steps)
       if (st.s > 0.0) ahead.push_back(st);
@@ -104,8 +104,8 @@ TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
     for (const terrain2d::ProfileStep& st : steps) {
       const double s_points = separatingS(r, plane, r.half_width, st);
       EXPECT_NEAR(st.s, s_points, 0.01) << c.file << " step at s = " << st.s;
-      if (st.s <= 0.0) continue;  // behind the CoM SOURCES.md records no heights
-      if (st.s <= 0.0) continue;  // behind the CoM SOURCES.md records no heights
+      if (st.s <= 0.0) continue;  // behind the CoM datasets/README.md records no heights
+      if (st.s <= 0.0) continue;  // behind the CoM datasets/README.md records no heights
       // Each side of a step is one of the recorded tread heights.
       double da = 1e9, db = 1e9;
       for (double z : c.treads) {
@@ -119,7 +119,7 @@ TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
 }
 
 TEST(RealData, GridStairsShowTheirTreadHeights) {
-  // A grating seen from above (SOURCES.md: treads near -0.80, -0.56, -0.385, -0.195, -0.02):
+  // A grating seen from above (datasets/README.md: treads near -0.80, -0.56, -0.385, -0.195, -0.02):
   // each height holds a stretch of at least 3 consecutive samples within 2 cm.
   const PushPlane plane = PushPlane::make({-0.2, 0.0, 0.3}, {1.0, 0.0, 0.0});
   const PerceptionResult r =

@@ -372,7 +372,7 @@ TEST(Artifacts, TimeOfFlightHazeFlyingPixelsAndInvalidMarkersAreRemoved) {
   cam.tof.haze_fraction = 0.5;
   cam.tof.dropout = 0.02;
   // The top rows look beyond the scene: their low-signal returns, 1.5-3 m along the ray,
-  // hang 0.2-0.8 m above the stairs (as in the Kinect v2 frame of SOURCES.md).
+  // hang 0.2-0.8 m above the stairs (as in the Kinect v2 frame of datasets/README.md).
   cam.tof.haze_range = 3.0;
   cam.tof.haze_min = 1.5;
   cam.tof.haze_max = 3.0;
@@ -440,7 +440,7 @@ TEST(RealData, KinectFrameLevelledHasItsFloorTreadsAndNoInvalidReturns) {
   const perception::PushPlane plane =
       perception::PushPlane::make({0.1, -0.35, 0.0}, {0.0, 1.0, 0.0});
   const perception::PerceptionResult r = perception::runPerception(in, 0.0, plane, {}, opt);
-  EXPECT_EQ(r.counts.zero_points, 109u);  // SOURCES: 109 invalid returns at (0, 0, 0)
+  EXPECT_EQ(r.counts.zero_points, 109u);  // datasets/README.md: 109 invalid returns at (0, 0, 0)
   ASSERT_TRUE(r.world);
   EXPECT_LT(*perception::dominantPlaneTilt(*r.world), 1.0);  // the floor is horizontal
   // Floor, two treads and the level above, as measured on the levelled cloud.

@@ -65,7 +65,7 @@ TEST_F(Cli, SampleProblemMatchesTheClosedForms) {
   EXPECT_EQ(d["schema"], "footholds.capture/1");
   EXPECT_EQ(d["method"], "exact");
   // Fig. 9 state (1.0, 0.8), (1.0, -0.4); the straight path lands on the tread at z = 0.08:
-  // seed eq. (11).
+  // paper eq. (11).
   const double k = -0.4, x0 = 1.0, z0 = 0.8, vx = 1.0;
   const double xi =
       x0 + k * vx * vx / (2 * g) + vx * std::sqrt((z0 - 0.08) / g + std::pow(k * vx / (2 * g), 2));
