@@ -263,11 +263,10 @@ LoadedInput loadPcd(const std::string& path) {
   in.cloud = fromBlob(path, blob);
   if (std::isfinite(origin[0]) && std::isfinite(origin[1]) && std::isfinite(origin[2]) &&
       std::isfinite(orientation.x()) && std::isfinite(orientation.y()) &&
-      std::isfinite(orientation.z()) && std::isfinite(orientation.w()) &&
-      orientation.norm() > 0.5f)
-    in.viewpoint = std::array<double, 7>{origin[0],        origin[1],        origin[2],
-                                         orientation.x(), orientation.y(), orientation.z(),
-                                         orientation.w()};
+      std::isfinite(orientation.z()) && std::isfinite(orientation.w()) && orientation.norm() > 0.5f)
+    in.viewpoint =
+        std::array<double, 7>{origin[0],       origin[1],       origin[2],      orientation.x(),
+                              orientation.y(), orientation.z(), orientation.w()};
   return in;
 }
 
@@ -459,8 +458,29 @@ bool OccupancyMap::occupied(double x, double y, double z) const {
 }
 
 void OccupancyMap::saveBinary(const std::string& path) const {
-  writeViaTemporary(path,
-                    [&](const std::string& tmp) { return impl_->tree->writeBinaryConst(tmp); });
+  // A .ot path gets the full OctoMap format (what `footholds run x.ot` reads back), anything
+  // else the binary .bt format. OctoMap reports progress on stdout: silenced.
+  const bool full = extension(path) == "ot";
+  writeViaTemporary(path, [&](const std::string& tmp) {
+    std::streambuf* out = std::cout.rdbuf(nullptr);
+    std::streambuf* err = std::cerr.rdbuf(nullptr);
+    bool ok = false;
+    if (full) {
+      std::ofstream f(tmp, std::ios::binary);
+      ok = f && impl_->tree->write(f) && static_cast<bool>(f.flush());
+    } else {
+      // writeBinaryConst ends with a debug print on stderr in Debian's build: the .bt header
+      // (OctoMap's documented binary format), then OctoMap's own writeBinaryData.
+      const octomap::OcTree& t = *impl_->tree;
+      std::ofstream f(tmp, std::ios::binary);
+      f << "# Octomap OcTree binary file\n#\nid " << t.getTreeType() << "\nsize " << t.size()
+        << "\nres " << t.getResolution() << "\ndata\n";
+      ok = f && t.writeBinaryData(f) && static_cast<bool>(f.flush());
+    }
+    std::cout.rdbuf(out);
+    std::cerr.rdbuf(err);
+    return ok;
+  });
 }
 
 #ifndef FOOTHOLDS_WITH_ROSBAG

@@ -46,7 +46,8 @@ class OccupancyMap {
  public:
   [[nodiscard]] double resolution() const;
   [[nodiscard]] std::size_t leafCount() const;
-  /// Saves as an OctoMap binary file (.bt, for octovis). @throws Error (input) on failure.
+  /// Saves as an OctoMap file: the full format for a .ot path, else binary (.bt, for octovis),
+  /// either readable back as input. @throws Error (input) on failure.
   void saveBinary(const std::string& path) const;
   /// Centres of the occupied voxels (pruned leaves give their own centre), at most `limit`.
   [[nodiscard]] std::vector<Point3f> occupiedCenters(std::size_t limit = 2'000'000) const;

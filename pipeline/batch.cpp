@@ -79,7 +79,7 @@ std::string html(const std::string& s) {
 }
 
 /// Runs one row into out/id; never throws (the error is the outcome).
-RunOutcome runOne(const ManifestRow& row, const std::string& out) {
+RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images) {
   RunOutcome o;
   o.id = row.id;
   const auto t0 = Clock::now();
@@ -87,6 +87,7 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out) {
     RunRequest req = row.request;
     if (!row.config.empty()) req.config = loadConfig(row.config);
     if (row.frame) req.config.perception.frame = *row.frame;
+    if (no_images) req.config.report.images = false;
     req.parallel_report = false;
     const RunResult r = runPipeline(req);
     const std::string dir = out + "/" + row.id;
@@ -262,10 +263,13 @@ std::pair<int, int> parseShard(const std::string& text) {
 
 bool runIsComplete(const std::string& dir, RunOutcome* outcome) {
   std::error_code ec;
-  if (!fs::exists(dir + "/report.png", ec) || !fs::exists(dir + "/topdown.png", ec)) return false;
   try {
     const nlohmann::json m = nlohmann::json::parse(readFile(dir + "/footholds.json"));
     if (m.value("schema", "") != "footholds.map/1") return false;
+    // The images too, unless the run was made without them.
+    const bool images = !(m.contains("report") && m["report"].value("images", true) == false);
+    if (images && (!fs::exists(dir + "/report.png", ec) || !fs::exists(dir + "/topdown.png", ec)))
+      return false;
     if (outcome) {
       outcome->candidates = m["capture"]["summary"]["candidates"].get<int>();
       outcome->feasible = m["capture"]["summary"]["feasible"].get<int>();
@@ -340,7 +344,7 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
     pool.emplace_back([&] {
       for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
         const std::size_t i = todo[k];
-        RunOutcome o = runOne(*rows[i], opt.out);
+        RunOutcome o = runOne(*rows[i], opt.out, opt.no_images);
         std::lock_guard<std::mutex> lock(mu);
         sum.runs[i] = std::move(o);
         ++done;
@@ -390,10 +394,15 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
         << "</td></tr>\n";
     } else {
       h << "<tr><td><a href=\"" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
-        << "</td><td>" << o.feasible << " / " << o.candidates << "</td><td><a href=\"" << id
-        << "/report.png\"><img src=\"" << id
-        << "/report.png\" width=\"480\"></a></td><td><a href=\"" << id
-        << "/topdown.png\"><img src=\"" << id << "/topdown.png\" width=\"360\"></a></td></tr>\n";
+        << "</td><td>" << o.feasible << " / " << o.candidates << "</td>";
+      std::error_code ec;
+      if (fs::exists(opt.out + "/" + o.id + "/report.png", ec)) {
+        h << "<td><a href=\"" << id << "/report.png\"><img src=\"" << id
+          << "/report.png\" width=\"480\"></a></td><td><a href=\"" << id
+          << "/topdown.png\"><img src=\"" << id << "/topdown.png\" width=\"360\"></a></td></tr>\n";
+      } else {
+        h << "<td colspan=2>no images (report.images: false)</td></tr>\n";
+      }
     }
   }
   h << "</table>\n</body></html>\n";

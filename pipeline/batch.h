@@ -45,6 +45,7 @@ struct BatchOptions {
   int shards = 1;
   bool progress_bar = false;  ///< a live bar (a terminal) instead of one line per run
   bool quiet = false;
+  bool no_images = false;  ///< every run writes footholds.json only (report.images: false)
 };
 
 /// Parses "K/N" with 0 <= K < N. @throws Error (usage).

@@ -291,6 +291,7 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
   {
     Section s = top.sub("report");
     s.integer("width", c.report.width);
+    s.boolean("images", c.report.images);
     s.integer("height", c.report.height);
     s.done();
   }
@@ -377,6 +378,7 @@ capture:                 # the capture-point solver
 report:                  # report.png, the side view
   width: 1280
   height: 720
+  images: true           # false: no report.png / topdown.png, footholds.json only (--no-images)
 )";
 }
 

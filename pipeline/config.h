@@ -13,6 +13,7 @@ namespace footholds::pipeline {
 struct ReportOptions {
   int width = 1280;  ///< side-view image width [px]
   int height = 720;  ///< side-view image height [px]
+  bool images = true;  ///< render report.png and topdown.png (false: footholds.json only)
 };
 
 struct Config {

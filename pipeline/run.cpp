@@ -118,6 +118,7 @@ RunResult runPipeline(const RunRequest& req) {
   r.capture = solveCaptureProblem(r.problem, CaptureRequest{});
   r.capture_ms = msSince(t0);
 
+  if (!req.config.report.images) return r;  // footholds.json only
   // The two images are independent: render them side by side.
   t0 = Clock::now();
   auto top =
@@ -163,9 +164,14 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
                        {"filter", t.filter_ms},   {"octomap", t.octomap_ms},
                        {"slice", t.slice_ms},     {"simplify", r.simplify_ms},
                        {"capture", r.capture_ms}, {"report", r.report_ms}};
-  doc["report"] = {
-      {"side_view", imageJson(r.side, "report.png", "plane: u = u0 + k s, v = v0 - k z")},
-      {"top_view", imageJson(r.top, "topdown.png", "world: u = u0 + k x, v = v0 - k y")}};
+  if (req.config.report.images) {
+    doc["report"] = {
+        {"images", true},
+        {"side_view", imageJson(r.side, "report.png", "plane: u = u0 + k s, v = v0 - k z")},
+        {"top_view", imageJson(r.top, "topdown.png", "world: u = u0 + k x, v = v0 - k y")}};
+  } else {
+    doc["report"] = {{"images", false}};
+  }
   return doc.dump(2) + "\n";
 }
 
@@ -177,8 +183,10 @@ void writeRunOutputs(const std::string& dir, const RunRequest& req, const RunRes
                                        (ec ? ": " + ec.message() : ""));
   }
   const std::string json = footholdsMapJson(req, r);
-  writeFileAtomically(dir + "/report.png", std::string(r.side.png.begin(), r.side.png.end()));
-  writeFileAtomically(dir + "/topdown.png", std::string(r.top.png.begin(), r.top.png.end()));
+  if (req.config.report.images) {
+    writeFileAtomically(dir + "/report.png", std::string(r.side.png.begin(), r.side.png.end()));
+    writeFileAtomically(dir + "/topdown.png", std::string(r.top.png.begin(), r.top.png.end()));
+  }
   writeFileAtomically(dir + "/footholds.json", json);  // last: its presence means complete
 }
 

@@ -72,12 +72,15 @@ struct CloudArgs {
   std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap, topic;
   std::string pose, up;
   bool level = false;
+  bool no_images = false;  // run: --no-images
   std::optional<double> time;
   std::optional<std::size_t> message;  // set per message of a bag
   bool quiet = false;
 
   void add(CLI::App* app) {
-    app->add_option("cloud", cloud, "Recorded cloud (.pcd, .ply) or OctoMap (.bt, .ot)")
+    app->add_option("cloud", cloud,
+                    "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot) or ROS 1 bag (.bag, with "
+                    "--topic)")
         ->required();
     app->add_option("--com", com, "CoM position X,Y,Z in the cloud's frame [m]")->required();
     app->add_option("--vel", vel, "CoM velocity VX,VY,VZ [m/s]")->required();
@@ -114,6 +117,10 @@ struct CloudArgs {
   }
   std::optional<perception::BagQuery> bag() const {
     if (topic.empty() && !time) return std::nullopt;
+    const bool is_bag = cloud.size() > 4 && cloud.substr(cloud.size() - 4) == ".bag";
+    if (!is_bag)
+      throw Error(ErrorKind::kUsage, std::string(topic.empty() ? "--time" : "--topic") +
+                                         " is for a ROS bag (.bag); '" + cloud + "' is not one");
     if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
     return perception::BagQuery{topic, time, std::nullopt};
   }
@@ -142,6 +149,7 @@ struct CloudArgs {
       }
       c.perception.frame = f;
     }
+    if (no_images) c.report.images = false;
     return c;
   }
 };
@@ -242,7 +250,7 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
         << (r.perception.filtered ? r.perception.filtered->size() : 0) << " used, terrain "
         << r.simplify.vertices << " vertices, " << r.capture.candidates.size() << " candidates, "
         << r.feasibleCount() << " feasible, " << fmtMs(r.totalMs()) << " -> " << args.out
-        << "/report.png\n";
+        << (r.side.png.empty() ? "/footholds.json" : "/report.png") << "\n";
   }
   return 0;
 }
@@ -250,7 +258,7 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
 struct BatchArgs {
   std::string manifest, out, shard;
   int jobs = 0;
-  bool resume = false, quiet = false;
+  bool resume = false, quiet = false, no_images = false;
 };
 
 int runBatchCommand(const BatchArgs& args, std::ostream& err) {
@@ -260,6 +268,7 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   opt.jobs = args.jobs;
   opt.resume = args.resume;
   opt.quiet = args.quiet;
+  opt.no_images = args.no_images;
   opt.progress_bar = ::isatty(2) != 0;
   if (!args.shard.empty()) std::tie(opt.shard, opt.shards) = pipeline::parseShard(args.shard);
   const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, err);
@@ -307,9 +316,10 @@ struct CaptureArgs {
   std::optional<double> curvature;
   std::string target;
   std::string output;
+  bool quiet = false;
 };
 
-int runCapture(const CaptureArgs& args, std::ostream& out) {
+int runCapture(const CaptureArgs& args, std::ostream& out, std::ostream& err) {
   pipeline::CaptureProblem problem = pipeline::loadCaptureProblem(args.problem);
   if (!args.method.empty()) problem.options.method = capture::parseMethod(args.method);
   pipeline::CaptureRequest request;
@@ -328,6 +338,13 @@ int runCapture(const CaptureArgs& args, std::ostream& out) {
     out << doc;
   } else {
     pipeline::writeFileAtomically(args.output, doc);
+  }
+  if (!args.quiet) {
+    int feasible = 0;
+    for (const capture::Candidate& c : report.candidates) feasible += c.feasible() ? 1 : 0;
+    err << "footholds: capture: " << capture::methodName(problem.options.method) << ", "
+        << report.candidates.size() << " candidates, " << feasible << " feasible -> "
+        << (args.output.empty() ? std::string("stdout") : args.output) << "\n";
   }
   return 0;
 }
@@ -351,7 +368,8 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   CLI::Option* target =
       capture->add_option("--target", cap.target, "Also find the a that captures at X,Z");
   curvature->excludes(target);
-  capture->add_option("--output", cap.output, "Write the result here instead of stdout");
+  capture->add_option("--out,--output", cap.output, "Write the result here instead of stdout");
+  capture->add_flag("--quiet,-q", cap.quiet, "No summary line on stderr");
 
   CloudArgs sl;
   CLI::App* slice = app.add_subcommand(
@@ -367,6 +385,9 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   runc->add_option("--out", ru.out, "Output directory: footholds.json, report.png, topdown.png")
       ->required();
   runc->add_flag("--verbose,-v", verbose, "Also print each stage's details");
+  bool no_images = false;
+  runc->add_flag("--no-images", no_images,
+                 "Write footholds.json only, no report.png / topdown.png (report.images: false)");
 
   bool defaults = false;
   std::string check;
@@ -387,6 +408,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   batch->add_flag("--resume", ba.resume, "Skip the runs whose outputs are complete");
   batch->add_option("--shard", ba.shard, "Run only every N-th row starting at K (K/N, 0-based)");
   batch->add_flag("--quiet,-q", ba.quiet, "No progress and no summary line");
+  batch->add_flag("--no-images", ba.no_images, "Every run writes footholds.json only");
 
   TerrainArgs te;
   CLI::App* terrain = app.add_subcommand(
@@ -411,10 +433,13 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       err << "footholds: error: " << oneLine(e.what()) << " (see footholds --help)\n";
       return static_cast<int>(ErrorKind::kUsage);
     }
-    if (capture->parsed()) return runCapture(cap, out);
+    if (capture->parsed()) return runCapture(cap, out, err);
     if (slice->parsed()) return runSlice(sl, err);
     if (terrain->parsed()) return runTerrain(te, err);
-    if (runc->parsed()) return runRun(ru, verbose, err);
+    if (runc->parsed()) {
+      ru.no_images = no_images;
+      return runRun(ru, verbose, err);
+    }
     if (batch->parsed()) return runBatchCommand(ba, err);
     if (config->parsed()) {
       if (defaults) {

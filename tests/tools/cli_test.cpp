@@ -130,6 +130,23 @@ TEST_F(Cli, OutputFileAppearsWhole) {
   EXPECT_NE(::access((dir_ + "/no").c_str(), F_OK), 0);
 }
 
+TEST_F(Cli, CaptureTakesOutAndPrintsItsSummary) {
+  const std::string out = dir_ + "/r.json";
+  const Outcome r = run("capture " + sample_ + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  const json d = json::parse(slurp(out));
+  const std::string line = "footholds: capture: exact, " +
+                           std::to_string(d["summary"]["candidates"].get<int>()) + " candidates, " +
+                           std::to_string(d["summary"]["feasible"].get<int>()) + " feasible -> " +
+                           out + "\n";
+  EXPECT_EQ(r.err, line);
+  const Outcome q = run("capture " + sample_ + " -q");
+  ASSERT_EQ(q.code, 0);
+  EXPECT_EQ(q.err, "");
+  EXPECT_EQ(json::parse(q.out)["summary"], d["summary"]);
+}
+
 TEST_F(Cli, InputErrorsExit3) {
   expectError(run("capture " + dir_ + "/missing.json"), 3, "missing.json");
   expectError(run("capture " + write("bad.json", "{\"state\": [")), 3, "malformed JSON");
@@ -184,6 +201,16 @@ TEST_F(Cli, SliceRealStairs) {
   EXPECT_TRUE(run("slice " + kStairs + kStairsArgs + " --out " + out + " --quiet").err.empty());
 }
 
+TEST_F(Cli, BagFlagsOnACloudThatIsNotABag) {
+  for (const char* flag : {"--topic /points", "--time 1.0"}) {
+    const Outcome r = run("run " + kStairs + kStairsArgs + " " + flag + " --out " + dir_ + "/o");
+    expectError(r, 2, std::string(flag).substr(0, std::string(flag).find(' ')));
+  }
+  const Outcome h = run("run --help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find(".bag"), std::string::npos) << h.out;
+}
+
 TEST_F(Cli, SavedOctomapSlicesTheSame) {
   const std::string bt = dir_ + "/map.bt";
   ASSERT_EQ(run("slice " + kStairs + kStairsArgs + " --out " + dir_ + "/a.json --save-octomap " +
@@ -215,6 +242,23 @@ TEST_F(Cli, SavedOctomapSlicesTheSame) {
     }
   EXPECT_GT(n, 100);
   EXPECT_GE(same, n * 9 / 10);
+}
+
+TEST_F(Cli, SavedOctomapRoundTripsQuietlyInBothFormats) {
+  for (const char* ext : {"bt", "ot"}) {
+    const std::string map = dir_ + "/map." + ext;
+    const Outcome w = run("slice " + kStairs + kStairsArgs + " --out " + dir_ +
+                          "/a.json --save-octomap " + map + " -q");
+    ASSERT_EQ(w.code, 0) << w.err;
+    EXPECT_EQ(w.out, "") << ext;  // no library chatter with --quiet
+    EXPECT_EQ(w.err, "") << ext;
+    const Outcome r =
+        run("slice " + map + " --com 1.6,0.85,1.5 --vel 1,0,0 --out " + dir_ + "/b.json -q");
+    ASSERT_EQ(r.code, 0) << ext << ": " << r.err;
+    const json b = json::parse(slurp(dir_ + "/b.json"));
+    EXPECT_EQ(b["input"]["format"], ext);
+    EXPECT_GT(b["runs"].size(), 0u) << ext;
+  }
 }
 
 TEST_F(Cli, SceneGeneratorToSlice) {

@@ -96,10 +96,11 @@ class Run : public ::testing::Test {
   /// The same candidates come out of `footholds capture` on the map's terrain and state.
   void checkAgainstCaptureCommand(const json& m) {
     const json& c = m["capture"];
-    json problem = {{"gravity", c["gravity"]}, {"state", c["state"]},
-                    {"terrain", m["terrain"]}, {"vertex_uncertainty", m["vertex_uncertainty"]},
-                    {"resolution", c["resolution"]},
-                    {"limits", c["limits"]},   {"method", c["method"]}};
+    json problem = {
+        {"gravity", c["gravity"]},       {"state", c["state"]},
+        {"terrain", m["terrain"]},       {"vertex_uncertainty", m["vertex_uncertainty"]},
+        {"resolution", c["resolution"]}, {"limits", c["limits"]},
+        {"method", c["method"]}};
     const std::string path = dir_ + "/problem.json";
     std::ofstream(path) << problem.dump();
     const Outcome r = cli("capture " + path);
@@ -271,6 +272,39 @@ TEST_F(Run, BadInputLeavesNothingBehind) {
     EXPECT_NE(r.err.find(c.what), std::string::npos) << r.err;
     EXPECT_TRUE(absentOrEmpty(out)) << c.args;
   }
+}
+
+TEST_F(Run, NoImagesWritesTheMapOnly) {
+  const std::string cloud = kReal + "/ori_entrance_stairs_06.pcd";
+  const std::string flags = " --com 1.6,0.85,1.5 --vel 1.2,0,0 --sensor-origin -0.029,-0.006,0.988";
+  const Outcome r = cli("run " + cloud + flags + " --no-images --out " + dir_ + "/a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("-> " + dir_ + "/a/footholds.json"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(dir_ + "/a/report.png"));
+  EXPECT_FALSE(exists(dir_ + "/a/topdown.png"));
+  const json a = json::parse(slurp(dir_ + "/a/footholds.json"));
+  EXPECT_EQ(a["report"]["images"], false);
+  EXPECT_EQ(a["timings_ms"]["report"], 0.0);
+  // The config key does the same, and the footholds are those of a run with images.
+  std::ofstream(dir_ + "/c.yaml") << "report: {images: false}\n";
+  ASSERT_EQ(
+      cli("run " + cloud + flags + " --config " + dir_ + "/c.yaml -q --out " + dir_ + "/b").code,
+      0);
+  EXPECT_FALSE(exists(dir_ + "/b/report.png"));
+  ASSERT_EQ(cli("run " + cloud + flags + " -q --out " + dir_ + "/c").code, 0);
+  const json c = json::parse(slurp(dir_ + "/c/footholds.json"));
+  EXPECT_EQ(c["report"]["images"], true);
+  EXPECT_EQ(a["capture"]["candidates"], c["capture"]["candidates"]);
+  // A batch without images: complete on --resume, and its index says so.
+  std::ofstream(dir_ + "/m.csv") << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\none," << cloud
+                                 << ",1.6,0.85,1.5,1.2,0,0\n";
+  ASSERT_EQ(cli("batch " + dir_ + "/m.csv --no-images -q --out " + dir_ + "/batch").code, 0);
+  EXPECT_FALSE(exists(dir_ + "/batch/one/report.png"));
+  EXPECT_NE(slurp(dir_ + "/batch/index.html").find("no images"), std::string::npos);
+  const Outcome again =
+      cli("batch " + dir_ + "/m.csv --no-images --resume --out " + dir_ + "/batch");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("1 already complete"), std::string::npos) << again.err;
 }
 
 TEST_F(Run, ConfigDefaultsAndCheck) {
