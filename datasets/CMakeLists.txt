@@ -8,3 +8,4 @@ target_compile_options(footholds_scenes PRIVATE -Wall -Wextra -Wpedantic)
 add_executable(footholds-scene scene_generator.cpp)
 target_link_libraries(footholds-scene PRIVATE footholds_scenes footholds::pipeline CLI11::CLI11
                                               nlohmann_json::nlohmann_json)
+install(TARGETS footholds-scene RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

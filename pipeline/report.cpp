@@ -192,12 +192,23 @@ Image renderSideView(const RunResult& r, const ReportOptions& opt) {
     if (!c.feasible()) cv::circle(img, f.px(c.x, c.z), 4, kBlue, cv::FILLED, cv::LINE_8);
   for (const capture::Candidate* c : feasible)
     cv::circle(img, f.px(c->x, c->z), 4, kRed, cv::FILLED, cv::LINE_8);
+  // The CoM's height above the terrain below it (the highest non-vertical segment under s).
+  double below = -1e300;
+  for (const capture::Polyline& line : r.problem.terrain)
+    for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+      const capture::Point2 a = line[i], b = line[i + 1];
+      if (a.x == b.x || s.x < std::min(a.x, b.x) || s.x > std::max(a.x, b.x)) continue;
+      const double zt = a.z + (s.x - a.x) / (b.x - a.x) * (b.z - a.z);
+      if (zt < s.z) below = std::max(below, zt);
+    }
+  const std::string above =
+      below > -1e300 ? " (" + fmt("%.2f", s.z - below) + " m above the terrain below it)" : "";
   const std::string title = "push v = (" + fmt("%.2f", s.vx) + ", " + fmt("%.2f", s.vz) +
-                            ") m/s, CoM " + fmt("%.2f", s.z) + " m high | " +
-                            std::to_string(cands.size()) + " candidates, " +
-                            std::to_string(feasible.size()) + " feasible (red), " +
-                            std::to_string(cands.size() - feasible.size()) + " infeasible (blue)";
+                            ") m/s along (s, z), CoM z = " + fmt("%.2f", s.z) + " m" + above;
   cv::putText(img, title, {plot.x, 22}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
+  const std::string counts = std::to_string(cands.size()) + " candidates, " +
+                             std::to_string(feasible.size()) + " feasible (red), " +
+                             std::to_string(cands.size() - feasible.size()) + " infeasible (blue)";
   // Why the infeasible ones are: how many violate each limit.
   std::string why;
   for (int i = 0; i < capture::kViolationCount; ++i) {
@@ -207,10 +218,11 @@ Image renderSideView(const RunResult& r, const ReportOptions& opt) {
       why += (why.empty() ? "" : ", ") + std::string(capture::violationName(i)) + " " +
              std::to_string(n);
   }
-  if (!why.empty())
-    cv::putText(img, "limits violated: " + why, {plot.x, 42}, kFont, 0.45, kGrey, 1, cv::LINE_AA);
+  cv::putText(img, counts + (why.empty() ? "" : "; limits violated: " + why), {plot.x, 42}, kFont,
+              0.45, kGrey, 1, cv::LINE_AA);
   Image out;
   out.width = opt.width, out.height = opt.height, out.px_per_m = f.k, out.u0 = f.u0, out.v0 = f.v0;
+  out.title = title;
   out.png = encode(img);
   return out;
 }

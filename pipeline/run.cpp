@@ -71,8 +71,10 @@ std::optional<std::string> sensorBelowTerrain(const perception::PerceptionResult
 }
 
 nlohmann::json imageJson(const Image& im, const char* file, const char* frame) {
-  return {{"file", file},   {"width", im.width},       {"height", im.height},
-          {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
+  nlohmann::json j = {{"file", file},   {"width", im.width},       {"height", im.height},
+                      {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
+  if (!im.title.empty()) j["title"] = im.title;
+  return j;
 }
 
 }  // namespace

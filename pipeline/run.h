@@ -33,6 +33,7 @@ struct Image {
   int width = 0, height = 0;
   double px_per_m = 0.0;      ///< metres to pixels
   double u0 = 0.0, v0 = 0.0;  ///< pixel of the origin: u = u0 + k a, v = v0 - k b
+  std::string title;          ///< the image's title line
 };
 
 struct RunResult {

@@ -82,22 +82,28 @@ struct CloudArgs {
                     "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot) or ROS 1 bag (.bag, with "
                     "--topic)")
         ->required();
-    app->add_option("--com", com, "CoM position X,Y,Z in the cloud's frame [m]")->required();
-    app->add_option("--vel", vel, "CoM velocity VX,VY,VZ [m/s]")->required();
+    app->add_option("--com", com, "CoM position in the world frame [m]")
+        ->type_name("X,Y,Z")
+        ->required();
+    app->add_option("--vel", vel, "CoM velocity [m/s]")->type_name("VX,VY,VZ")->required();
     app->add_option("--sensor-origin", sensor_origin,
-                    "Sensor position X,Y,Z: enables ray casting (free space)");
-    app->add_option("--direction", direction,
-                    "Push direction DX,DY (default: the horizontal velocity)");
+                    "Sensor position: enables ray casting (free space)")
+        ->type_name("X,Y,Z");
+    app->add_option("--direction", direction, "Push direction (default: the horizontal velocity)")
+        ->type_name("DX,DY");
     app->add_option("--pose", pose,
-                    "X,Y,Z,QX,QY,QZ,QW: the pose of the cloud's frame in the z-up world "
-                    "(world = R p + t); the sensor is at X,Y,Z unless --sensor-origin");
+                    "The pose of the cloud's frame in the z-up world (world = R p + t); the "
+                    "sensor is at X,Y,Z unless --sensor-origin")
+        ->type_name("X,Y,Z,QX,QY,QZ,QW");
     app->add_option("--up", up,
-                    "X,Y,Z: the up direction in the cloud's frame (e.g. from an IMU); the world "
-                    "is the cloud's frame rotated to make it +z");
+                    "The up direction in the cloud's frame (e.g. from an IMU); the world is the "
+                    "cloud's frame rotated to make it +z")
+        ->type_name("X,Y,Z");
     app->add_flag("--level", level,
                   "Level the cloud by its dominant plane (sample consensus), as --up does");
     app->add_option("--config", config, "Configuration YAML (footholds config --defaults)");
-    app->add_option("--save-octomap", save_octomap, "Also save the fused map as .bt");
+    app->add_option("--save-octomap", save_octomap,
+                    "Also save the fused map: .ot (full OctoMap format) or .bt (binary)");
     app->add_option("--topic", topic, "A ROS bag's sensor_msgs/PointCloud2 topic");
     app->add_option("--time", time,
                     "The bag message nearest to this time [s since the bag's start]");
@@ -366,7 +372,8 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   CLI::Option* curvature = capture->add_option(
       "--curvature", cap.curvature, "Also find the capture point of the path with this a");
   CLI::Option* target =
-      capture->add_option("--target", cap.target, "Also find the a that captures at X,Z");
+      capture->add_option("--target", cap.target, "Also find the a that captures there")
+          ->type_name("X,Z");
   curvature->excludes(target);
   capture->add_option("--out,--output", cap.output, "Write the result here instead of stdout");
   capture->add_flag("--quiet,-q", cap.quiet, "No summary line on stderr");

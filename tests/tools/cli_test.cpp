@@ -209,6 +209,10 @@ TEST_F(Cli, BagFlagsOnACloudThatIsNotABag) {
   const Outcome h = run("run --help");
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find(".bag"), std::string::npos) << h.out;
+  // Vector flags show their form.
+  for (const char* form : {"--com X,Y,Z", "--vel VX,VY,VZ", "--sensor-origin X,Y,Z",
+                           "--direction DX,DY", "--pose X,Y,Z,QX,QY,QZ,QW", "--up X,Y,Z"})
+    EXPECT_NE(h.out.find(form), std::string::npos) << form << " in\n" << h.out;
 }
 
 TEST_F(Cli, SavedOctomapSlicesTheSame) {

@@ -294,6 +294,11 @@ TEST_F(Run, NoImagesWritesTheMapOnly) {
   ASSERT_EQ(cli("run " + cloud + flags + " -q --out " + dir_ + "/c").code, 0);
   const json c = json::parse(slurp(dir_ + "/c/footholds.json"));
   EXPECT_EQ(c["report"]["images"], true);
+  // The side view's title: the push in plane coordinates, the CoM's z and its height above
+  // the terrain below it (the landing at 0.60: 0.90 m).
+  EXPECT_EQ(c["report"]["side_view"]["title"],
+            "push v = (1.20, 0.00) m/s along (s, z), CoM z = 1.50 m (0.90 m above the terrain "
+            "below it)");
   EXPECT_EQ(a["capture"]["candidates"], c["capture"]["candidates"]);
   // A batch without images: complete on --resume, and its index says so.
   std::ofstream(dir_ + "/m.csv") << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\none," << cloud
