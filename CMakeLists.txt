@@ -25,6 +25,7 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+add_subdirectory(common)
 add_subdirectory(capture)
 if(NOT FOOTHOLDS_CAPTURE_ONLY)
   find_package(nlohmann_json 3.10 REQUIRED)

@@ -3,6 +3,7 @@ footholds_library(capture
   SOURCES enumerate.cpp exact.cpp feasibility.cpp polynomial.cpp shooting.cpp terrain_index.cpp
   HEADERS enumerate.h error.h exact.h feasibility.h lip.h path.h polynomial.h shooting.h
           terrain_index.h types.h)
+target_link_libraries(footholds_capture PUBLIC footholds::common)
 
 # Benchmarks live next to the code they measure; each also runs once as a smoke test.
 if(FOOTHOLDS_BUILD_BENCHMARKS)

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <utility>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 

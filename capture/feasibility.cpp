@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "capture/polynomial.h"
 
 namespace footholds::capture {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 namespace {

@@ -5,7 +5,7 @@
 #include <numeric>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 

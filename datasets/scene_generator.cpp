@@ -6,7 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "datasets/scenes.h"
 #include "pipeline/files.h"
 

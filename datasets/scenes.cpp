@@ -5,7 +5,7 @@
 #include <limits>
 #include <random>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::datasets {
 namespace {

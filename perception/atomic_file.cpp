@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::perception {
 

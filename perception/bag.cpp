@@ -8,7 +8,7 @@
 #include <mutex>
 #include <set>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/detail/impl.h"
 #include "perception/point_cloud.h"
 

@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/detail/impl.h"
 
 namespace footholds::perception {

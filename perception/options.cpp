@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::perception {
 namespace {

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::perception {
 namespace {
@@ -56,7 +56,6 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
         r.warnings.emplace_back(b);
       }
     }
-    checkComAboveGround(*r.world, plane, f.crop_depth);
     r.sensor_origin = sensor_origin;
     if (!r.sensor_origin && (r.frame.source == "pose" || r.frame.source == "viewpoint"))
       r.sensor_origin = r.frame.origin();

@@ -21,7 +21,7 @@
 #include <set>
 #include <sstream>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/atomic_file.h"
 #include "perception/detail/impl.h"
 

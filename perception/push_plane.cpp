@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::perception {
 

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/detail/impl.h"
 #include "perception/edges.h"
 
@@ -113,20 +113,6 @@ void throwComBelow(double surface_z, double com_z) {
   throw Error(ErrorKind::kUsage, b);
 }
 
-void checkComAboveGround(const PointCloud& world, const PushPlane& plane, double depth) {
-  const Vec3& c = plane.com();
-  double above = -1e300;
-  bool below = false;
-  for (const pcl::PointXYZ& q : *world.impl().cloud) {
-    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) continue;
-    const double dx = q.x - c.x, dy = q.y - c.y;
-    const double d2 = dx * dx + dy * dy;
-    if (d2 <= 0.01 && q.z > c.z && q.z <= c.z + 1.0) above = std::max(above, double{q.z});
-    if (d2 <= 0.0225 && q.z <= c.z && q.z >= c.z - depth) below = true;
-  }
-  if (above > -1e300 && !below) throwComBelow(above, c.z);
-}
-
 std::size_t countStripPoints(const PointCloud& cloud, const PushPlane& plane,
                              const FilterOptions& f, double half_width) {
   const CorridorTest box{plane, -f.crop_behind, f.crop_radius, half_width, -f.crop_depth, 0.0};
@@ -144,6 +130,12 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
   c.input = src.size();
   PclCloud::Ptr cur(new PclCloud);
   cur->reserve(src.size());
+  // In the same pass: is the CoM inside or under the ground? The recorded surface lies just
+  // above it in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from
+  // below (within 0.15 m horizontally, down to crop_depth).
+  const Vec3& com = plane.com();
+  double above = -1e300;
+  bool below = false;
   for (const pcl::PointXYZ& p : src) {
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
     if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) {
@@ -151,9 +143,15 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
       continue;
     }
     cur->push_back(p);
+    const double dx = p.x - com.x, dy = p.y - com.y, d2 = dx * dx + dy * dy;
+    if (d2 <= 0.0225) {
+      if (d2 <= 0.01 && p.z > com.z && p.z <= com.z + 1.0) above = std::max(above, double{p.z});
+      if (p.z <= com.z && p.z >= com.z - f.crop_depth) below = true;
+    }
   }
   c.finite = cur->size();
   if (cur->empty()) throw Error(ErrorKind::kInput, "the cloud has no finite point");
+  if (above > -1e300 && !below) throwComBelow(above, com.z);
 
   const bool organized = src.height > 1 && src.width > 1 &&
                          static_cast<std::size_t>(src.width) * src.height == src.size();

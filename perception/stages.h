@@ -31,15 +31,15 @@ struct FilterCounts {
 /// pixels at depth edges) or have fewer than min_support image neighbours on their own
 /// surface (haze, isolated returns). `cropped`: the corridor's points before the voxel grid
 /// (the points that place edges).
-/// @throws Error (input) when no finite point is left, or none in the corridor.
+/// @throws Error (input) when no finite point is left, or none in the corridor; (usage) when
+/// the CoM is inside or under the ground (the recorded surface just above it in its column,
+/// within 0.1 m horizontally and 1 m up, and nothing below it within 0.15 m, to crop_depth).
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts = nullptr,
                        const Vec3& view_origin = {}, PointCloud* cropped = nullptr);
 
-/// A CoM inside or under the ground is a bad --com: the recorded surface lies just above it
-/// in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below
-/// (within 0.15 m horizontally, down to `depth`). @throws Error (usage) saying so.
-void checkComAboveGround(const PointCloud& world, const PushPlane& plane, double depth);
+/// The usage error of a CoM inside or under the ground (filterCloud checks it in its first
+/// pass; an occupancy-map input is checked by the run).
 [[noreturn]] void throwComBelow(double surface_z, double com_z);
 
 /// Points of the cloud in the strip |lateral| <= half_width, over the slice range and from

@@ -14,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "pipeline/files.h"
 #include "pipeline/report.h"
 

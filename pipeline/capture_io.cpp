@@ -4,7 +4,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "pipeline/capture_json.h"
 #include "pipeline/files.h"
 #include "pipeline/json_util.h"

@@ -7,7 +7,7 @@
 #include <functional>
 #include <map>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "pipeline/files.h"
 
 namespace footholds::pipeline {

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/atomic_file.h"
 
 namespace footholds::pipeline {

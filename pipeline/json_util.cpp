@@ -1,6 +1,6 @@
 #include "pipeline/json_util.h"
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::pipeline {
 

@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "pipeline/json_util.h"
 
 namespace footholds::pipeline {

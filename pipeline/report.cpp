@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::pipeline {
 namespace {

@@ -8,7 +8,7 @@
 #include <optional>
 #include <system_error>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "pipeline/capture_json.h"
 #include "pipeline/files.h"
 #include "pipeline/json_util.h"
@@ -33,7 +33,7 @@ std::string show(double v) {
 /// in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below
 /// (within 0.15 m horizontally, down to crop_depth).
 /// A CoM inside or under the ground is a bad --com (an occupancy map given as input; clouds
-/// are checked by the perception, perception::checkComAboveGround).
+/// are checked by perception::filterCloud in its first pass).
 void checkComAboveMap(const perception::PerceptionResult& p, const perception::PushPlane& plane,
                       double depth) {
   if (p.world || !p.map) return;

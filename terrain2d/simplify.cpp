@@ -12,7 +12,7 @@
 #include <iterator>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::terrain2d {
 namespace {

@@ -14,7 +14,7 @@
 #include <tuple>
 #include <vector>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/perception.h"
 #include "pipeline/batch.h"
 #include "pipeline/capture_io.h"

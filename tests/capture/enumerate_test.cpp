@@ -5,7 +5,7 @@
 #include <cmath>
 #include <map>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "capture/exact.h"
 
 namespace footholds::capture {

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "capture/enumerate.h"
-#include "capture/error.h"
+#include "common/error.h"
 #include "capture/exact.h"
 
 namespace footholds::capture {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "capture/exact.h"
 
 namespace footholds::capture {

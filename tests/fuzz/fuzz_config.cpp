@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "pipeline/config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/point_cloud.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

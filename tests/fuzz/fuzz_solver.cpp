@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "capture/enumerate.h"
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "perception/point_cloud.h"
 #include "perception/stages.h"
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::pipeline {
 namespace {

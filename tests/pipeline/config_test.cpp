@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::pipeline {
 namespace {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "capture/error.h"
+#include "common/error.h"
 #include "datasets/scenes.h"
 #include "perception/frames.h"
 #include "perception/perception.h"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "capture/error.h"
+#include "common/error.h"
 
 namespace footholds::terrain2d {
 namespace {
