@@ -327,6 +327,8 @@ void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
       est = face;
   }
   est->s = at_end ? std::min(est->s, far) : std::max(est->s, far);
+  // Never across the run's own steps (or its other end).
+  if (at_end ? est->s <= inner : est->s >= inner) return;
   // Trim the samples beyond the end, then close the run at it.
   if (at_end) {
     while (v.size() > 1 && v.back().x >= est->s) v.pop_back();

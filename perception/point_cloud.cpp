@@ -56,6 +56,13 @@ bool hasField(const pcl::PCLPointCloud2& c, const char* name) {
   return false;
 }
 
+/// A field name as it may be shown in a message: printable, short.
+std::string shownName(const std::string& w) {
+  std::string o;
+  for (char c : w.substr(0, 24)) o.push_back(std::isprint(static_cast<unsigned char>(c)) ? c : '?');
+  return o;
+}
+
 }  // namespace
 
 namespace detail {
@@ -63,6 +70,21 @@ namespace detail {
 PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
   for (const char* f : {"x", "y", "z"})
     if (!hasField(blob, f)) bad(path, std::string("no '") + f + "' field");
+  // PCL copies x, y, z as 4-byte floats whatever the file declares: a field of another type
+  // or size would be read out of bounds or as garbage. Refuse it, naming it.
+  for (const auto& fl : blob.fields) {
+    if (fl.name != "x" && fl.name != "y" && fl.name != "z") continue;
+    if (fl.datatype != pcl::PCLPointField::FLOAT32 || fl.count != 1)
+      bad(path,
+          "field '" + fl.name + "' is not a single 32-bit float (only float32 x, y, z are read)");
+    if (static_cast<std::uint64_t>(fl.offset) + 4 > blob.point_step)
+      bad(path, "field '" + fl.name + "' lies beyond the point's " +
+                    std::to_string(blob.point_step) + " bytes");
+    for (const auto& other : blob.fields)
+      if (other.offset > fl.offset && other.offset < fl.offset + 4)
+        bad(path, "field '" + fl.name + "' overlaps field '" + shownName(other.name) +
+                      "' (its declared size is not 4 bytes)");
+  }
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (n == 0) bad(path, "the cloud is empty (0 points)");
   if (blob.data.size() < n * blob.point_step)

@@ -13,7 +13,7 @@ flags="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefin
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DBUILD_TESTING=OFF -DFOOTHOLDS_BUILD_BENCHMARKS=OFF -DFOOTHOLDS_BUILD_FUZZERS=ON \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" >/dev/null
-harnesses=(${FOOTHOLDS_FUZZ_HARNESSES:-capture_problem config pcd ply solver})
+harnesses=(${FOOTHOLDS_FUZZ_HARNESSES:-capture_problem config pcd ply solver edges})
 cmake --build "$build" -j "$(nproc)" --target "${harnesses[@]/#/fuzz_}"
 
 export ASAN_OPTIONS="detect_leaks=1:detect_odr_violation=0:abort_on_error=1"

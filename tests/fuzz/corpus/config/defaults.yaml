@@ -1,6 +1,14 @@
 # footholds configuration: every key is optional; these are the defaults.
 # Lengths in metres, angles in degrees.
 
+frame:                   # the cloud's frame (at most one of pose, up, level; null = not given)
+  pose: null             # [x, y, z, qx, qy, qz, qw]: the cloud's frame in the z-up world
+                         # (world = R p + t); the sensor is at (x, y, z) unless --sensor-origin
+  up: null               # [x, y, z]: the up direction in the cloud's frame (e.g. from an IMU);
+                         # the world is the cloud's frame rotated to make it +z
+  level: false           # level the cloud by its dominant plane (sample consensus)
+                         # with none of these, a PCD VIEWPOINT other than the identity is the pose
+
 perception:              # filtering of the recorded cloud (PCL)
   crop: true             # crop to the region that matters (false: use the whole cloud)
   crop_radius: 4.0       # keep points up to this far ahead of the CoM along the push
@@ -10,6 +18,12 @@ perception:              # filtering of the recorded cloud (PCL)
   voxel_size: 0.02       # voxel-grid leaf; 0 turns the voxel grid off
   outlier_neighbors: 20  # statistical outlier removal: neighbours (mean K); 0 turns it off
   outlier_stddev: 2.0    # ... and the standard-deviation multiplier
+  drop_zero_points: true # returns at exactly (0, 0, 0) of the cloud's frame are invalid markers
+  flying_pixels: true    # organized clouds (HEIGHT > 1): drop mixed pixels at depth edges,
+                         # low-signal haze and isolated returns, from the image neighbours
+  veil_angle: 6.0        # ... a neighbour this close (deg) to the line of sight is a depth jump
+  min_support: 2         # ... a pixel needs this many of its 4 neighbours on its own surface
+  min_points_per_voxel: 1  # voxel-grid leaves with fewer points are dropped (sparse haze)
 
 octomap:                 # fusion into an OctoMap
   resolution: 0.02       # voxel edge
@@ -24,6 +38,10 @@ slice:                   # the height profile along the push plane
   half_width: 0.05       # strip half-width across the plane
   step: 0.02             # sample spacing along the plane
   max_gap: 0.06          # longer stretches with nothing occupied split the profile
+  edges: true            # place steps and surface ends from the points (below the bin size)
+  edge_min_height: 0.04  # a height change at least this large is a step (a vertical riser)
+  max_half_width: 0.25   # sparse clouds: the strip is widened (doubled) up to this half-width
+  min_points: 200        # ... while it holds fewer points than this
 
 terrain:                 # polygonal terrain from the profile (CGAL)
   tolerance: 0.01        # maximum deviation of every sample from its polyline
@@ -51,3 +69,4 @@ capture:                 # the capture-point solver
 report:                  # report.png, the side view
   width: 1280
   height: 720
+  images: true           # false: no report.png / topdown.png, footholds.json only (--no-images)
