@@ -34,35 +34,27 @@ class Strip {
   /// Points of the level z0 (|z - z0| <= tol) with s in [a, b]: their s, or their z.
   [[nodiscard]] std::vector<double> level(double a, double b, double z0, double tol,
                                           bool want_z = false) const {
-    std::vector<double> out;
-    for (std::size_t i = lower(a); i < p_.size() && p_[i].x <= b; ++i)
-      if (std::fabs(p_[i].z - z0) <= tol) out.push_back(want_z ? p_[i].z : p_[i].x);
-    return out;
+    return select(a, b, [&](double z) { return std::fabs(z - z0) <= tol; }, want_z);
   }
   [[nodiscard]] std::size_t count(double a, double b, double z0, double tol) const {
-    std::size_t n = 0;
-    for (std::size_t i = lower(a); i < p_.size() && p_[i].x <= b; ++i)
-      n += std::fabs(p_[i].z - z0) <= tol ? 1 : 0;
-    return n;
+    return level(a, b, z0, tol).size();
   }
-  /// The z of points strictly between two levels, s in [a, b].
-  [[nodiscard]] std::vector<double> betweenZ(double a, double b, double z_lo, double z_hi,
-                                             double tol) const {
-    std::vector<double> out;
-    for (std::size_t i = lower(a); i < p_.size() && p_[i].x <= b; ++i)
-      if (p_[i].z > z_lo + tol && p_[i].z < z_hi - tol) out.push_back(p_[i].z);
-    return out;
-  }
-  /// The s of points strictly between two levels (more than tol from both), s in [a, b].
+  /// Points strictly between two levels (more than tol from both), s in [a, b]: their s, or
+  /// their z.
   [[nodiscard]] std::vector<double> between(double a, double b, double z_lo, double z_hi,
-                                            double tol) const {
-    std::vector<double> out;
-    for (std::size_t i = lower(a); i < p_.size() && p_[i].x <= b; ++i)
-      if (p_[i].z > z_lo + tol && p_[i].z < z_hi - tol) out.push_back(p_[i].x);
-    return out;
+                                            double tol, bool want_z = false) const {
+    return select(a, b, [&](double z) { return z > z_lo + tol && z < z_hi - tol; }, want_z);
   }
 
  private:
+  /// The s (or z) of the points with s in [a, b] whose z passes `keep`.
+  template <typename Keep>
+  [[nodiscard]] std::vector<double> select(double a, double b, Keep keep, bool want_z) const {
+    std::vector<double> out;
+    for (std::size_t i = lower(a); i < p_.size() && p_[i].x <= b; ++i)
+      if (keep(p_[i].z)) out.push_back(want_z ? p_[i].z : p_[i].x);
+    return out;
+  }
   [[nodiscard]] std::size_t lower(double a) const {
     return static_cast<std::size_t>(
         std::lower_bound(p_.begin(), p_.end(), a,
@@ -124,7 +116,7 @@ std::optional<Estimate> faceEstimate(const Strip& strip, double a, double b, dou
                                      double z_hi, double tol) {
   std::vector<double> face = strip.between(a, b, z_lo, z_hi, tol);
   if (face.size() < kFacePoints) return std::nullopt;
-  const std::vector<double> zs = strip.betweenZ(a, b, z_lo, z_hi, tol);
+  const std::vector<double> zs = strip.between(a, b, z_lo, z_hi, tol, true);
   const double span =
       *std::max_element(zs.begin(), zs.end()) - *std::min_element(zs.begin(), zs.end());
   double m = median(face), sigma = 0.0;

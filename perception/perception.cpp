@@ -61,13 +61,17 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
       r.sensor_origin = r.frame.origin();
     r.timings.frame_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    // A sparse strip is widened (doubled) until it holds min_points, up to max_half_width.
-    r.strip_points = countStripPoints(*r.world, plane, f, slice.half_width);
-    while (r.strip_points < static_cast<std::size_t>(slice.min_points) &&
-           slice.half_width < slice.max_half_width) {
-      slice.half_width = std::min(2.0 * slice.half_width, slice.max_half_width);
-      r.strip_points = countStripPoints(*r.world, plane, f, slice.half_width);
-    }
+    // A sparse strip is widened (doubled) until it holds min_points, up to max_half_width:
+    // the counts of every width from one pass over the cloud.
+    std::vector<double> widths{slice.half_width};
+    while (widths.back() < slice.max_half_width)
+      widths.push_back(std::min(2.0 * widths.back(), slice.max_half_width));
+    const std::vector<std::size_t> counts = countStripPoints(*r.world, plane, f, widths);
+    std::size_t pick = 0;
+    while (counts[pick] < static_cast<std::size_t>(slice.min_points) && pick + 1 < widths.size())
+      ++pick;
+    slice.half_width = widths[pick];
+    r.strip_points = counts[pick];
     if (slice.half_width != options.slice.half_width) {
       char b[256];
       std::snprintf(b, sizeof b,

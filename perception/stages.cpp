@@ -113,12 +113,20 @@ void throwComBelow(double surface_z, double com_z) {
   throw Error(ErrorKind::kUsage, b);
 }
 
-std::size_t countStripPoints(const PointCloud& cloud, const PushPlane& plane,
-                             const FilterOptions& f, double half_width) {
-  const CorridorTest box{plane, -f.crop_behind, f.crop_radius, half_width, -f.crop_depth, 0.0};
-  std::size_t n = 0;
-  for (const pcl::PointXYZ& p : *cloud.impl().cloud)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && box.inside(p)) ++n;
+std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPlane& plane,
+                                          const FilterOptions& f,
+                                          const std::vector<double>& half_widths) {
+  const double widest = half_widths.empty()
+                            ? 0.0
+                            : *std::max_element(half_widths.begin(), half_widths.end());
+  const CorridorTest box{plane, -f.crop_behind, f.crop_radius, widest, -f.crop_depth, 0.0};
+  std::vector<std::size_t> n(half_widths.size(), 0);
+  for (const pcl::PointXYZ& p : *cloud.impl().cloud) {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) || !box.inside(p))
+      continue;
+    const double l = std::fabs(plane.lateral(p.x, p.y));
+    for (std::size_t i = 0; i < half_widths.size(); ++i) n[i] += l <= half_widths[i] ? 1 : 0;
+  }
   return n;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <vector>
 
 #include "perception/options.h"
 #include "perception/point_cloud.h"
@@ -42,10 +43,12 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
 /// pass; an occupancy-map input is checked by the run).
 [[noreturn]] void throwComBelow(double surface_z, double com_z);
 
-/// Points of the cloud in the strip |lateral| <= half_width, over the slice range and from
-/// crop_depth below the CoM up to it (how dense the strip is, before choosing its width).
-std::size_t countStripPoints(const PointCloud& cloud, const PushPlane& plane,
-                             const FilterOptions& f, double half_width);
+/// For each half-width, the points of the cloud in the strip |lateral| <= it, over the slice
+/// range and from crop_depth below the CoM up to it (how dense the strip is, before choosing
+/// its width), in one pass.
+std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPlane& plane,
+                                          const FilterOptions& f,
+                                          const std::vector<double>& half_widths);
 
 /// Limits ray casting to the corridor that filterCloud crops to (see buildOccupancyMap).
 struct RayClip {
