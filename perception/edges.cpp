@@ -34,7 +34,8 @@ class Strip {
   /// Points of the level z0 (|z - z0| <= tol) with s in [a, b]: their s, or their z.
   [[nodiscard]] std::vector<double> level(double a, double b, double z0, double tol,
                                           bool want_z = false) const {
-    return select(a, b, [&](double z) { return std::fabs(z - z0) <= tol; }, want_z);
+    return select(
+        a, b, [&](double z) { return std::fabs(z - z0) <= tol; }, want_z);
   }
   [[nodiscard]] std::size_t count(double a, double b, double z0, double tol) const {
     return level(a, b, z0, tol).size();
@@ -43,7 +44,8 @@ class Strip {
   /// their z.
   [[nodiscard]] std::vector<double> between(double a, double b, double z_lo, double z_hi,
                                             double tol, bool want_z = false) const {
-    return select(a, b, [&](double z) { return z > z_lo + tol && z < z_hi - tol; }, want_z);
+    return select(
+        a, b, [&](double z) { return z > z_lo + tol && z < z_hi - tol; }, want_z);
   }
 
  private:

@@ -157,7 +157,8 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
     for (const pcl::PointXYZ& p : src) zeros += isZero(p) ? 1 : 0;
   fi.zero_points = zeros;
   if (info) *info = fi;
-  if (fi.source == "none" && zeros == 0) return in;
+  // Without a transform the markers stay where they are (filterCloud drops them): no copy.
+  if (fi.source == "none") return in;
   PclCloud::Ptr out(new PclCloud(src));  // keeps width and height
   const Mat& R = fi.rotation;
   const auto& t = fi.translation;

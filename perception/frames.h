@@ -33,9 +33,9 @@ std::array<double, 9> quaternionMatrix(double qx, double qy, double qz, double q
 std::array<double, 9> rotationToUp(const std::array<double, 3>& up);
 
 /// Puts a loaded cloud into the world frame: `frame` when given, else `viewpoint` (the PCD
-/// VIEWPOINT as x, y, z, qx, qy, qz, qw) when it is not the identity, else as it is. With
-/// `drop_zero`, returns at exactly (0, 0, 0) become NaN first (an organized cloud keeps its
-/// layout). @throws Error (input) when levelling finds no plane.
+/// VIEWPOINT as x, y, z, qx, qy, qz, qw) when it is not the identity, else as it is (not
+/// copied). With `drop_zero`, returns at exactly (0, 0, 0) are counted and, when the cloud is
+/// transformed, become NaN first (an organized cloud keeps its layout). @throws Error (input) when levelling finds no plane.
 PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
                         const std::optional<std::array<double, 7>>& viewpoint, bool drop_zero,
                         FrameInfo* info);

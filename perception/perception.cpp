@@ -90,7 +90,8 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
       throw Error(e.kind(), std::string(e.what()) + " (" + r.warnings.front() + ")");
     }
     r.cropped = cropped;
-    r.counts.zero_points += r.frame.zero_points;  // set aside when the frame was applied
+    // Set aside by the frame when it transformed the cloud; else filterCloud counted them.
+    if (r.frame.source != "none") r.counts.zero_points += r.frame.zero_points;
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     const RayClip clip{&plane, &options.filter, &slice};

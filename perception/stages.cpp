@@ -71,6 +71,7 @@ class NeighbourTest {
       if (uu < 0 || vv < 0 || uu >= w_ || vv >= h_) continue;
       const pcl::PointXYZ& q = c_[static_cast<std::size_t>(vv * w_ + uu)];
       if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) continue;
+      if (drop_zero_ && q.x == 0.f && q.y == 0.f && q.z == 0.f) continue;  // an invalid marker
       const double dx = q.x - p.x, dy = q.y - p.y, dz = q.z - p.z;
       const double d2 = dx * dx + dy * dy + dz * dz;
       const double along = dx * rx + dy * ry + dz * rz;
@@ -89,6 +90,7 @@ class NeighbourTest {
   long w_, h_;
   double cos2_veil_;
   int support_;
+  bool drop_zero_;
   double ox_, oy_, oz_;
 };
 
@@ -116,9 +118,8 @@ void throwComBelow(double surface_z, double com_z) {
 std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPlane& plane,
                                           const FilterOptions& f,
                                           const std::vector<double>& half_widths) {
-  const double widest = half_widths.empty()
-                            ? 0.0
-                            : *std::max_element(half_widths.begin(), half_widths.end());
+  const double widest =
+      half_widths.empty() ? 0.0 : *std::max_element(half_widths.begin(), half_widths.end());
   const CorridorTest box{plane, -f.crop_behind, f.crop_radius, widest, -f.crop_depth, 0.0};
   std::vector<std::size_t> n(half_widths.size(), 0);
   for (const pcl::PointXYZ& p : *cloud.impl().cloud) {
