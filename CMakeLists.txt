@@ -46,15 +46,22 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
-# Installed package: find_package(footholds) then link footholds::capture (and the others).
+# The package: find_package(footholds [COMPONENTS capture terrain2d perception pipeline]) from
+# the install prefix (lib/cmake/footholds) or from this build tree (footholds_DIR=<build>).
+# One export set per component; footholdsConfig.cmake finds each one's dependencies.
 include(CMakePackageConfigHelpers)
-install(EXPORT footholdsTargets NAMESPACE footholds::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)
+get_property(FOOTHOLDS_COMPONENTS GLOBAL PROPERTY FOOTHOLDS_COMPONENTS)
+foreach(comp ${FOOTHOLDS_COMPONENTS})
+  install(EXPORT footholds_${comp}Targets NAMESPACE footholds::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)
+  export(EXPORT footholds_${comp}Targets NAMESPACE footholds::
+         FILE ${PROJECT_BINARY_DIR}/footholds_${comp}Targets.cmake)
+endforeach()
 configure_package_config_file(cmake/footholdsConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/footholdsConfig.cmake
+  ${PROJECT_BINARY_DIR}/footholdsConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/footholdsConfigVersion.cmake
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/footholdsConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/footholdsConfig.cmake
-              ${CMAKE_CURRENT_BINARY_DIR}/footholdsConfigVersion.cmake
+install(FILES ${PROJECT_BINARY_DIR}/footholdsConfig.cmake
+              ${PROJECT_BINARY_DIR}/footholdsConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/footholds)

@@ -48,14 +48,14 @@ if(FOOTHOLDS_WITH_ROSBAG)
   foreach(dir ${FOOTHOLDS_ROSBAG_EXTRA_INCLUDES})
     target_include_directories(footholds_rosbag_deps SYSTEM INTERFACE $<BUILD_INTERFACE:${dir}>)
   endforeach()
-  install(TARGETS footholds_rosbag_deps EXPORT footholdsTargets)
+  footholds_export(perception footholds_rosbag_deps)
 endif()
 
 footholds_library(perception
   SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp perception.cpp point_cloud.cpp push_plane.cpp
           stages.cpp
           ${FOOTHOLDS_BAG_SOURCES}
-  HEADERS atomic_file.h edges.h frames.h options.h perception.h point_cloud.h push_plane.h stages.h)
+  HEADERS frames.h options.h perception.h point_cloud.h push_plane.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
   PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})

@@ -4,7 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 footholds_library(pipeline
   SOURCES batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp profile_io.cpp report.cpp run.cpp
           terrain_io.cpp
-  HEADERS batch.h capture_io.h config.h files.h profile_io.h report.h run.h terrain_io.h)
+  HEADERS batch.h capture_io.h config.h profile_io.h report.h run.h terrain_io.h)
 target_link_libraries(footholds_pipeline
   PUBLIC footholds::capture footholds::terrain2d footholds::perception
   PRIVATE nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})

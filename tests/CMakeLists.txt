@@ -99,13 +99,15 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     gtest_discover_tests(bag_tests DISCOVERY_TIMEOUT 60)
   endif()
 
-  # Install into a scratch prefix, then configure and build a consumer against it.
+  # The package from an install prefix and from the build tree: a consumer links every
+  # component and runs the pipeline on the bundled stairs (tests/install/check_install.cmake).
   add_test(NAME install.find_package_footholds
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${PROJECT_BINARY_DIR}
       -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
       -DGENERATOR=${CMAKE_GENERATOR}
+      -DSTAIRS=${PROJECT_SOURCE_DIR}/datasets/real/ori_entrance_stairs_06.pcd
       "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
       "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
