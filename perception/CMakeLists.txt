@@ -61,7 +61,15 @@ target_link_libraries(footholds_perception
   PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
 target_include_directories(footholds_perception SYSTEM PRIVATE
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
-target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS})
+# OCTOMAP_NODEBUGOUT: OctoMap's templates instantiated here print their debug lines
+# (fprintf to stderr) unless it is defined.
+target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS} OCTOMAP_NODEBUGOUT)
+if(NOT BUILD_SHARED_LIBS)
+  # ... and hidden visibility makes the calls bind to those quiet copies, not to Debian's
+  # liboctomap ones (which print) when the code lands in a shared module (footholds-cloud.so).
+  set_target_properties(footholds_perception PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                        VISIBILITY_INLINES_HIDDEN ON)
+endif()
 if(FOOTHOLDS_WITH_ROSBAG)
   target_link_libraries(footholds_perception PRIVATE footholds_rosbag_deps)
   target_compile_definitions(footholds_perception PRIVATE FOOTHOLDS_WITH_ROSBAG)

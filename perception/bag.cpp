@@ -23,13 +23,15 @@ namespace {
   throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
 }
 
+/// rosbag is not thread-safe when opening and closing bags (its encryptor plugins are loaded
+/// and unloaded through a shared class loader): batch workers take turns. One mutex for every
+/// use (a function-local static in the template below would be one per instantiation).
+std::mutex bag_mutex;
+
 /// Opens the bag and calls fn(index, seconds since the bag's start, message) for the
 /// topic's messages in time order; fn returns false to stop.
 template <typename Fn>
 void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) {
-  // rosbag is not thread-safe when opening bags (its encryptor plugins are loaded through a
-  // shared class loader): batch workers take turns.
-  static std::mutex bag_mutex;
   const std::lock_guard<std::mutex> lock(bag_mutex);
   try {
     rosbag::Bag bag;

@@ -491,13 +491,15 @@ void OccupancyMap::saveBinary(const std::string& path) const {
       std::ofstream f(tmp, std::ios::binary);
       ok = f && impl_->tree->write(f) && static_cast<bool>(f.flush());
     } else {
-      // writeBinaryConst ends with a debug print on stderr in Debian's build: the .bt header
-      // (OctoMap's documented binary format), then OctoMap's own writeBinaryData.
+      // Debian's liboctomap prints debug lines on stderr (fprintf) as it writes: the .bt header
+      // (OctoMap's documented binary format), then OctoMap's writeBinaryData called by its
+      // qualified name, so that it is this library's own instance, compiled quiet with
+      // OCTOMAP_NODEBUGOUT (perception/CMakeLists.txt), not the virtual one in liboctomap.
       const octomap::OcTree& t = *impl_->tree;
       std::ofstream f(tmp, std::ios::binary);
       f << "# Octomap OcTree binary file\n#\nid " << t.getTreeType() << "\nsize " << t.size()
         << "\nres " << t.getResolution() << "\ndata\n";
-      ok = f && t.writeBinaryData(f) && static_cast<bool>(f.flush());
+      ok = f && t.octomap::OccupancyOcTreeBase<octomap::OcTreeNode>::writeBinaryData(f) && static_cast<bool>(f.flush());
     }
     std::cout.rdbuf(out);
     std::cerr.rdbuf(err);

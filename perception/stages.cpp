@@ -49,6 +49,7 @@ class NeighbourTest {
         h_(static_cast<long>(c.height)),
         cos2_veil_(std::pow(std::cos(f.veil_angle * 3.14159265358979323846 / 180.0), 2)),
         support_(f.min_support),
+        drop_zero_(f.drop_zero_points),
         ox_(o.x),
         oy_(o.y),
         oz_(o.z) {}
@@ -90,7 +91,7 @@ class NeighbourTest {
   long w_, h_;
   double cos2_veil_;
   int support_;
-  bool drop_zero_;
+  bool drop_zero_;  ///< (0, 0, 0) neighbours are invalid-return markers, not points
   double ox_, oy_, oz_;
 };
 

@@ -2,8 +2,8 @@
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 footholds_library(pipeline
-  SOURCES batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp profile_io.cpp report.cpp run.cpp
-          terrain_io.cpp
+  SOURCES batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp perception_json.cpp
+          profile_io.cpp report.cpp run.cpp terrain_io.cpp
   HEADERS batch.h capture_io.h config.h profile_io.h report.h run.h terrain_io.h)
 target_link_libraries(footholds_pipeline
   PUBLIC footholds::capture footholds::terrain2d footholds::perception

@@ -9,42 +9,6 @@ namespace footholds::pipeline {
 
 using nlohmann::json;
 
-std::string profileJson(const perception::PushPlane& plane, const perception::PerceptionResult& r,
-                        const std::string& cloud) {
-  json doc;
-  doc["schema"] = "footholds.profile/1";
-  doc["push_plane"] = pushPlaneJson(plane);
-  json runs = json::array();
-  for (const auto& run : r.profile.runs) {
-    json jr = json::array();
-    for (const capture::Point2& p : run) jr.push_back({p.x, p.z});
-    runs.push_back(std::move(jr));
-  }
-  doc["runs"] = std::move(runs);
-  if (!r.profile.steps.empty()) {
-    json steps = json::array();
-    for (const auto& list : r.profile.steps) {
-      json js = json::array();
-      for (const terrain2d::ProfileStep& st : list)
-        js.push_back({{"s", st.s},
-                      {"z_before", st.z_before},
-                      {"z_after", st.z_after},
-                      {"uncertainty", st.uncertainty}});
-      steps.push_back(std::move(js));
-    }
-    doc["steps"] = std::move(steps);
-    doc["end_uncertainty"] = r.profile.end_uncertainty;
-  }
-  if (!r.warnings.empty()) doc["warnings"] = r.warnings;
-  doc["input"] = inputJson(r, cloud);
-  doc["timings_ms"] = {{"load", r.timings.load_ms},
-                       {"frame", r.timings.frame_ms},
-                       {"filter", r.timings.filter_ms},
-                       {"octomap", r.timings.octomap_ms},
-                       {"slice", r.timings.slice_ms}};
-  return doc.dump(2) + "\n";
-}
-
 terrain2d::HeightProfile parseProfileJson(const std::string& text, const std::string& source) {
   const json doc = parseJsonDocument(text, source);
   if (!doc.is_object() || !doc.contains("runs"))

@@ -1,5 +1,6 @@
 #include "tools/cli.h"
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -15,276 +16,94 @@
 #include <vector>
 
 #include "common/error.h"
-#include "perception/perception.h"
-#include "pipeline/batch.h"
 #include "pipeline/capture_io.h"
 #include "pipeline/config.h"
 #include "pipeline/files.h"
 #include "pipeline/profile_io.h"
-#include "pipeline/run.h"
 #include "pipeline/terrain_io.h"
 #include "terrain2d/simplify.h"
+#include "tools/args.h"
+#include "tools/cloud.h"
 
 namespace footholds::tools {
 namespace {
 
-/// One line: newlines in library messages would break the "one error line" contract.
-std::string oneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
+/// The flags of the cloud commands (their meaning: tools/cloud.h, docs/INTERFACES.md).
+void addCloudFlags(CLI::App* app, CloudArgs& a) {
+  app->add_option("cloud", a.cloud,
+                  "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot) or ROS 1 bag (.bag, with "
+                  "--topic)")
+      ->required();
+  app->add_option("--com", a.com, "CoM position in the world frame [m]")
+      ->type_name("X,Y,Z")
+      ->required();
+  app->add_option("--vel", a.vel, "CoM velocity [m/s]")->type_name("VX,VY,VZ")->required();
+  app->add_option("--sensor-origin", a.sensor_origin,
+                  "Sensor position: enables ray casting (free space)")
+      ->type_name("X,Y,Z");
+  app->add_option("--direction", a.direction, "Push direction (default: the horizontal velocity)")
+      ->type_name("DX,DY");
+  app->add_option("--pose", a.pose,
+                  "The pose of the cloud's frame in the z-up world (world = R p + t); the "
+                  "sensor is at X,Y,Z unless --sensor-origin")
+      ->type_name("X,Y,Z,QX,QY,QZ,QW");
+  app->add_option("--up", a.up,
+                  "The up direction in the cloud's frame (e.g. from an IMU); the world is the "
+                  "cloud's frame rotated to make it +z")
+      ->type_name("X,Y,Z");
+  app->add_flag("--level", a.level,
+                "Level the cloud by its dominant plane (sample consensus), as --up does");
+  app->add_option("--config", a.config, "Configuration YAML (footholds config --defaults)");
+  app->add_option("--save-octomap", a.save_octomap,
+                  "Also save the fused map: .ot (full OctoMap format) or .bt (binary)");
+  app->add_option("--topic", a.topic, "A ROS bag's sensor_msgs/PointCloud2 topic");
+  app->add_option("--time", a.time,
+                  "The bag message nearest to this time [s since the bag's start]");
+  app->add_flag("--quiet,-q", a.quiet, "No summary line on stderr");
 }
 
-/// Parses "A,B,..." into exactly n finite numbers. @throws Error (usage) naming the flag.
-std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& flag,
-                                 const std::string& form) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double d = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(d)) {
-      throw Error(ErrorKind::kUsage, flag + " expects " + form + " (got '" + text + "')");
+/// The directory of the running binary (for the cloud module beside it).
+std::string binaryDir() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string p(buf, static_cast<std::size_t>(n));
+  const std::size_t slash = p.rfind('/');
+  return slash == std::string::npos ? "." : p.substr(0, slash);
+}
+
+/// Runs a cloud command in footholds-cloud.so: beside the binary (a build tree), else where
+/// `cmake --install` puts it (FOOTHOLDS_MODULE_DIR, relative to the binary's folder).
+int runCloudCommand(const CloudCommand& command, std::ostream& err) {
+  const std::string dir = binaryDir();
+  std::string tried;
+  void* module = nullptr;
+  for (const std::string& path : {dir + "/footholds-cloud.so",
+                                  dir + "/" + FOOTHOLDS_MODULE_DIR + "/footholds-cloud.so"}) {
+    if (::access(path.c_str(), F_OK) != 0) {
+      tried += (tried.empty() ? "" : ", ") + path;
+      continue;
     }
-    v.push_back(d);
+    module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!module)
+      throw Error(ErrorKind::kInternal, "cannot load the cloud module " + path + ": " +
+                                            oneLine(::dlerror()));
+    const auto* version =
+        reinterpret_cast<const char* const*>(::dlsym(module, kCloudVersionSymbol));
+    if (!version || std::string(*version) != FOOTHOLDS_VERSION)
+      throw Error(ErrorKind::kInternal,
+                  "the cloud module " + path + " is version " +
+                      (version ? *version : "(unknown)") + ", this footholds is " +
+                      FOOTHOLDS_VERSION + ": reinstall footholds");
+    break;
   }
-  if (v.size() != n || (!text.empty() && text.back() == ',')) {
-    throw Error(ErrorKind::kUsage, flag + " expects " + form + " (got '" + text + "')");
-  }
-  return v;
-}
-
-perception::Vec3 parseVec3(const std::string& text, const std::string& flag) {
-  const std::vector<double> v = parseNumbers(text, 3, flag, "X,Y,Z");
-  return {v[0], v[1], v[2]};
-}
-
-std::string fmtMs(double ms) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.0f ms", ms);
-  return buf;
-}
-
-/// Flags shared by the commands that read a recorded cloud.
-struct CloudArgs {
-  std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap, topic;
-  std::string pose, up;
-  bool level = false;
-  bool no_images = false;  // run: --no-images
-  std::optional<double> time;
-  std::optional<std::size_t> message;  // set per message of a bag
-  bool quiet = false;
-
-  void add(CLI::App* app) {
-    app->add_option("cloud", cloud,
-                    "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot) or ROS 1 bag (.bag, with "
-                    "--topic)")
-        ->required();
-    app->add_option("--com", com, "CoM position in the world frame [m]")
-        ->type_name("X,Y,Z")
-        ->required();
-    app->add_option("--vel", vel, "CoM velocity [m/s]")->type_name("VX,VY,VZ")->required();
-    app->add_option("--sensor-origin", sensor_origin,
-                    "Sensor position: enables ray casting (free space)")
-        ->type_name("X,Y,Z");
-    app->add_option("--direction", direction, "Push direction (default: the horizontal velocity)")
-        ->type_name("DX,DY");
-    app->add_option("--pose", pose,
-                    "The pose of the cloud's frame in the z-up world (world = R p + t); the "
-                    "sensor is at X,Y,Z unless --sensor-origin")
-        ->type_name("X,Y,Z,QX,QY,QZ,QW");
-    app->add_option("--up", up,
-                    "The up direction in the cloud's frame (e.g. from an IMU); the world is the "
-                    "cloud's frame rotated to make it +z")
-        ->type_name("X,Y,Z");
-    app->add_flag("--level", level,
-                  "Level the cloud by its dominant plane (sample consensus), as --up does");
-    app->add_option("--config", config, "Configuration YAML (footholds config --defaults)");
-    app->add_option("--save-octomap", save_octomap,
-                    "Also save the fused map: .ot (full OctoMap format) or .bt (binary)");
-    app->add_option("--topic", topic, "A ROS bag's sensor_msgs/PointCloud2 topic");
-    app->add_option("--time", time,
-                    "The bag message nearest to this time [s since the bag's start]");
-    app->add_flag("--quiet,-q", quiet, "No summary line on stderr");
-  }
-  perception::PushPlane plane() const {
-    std::optional<std::pair<double, double>> dir;
-    if (!direction.empty()) {
-      const std::vector<double> d = parseNumbers(direction, 2, "--direction", "DX,DY");
-      dir = std::make_pair(d[0], d[1]);
-    }
-    return perception::PushPlane::make(parseVec3(com, "--com"), parseVec3(vel, "--vel"), dir);
-  }
-  std::optional<perception::Vec3> origin() const {
-    if (sensor_origin.empty()) return std::nullopt;
-    return parseVec3(sensor_origin, "--sensor-origin");
-  }
-  std::optional<perception::BagQuery> bag() const {
-    if (topic.empty() && !time) return std::nullopt;
-    const bool is_bag = cloud.size() > 4 && cloud.substr(cloud.size() - 4) == ".bag";
-    if (!is_bag)
-      throw Error(ErrorKind::kUsage, std::string(topic.empty() ? "--time" : "--topic") +
-                                         " is for a ROS bag (.bag); '" + cloud + "' is not one");
-    if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
-    return perception::BagQuery{topic, time, std::nullopt};
-  }
-  /// The configuration, with the frame flags in place of its `frame` section when given.
-  pipeline::Config loadConfig() const {
-    pipeline::Config c = config.empty() ? pipeline::Config{} : pipeline::loadConfig(config);
-    if (!pose.empty() || !up.empty() || level) {
-      perception::FrameOptions f;
-      if (!pose.empty()) {
-        const std::vector<double> v = parseNumbers(pose, 7, "--pose", "X,Y,Z,QX,QY,QZ,QW");
-        f.pose = std::array<double, 7>{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
-      }
-      if (!up.empty()) {
-        const std::vector<double> v = parseNumbers(up, 3, "--up", "X,Y,Z");
-        f.up = std::array<double, 3>{v[0], v[1], v[2]};
-      }
-      f.level = level;
-      try {
-        f.validate();
-      } catch (const Error& e) {
-        std::string m = e.what();
-        for (const auto& [key, flag] :
-             {std::pair<std::string, std::string>{"frame.pose", "--pose"}, {"frame.up", "--up"}})
-          if (m.rfind(key, 0) == 0) m = flag + m.substr(key.size());
-        throw Error(ErrorKind::kUsage, m);
-      }
-      c.perception.frame = f;
-    }
-    if (no_images) c.report.images = false;
-    return c;
-  }
-};
-
-void printWarnings(const std::vector<std::string>& warnings, std::ostream& err) {
-  for (const std::string& w : warnings) err << "footholds: warning: " << oneLine(w) << "\n";
-}
-
-int runSlice(const CloudArgs& args, std::ostream& err) {
-  const perception::PushPlane plane = args.plane();
-  const std::optional<perception::Vec3> origin = args.origin();
-  const pipeline::Config config = args.loadConfig();
-  const std::optional<perception::BagQuery> bag = args.bag();
-  const perception::PerceptionResult r = perception::runPerception(
-      args.cloud, plane, origin, config.perception, "", bag ? &*bag : nullptr);
-  pipeline::writeFileAtomically(args.out, pipeline::profileJson(plane, r, args.cloud));
-  if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);
-  printWarnings(r.warnings, err);
-  if (!args.quiet) {
-    const double total =
-        r.timings.load_ms + r.timings.filter_ms + r.timings.octomap_ms + r.timings.slice_ms;
-    err << "footholds: slice: " << r.points << " points, " << (r.filtered ? r.filtered->size() : 0)
-        << " used, ray casting " << (r.ray_casting ? "on" : "off") << ", " << r.profile.runs.size()
-        << " run(s), " << r.profile.sampleCount() << " samples, " << fmtMs(total) << " -> "
-        << args.out << "\n";
-  }
-  return 0;
-}
-
-int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err);
-
-/// A bag without --time: one run per message, into DIR/msg-NNNN.
-int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
-  const bool is_bag = args.cloud.size() > 4 && args.cloud.substr(args.cloud.size() - 4) == ".bag";
-  if (!is_bag || args.time) return runRunOne(args, verbose, err);
-  if (args.topic.empty())
-    throw Error(ErrorKind::kUsage, "reading the ROS bag '" + args.cloud + "' needs --topic");
-  args.plane();  // check the flags before the work
-  const std::vector<perception::BagMessage> msgs =
-      perception::listBagMessages(args.cloud, args.topic);
-  for (const perception::BagMessage& m : msgs) {
-    CloudArgs one = args;
-    char sub[32];
-    std::snprintf(sub, sizeof sub, "/msg-%04zu", m.index);
-    one.out = args.out + sub;
-    one.message = m.index;
-    runRunOne(one, verbose, err);
-  }
-  return 0;
-}
-
-int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
-  pipeline::RunRequest req;
-  req.cloud = args.cloud;
-  const perception::PushPlane plane = args.plane();  // validates --com, --vel, --direction
-  req.com = plane.com();
-  req.vel = plane.velocity();
-  if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
-  req.sensor_origin = args.origin();
-  req.bag = args.bag();
-  if (req.bag && args.message) req.bag->message = args.message;
-  req.config = args.loadConfig();
-  const pipeline::RunResult r = pipeline::runPipeline(req);
-  pipeline::writeRunOutputs(args.out, req, r);
-  if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
-  printWarnings(r.warnings, err);
-  if (verbose && !args.quiet) {
-    const perception::PerceptionResult& p = r.perception;
-    const auto& c = p.counts;
-    err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
-        << p.points << " points\n";
-    err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source << ", "
-        << p.frame.zero_points << " invalid (0, 0, 0) returns, strip half-width " << p.half_width
-        << " m with " << p.strip_points << " points\n";
-    if (p.filtered)
-      err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
-          << ", flying pixels " << c.flying_pixels << ", in the corridor " << c.cropped
-          << ", voxel grid " << c.voxelized << ", outlier removal " << c.inliers << "\n";
-    err << "footholds:   octomap  " << fmtMs(p.timings.octomap_ms) << ": "
-        << (p.filtered ? (p.ray_casting ? "ray casting from the sensor origin"
-                                        : "occupied only (no sensor origin)")
-                       : "map loaded")
-        << ", " << p.map_leaves << " leaves\n";
-    err << "footholds:   slice    " << fmtMs(p.timings.slice_ms) << ": " << p.profile.runs.size()
-        << " run(s), " << p.profile.sampleCount() << " samples\n";
-    char dev[32];
-    std::snprintf(dev, sizeof dev, "%.4f", r.simplify.max_deviation);
-    err << "footholds:   simplify " << fmtMs(r.simplify_ms) << ": " << r.simplify.vertices
-        << " vertices, max deviation " << dev << " m, " << r.simplify.steps << " measured step(s), "
-        << r.simplify.risers_snapped << " riser(s) made vertical\n";
-    err << "footholds:   capture  " << fmtMs(r.capture_ms) << ": "
-        << capture::methodName(r.problem.options.method) << ", " << r.capture.candidates.size()
-        << " candidates\n";
-    err << "footholds:   report   " << fmtMs(r.report_ms) << "\n";
-  }
-  if (!args.quiet) {
-    err << "footholds: run: " << r.perception.points << " points, "
-        << (r.perception.filtered ? r.perception.filtered->size() : 0) << " used, terrain "
-        << r.simplify.vertices << " vertices, " << r.capture.candidates.size() << " candidates, "
-        << r.feasibleCount() << " feasible, " << fmtMs(r.totalMs()) << " -> " << args.out
-        << (r.side.png.empty() ? "/footholds.json" : "/report.png") << "\n";
-  }
-  return 0;
-}
-
-struct BatchArgs {
-  std::string manifest, out, shard;
-  int jobs = 0;
-  bool resume = false, quiet = false, no_images = false;
-};
-
-int runBatchCommand(const BatchArgs& args, std::ostream& err) {
-  const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
-  pipeline::BatchOptions opt;
-  opt.out = args.out;
-  opt.jobs = args.jobs;
-  opt.resume = args.resume;
-  opt.quiet = args.quiet;
-  opt.no_images = args.no_images;
-  opt.progress_bar = ::isatty(2) != 0;
-  if (!args.shard.empty()) std::tie(opt.shard, opt.shards) = pipeline::parseShard(args.shard);
-  const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, err);
-  if (!args.quiet) {
-    char t[32];
-    std::snprintf(t, sizeof t, "%.1f s", s.wall_ms / 1000.0);
-    err << "footholds: batch: " << s.runs.size() << " runs: " << s.ok << " ok, " << s.resumed
-        << " already complete, " << s.failed << " failed, " << t << " -> " << s.index_html << "\n";
-  }
-  return s.failed > 0 ? 4 : 0;
+  if (!module)
+    throw Error(ErrorKind::kInternal,
+                "the cloud module footholds-cloud.so is missing (looked for " + tried +
+                    "): reinstall footholds");
+  const auto main = reinterpret_cast<CloudMain>(::dlsym(module, kCloudMainSymbol));
+  if (!main) throw Error(ErrorKind::kInternal, "the cloud module has no entry point");
+  return main(command, err);  // the module stays loaded until exit
 }
 
 struct TerrainArgs {
@@ -378,20 +197,22 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   capture->add_option("--out,--output", cap.output, "Write the result here instead of stdout");
   capture->add_flag("--quiet,-q", cap.quiet, "No summary line on stderr");
 
-  CloudArgs sl;
+  CloudCommand slc;
+  slc.kind = CloudCommand::Kind::kSlice;
+  CloudArgs& sl = slc.cloud;
   CLI::App* slice = app.add_subcommand(
       "slice", "Height profile of the push plane from a recorded cloud (perception only)");
-  sl.add(slice);
+  addCloudFlags(slice, sl);
   slice->add_option("--out", sl.out, "Profile file to write (footholds.profile/1)")->required();
 
-  CloudArgs ru;
-  bool verbose = false;
+  CloudCommand ruc;
+  CloudArgs& ru = ruc.cloud;
   CLI::App* runc = app.add_subcommand(
       "run", "The whole pipeline on a recorded cloud: foothold map (JSON) and image reports");
-  ru.add(runc);
+  addCloudFlags(runc, ru);
   runc->add_option("--out", ru.out, "Output directory: footholds.json, report.png, topdown.png")
       ->required();
-  runc->add_flag("--verbose,-v", verbose, "Also print each stage's details");
+  runc->add_flag("--verbose,-v", ruc.verbose, "Also print each stage's details");
   bool no_images = false;
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");
@@ -405,7 +226,9 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   config->add_option("--check", check, "Validate a configuration file");
   config->require_option(1);
 
-  BatchArgs ba;
+  CloudCommand bac;
+  bac.kind = CloudCommand::Kind::kBatch;
+  BatchArgs& ba = bac.batch;
   CLI::App* batch = app.add_subcommand(
       "batch", "Many runs from a CSV manifest, in parallel, resumable (exit 4 if some failed)");
   batch->add_option("manifest", ba.manifest, "CSV manifest (see the README)")->required();
@@ -441,13 +264,13 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       return static_cast<int>(ErrorKind::kUsage);
     }
     if (capture->parsed()) return runCapture(cap, out, err);
-    if (slice->parsed()) return runSlice(sl, err);
+    if (slice->parsed()) return runCloudCommand(slc, err);
     if (terrain->parsed()) return runTerrain(te, err);
     if (runc->parsed()) {
       ru.no_images = no_images;
-      return runRun(ru, verbose, err);
+      return runCloudCommand(ruc, err);
     }
-    if (batch->parsed()) return runBatchCommand(ba, err);
+    if (batch->parsed()) return runCloudCommand(bac, err);
     if (config->parsed()) {
       if (defaults) {
         out << pipeline::defaultConfigYaml();

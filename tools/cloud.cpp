@@ -1,0 +1,219 @@
+// The cloud commands (slice, run, batch): the footholds-cloud.so module (tools/cloud.h).
+#include "tools/cloud.h"
+
+#include <unistd.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <tuple>
+
+#include "common/error.h"
+#include "perception/perception.h"
+#include "pipeline/batch.h"
+#include "pipeline/files.h"
+#include "pipeline/profile_io.h"
+#include "pipeline/run.h"
+#include "tools/args.h"
+
+namespace footholds::tools {
+
+perception::PushPlane CloudArgs::plane() const {
+  std::optional<std::pair<double, double>> dir;
+  if (!direction.empty()) {
+    const std::vector<double> d = parseNumbers(direction, 2, "--direction", "DX,DY");
+    dir = std::make_pair(d[0], d[1]);
+  }
+  return perception::PushPlane::make(parseVec3(com, "--com"), parseVec3(vel, "--vel"), dir);
+}
+std::optional<perception::Vec3> CloudArgs::origin() const {
+  if (sensor_origin.empty()) return std::nullopt;
+  return parseVec3(sensor_origin, "--sensor-origin");
+}
+std::optional<perception::BagQuery> CloudArgs::bag() const {
+  if (topic.empty() && !time) return std::nullopt;
+  const bool is_bag = cloud.size() > 4 && cloud.substr(cloud.size() - 4) == ".bag";
+  if (!is_bag)
+    throw Error(ErrorKind::kUsage, std::string(topic.empty() ? "--time" : "--topic") +
+                                       " is for a ROS bag (.bag); '" + cloud + "' is not one");
+  if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
+  return perception::BagQuery{topic, time, std::nullopt};
+}
+
+pipeline::Config CloudArgs::loadConfig() const {
+  pipeline::Config c = config.empty() ? pipeline::Config{} : pipeline::loadConfig(config);
+  if (!pose.empty() || !up.empty() || level) {
+    perception::FrameOptions f;
+    if (!pose.empty()) {
+      const std::vector<double> v = parseNumbers(pose, 7, "--pose", "X,Y,Z,QX,QY,QZ,QW");
+      f.pose = std::array<double, 7>{v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+    }
+    if (!up.empty()) {
+      const std::vector<double> v = parseNumbers(up, 3, "--up", "X,Y,Z");
+      f.up = std::array<double, 3>{v[0], v[1], v[2]};
+    }
+    f.level = level;
+    try {
+      f.validate();
+    } catch (const Error& e) {
+      std::string m = e.what();
+      for (const auto& [key, flag] :
+           {std::pair<std::string, std::string>{"frame.pose", "--pose"}, {"frame.up", "--up"}})
+        if (m.rfind(key, 0) == 0) m = flag + m.substr(key.size());
+      throw Error(ErrorKind::kUsage, m);
+    }
+    c.perception.frame = f;
+  }
+  if (no_images) c.report.images = false;
+  return c;
+}
+
+namespace {
+
+void printWarnings(const std::vector<std::string>& warnings, std::ostream& err) {
+  for (const std::string& w : warnings) err << "footholds: warning: " << oneLine(w) << "\n";
+}
+
+int runSlice(const CloudArgs& args, std::ostream& err) {
+  const perception::PushPlane plane = args.plane();
+  const std::optional<perception::Vec3> origin = args.origin();
+  const pipeline::Config config = args.loadConfig();
+  const std::optional<perception::BagQuery> bag = args.bag();
+  const perception::PerceptionResult r = perception::runPerception(
+      args.cloud, plane, origin, config.perception, "", bag ? &*bag : nullptr);
+  pipeline::writeFileAtomically(args.out, pipeline::profileJson(plane, r, args.cloud));
+  if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);
+  printWarnings(r.warnings, err);
+  if (!args.quiet) {
+    const double total =
+        r.timings.load_ms + r.timings.filter_ms + r.timings.octomap_ms + r.timings.slice_ms;
+    err << "footholds: slice: " << r.points << " points, " << (r.filtered ? r.filtered->size() : 0)
+        << " used, ray casting " << (r.ray_casting ? "on" : "off") << ", " << r.profile.runs.size()
+        << " run(s), " << r.profile.sampleCount() << " samples, " << fmtMs(total) << " -> "
+        << args.out << "\n";
+  }
+  return 0;
+}
+
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err);
+
+/// A bag without --time: one run per message, into DIR/msg-NNNN.
+int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
+  const bool is_bag = args.cloud.size() > 4 && args.cloud.substr(args.cloud.size() - 4) == ".bag";
+  if (!is_bag || args.time) return runRunOne(args, verbose, err);
+  if (args.topic.empty())
+    throw Error(ErrorKind::kUsage, "reading the ROS bag '" + args.cloud + "' needs --topic");
+  args.plane();  // check the flags before the work
+  const std::vector<perception::BagMessage> msgs =
+      perception::listBagMessages(args.cloud, args.topic);
+  for (const perception::BagMessage& m : msgs) {
+    CloudArgs one = args;
+    char sub[32];
+    std::snprintf(sub, sizeof sub, "/msg-%04zu", m.index);
+    one.out = args.out + sub;
+    one.message = m.index;
+    runRunOne(one, verbose, err);
+  }
+  return 0;
+}
+
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
+  pipeline::RunRequest req;
+  req.cloud = args.cloud;
+  const perception::PushPlane plane = args.plane();  // validates --com, --vel, --direction
+  req.com = plane.com();
+  req.vel = plane.velocity();
+  if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
+  req.sensor_origin = args.origin();
+  req.bag = args.bag();
+  if (req.bag && args.message) req.bag->message = args.message;
+  req.config = args.loadConfig();
+  const pipeline::RunResult r = pipeline::runPipeline(req);
+  pipeline::writeRunOutputs(args.out, req, r);
+  if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
+  printWarnings(r.warnings, err);
+  if (verbose && !args.quiet) {
+    const perception::PerceptionResult& p = r.perception;
+    const auto& c = p.counts;
+    err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
+        << p.points << " points\n";
+    err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source << ", "
+        << p.frame.zero_points << " invalid (0, 0, 0) returns, strip half-width " << p.half_width
+        << " m with " << p.strip_points << " points\n";
+    if (p.filtered)
+      err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
+          << ", flying pixels " << c.flying_pixels << ", in the corridor " << c.cropped
+          << ", voxel grid " << c.voxelized << ", outlier removal " << c.inliers << "\n";
+    err << "footholds:   octomap  " << fmtMs(p.timings.octomap_ms) << ": "
+        << (p.filtered ? (p.ray_casting ? "ray casting from the sensor origin"
+                                        : "occupied only (no sensor origin)")
+                       : "map loaded")
+        << ", " << p.map_leaves << " leaves\n";
+    err << "footholds:   slice    " << fmtMs(p.timings.slice_ms) << ": " << p.profile.runs.size()
+        << " run(s), " << p.profile.sampleCount() << " samples\n";
+    char dev[32];
+    std::snprintf(dev, sizeof dev, "%.4f", r.simplify.max_deviation);
+    err << "footholds:   simplify " << fmtMs(r.simplify_ms) << ": " << r.simplify.vertices
+        << " vertices, max deviation " << dev << " m, " << r.simplify.steps << " measured step(s), "
+        << r.simplify.risers_snapped << " riser(s) made vertical\n";
+    err << "footholds:   capture  " << fmtMs(r.capture_ms) << ": "
+        << capture::methodName(r.problem.options.method) << ", " << r.capture.candidates.size()
+        << " candidates\n";
+    err << "footholds:   report   " << fmtMs(r.report_ms) << "\n";
+  }
+  if (!args.quiet) {
+    err << "footholds: run: " << r.perception.points << " points, "
+        << (r.perception.filtered ? r.perception.filtered->size() : 0) << " used, terrain "
+        << r.simplify.vertices << " vertices, " << r.capture.candidates.size() << " candidates, "
+        << r.feasibleCount() << " feasible, " << fmtMs(r.totalMs()) << " -> " << args.out
+        << (r.side.png.empty() ? "/footholds.json" : "/report.png") << "\n";
+  }
+  return 0;
+}
+
+
+
+int runBatchCommand(const BatchArgs& args, std::ostream& err) {
+  const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
+  pipeline::BatchOptions opt;
+  opt.out = args.out;
+  opt.jobs = args.jobs;
+  opt.resume = args.resume;
+  opt.quiet = args.quiet;
+  opt.no_images = args.no_images;
+  opt.progress_bar = ::isatty(2) != 0;
+  if (!args.shard.empty()) std::tie(opt.shard, opt.shards) = pipeline::parseShard(args.shard);
+  const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, err);
+  if (!args.quiet) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.1f s", s.wall_ms / 1000.0);
+    err << "footholds: batch: " << s.runs.size() << " runs: " << s.ok << " ok, " << s.resumed
+        << " already complete, " << s.failed << " failed, " << t << " -> " << s.index_html << "\n";
+  }
+  return s.failed > 0 ? 4 : 0;
+}
+
+
+}  // namespace
+
+}  // namespace footholds::tools
+
+extern "C" {
+/// The module's entry point and version (tools/cloud.h).
+__attribute__((visibility("default"))) int footholds_cloud_main(
+    const footholds::tools::CloudCommand& command, std::ostream& err) {
+  using footholds::tools::CloudCommand;
+  switch (command.kind) {
+    case CloudCommand::Kind::kSlice:
+      return footholds::tools::runSlice(command.cloud, err);
+    case CloudCommand::Kind::kRun:
+      return footholds::tools::runRun(command.cloud, command.verbose, err);
+    case CloudCommand::Kind::kBatch:
+      return footholds::tools::runBatchCommand(command.batch, err);
+  }
+  return static_cast<int>(footholds::ErrorKind::kInternal);
+}
+__attribute__((visibility("default"))) extern const char* const footholds_cloud_version;
+const char* const footholds_cloud_version = FOOTHOLDS_VERSION;
+}

@@ -1,0 +1,59 @@
+// The commands that read recorded clouds (slice, run, batch). They live in a module of their
+// own, footholds-cloud.so, that the footholds binary loads only for them: the other commands
+// (capture, terrain, config, --version, --help) then start without loading PCL, OctoMap or
+// OpenCV (docs/ARCHITECTURE.md, "Start-up").
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "perception/point_cloud.h"
+#include "perception/push_plane.h"
+#include "pipeline/config.h"
+
+namespace footholds::tools {
+
+/// Flags shared by the commands that read a recorded cloud (parsed by cli.cpp).
+struct CloudArgs {
+  std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap, topic;
+  std::string pose, up;
+  bool level = false;
+  bool no_images = false;  // run: --no-images
+  std::optional<double> time;
+  std::optional<std::size_t> message;  // set per message of a bag
+  bool quiet = false;
+
+
+  perception::PushPlane plane() const;       ///< --com, --vel, --direction
+  std::optional<perception::Vec3> origin() const;  ///< --sensor-origin
+  std::optional<perception::BagQuery> bag() const; ///< --topic, --time (a .bag only)
+  /// The configuration, with the frame flags in place of its `frame` section when given.
+  pipeline::Config loadConfig() const;
+};
+
+struct BatchArgs {
+  std::string manifest, out, shard;
+  int jobs = 0;
+  bool resume = false, quiet = false, no_images = false;
+};
+
+/// One cloud command, as the command line parsed it.
+struct CloudCommand {
+  enum class Kind { kSlice, kRun, kBatch } kind = Kind::kRun;
+  CloudArgs cloud;     ///< slice, run
+  bool verbose = false;  ///< run --verbose
+  BatchArgs batch;     ///< batch
+};
+
+/// The module's entry point (extern "C", looked up by name): runs the command, returns the
+/// exit code; errors are thrown as Error (the caller prints them, as for every command).
+using CloudMain = int (*)(const CloudCommand& command, std::ostream& err);
+inline constexpr const char* kCloudMainSymbol = "footholds_cloud_main";
+/// The module's version string (extern "C" const char*): must equal the binary's.
+inline constexpr const char* kCloudVersionSymbol = "footholds_cloud_version";
+
+}  // namespace footholds::tools
