@@ -3,6 +3,14 @@
 find_package(MPI COMPONENTS C)  # Debian's PCL config needs MPI found first
 find_package(PCL 1.10 REQUIRED COMPONENTS common io filters kdtree search sample_consensus segmentation)
 find_package(octomap REQUIRED)
+# PCD binary_compressed data is LZF (Debian's liblzf-dev); PCD is read here from the format's
+# specification, not by libpcl_io, which would load VTK (docs/ARCHITECTURE.md, "Start-up").
+find_package(liblzf REQUIRED)
+# PLY through PCL's parser library alone (PCLConfig names only libpcl_io, which links it).
+find_library(FOOTHOLDS_PCL_IO_PLY pcl_io_ply HINTS ${PCL_LIBRARY_DIRS})
+if(NOT FOOTHOLDS_PCL_IO_PLY)
+  message(FATAL_ERROR "libpcl_io_ply not found: install libpcl-dev")
+endif()
 
 # ROS 1 bags through Debian's rosbag_storage, sensor_msgs and pcl_conversions (optional).
 option(FOOTHOLDS_WITH_ROSBAG "Read ROS 1 bags (needs Debian's librosbag-storage-dev)" ON)
@@ -52,18 +60,21 @@ if(FOOTHOLDS_WITH_ROSBAG)
 endif()
 
 footholds_library(perception
-  SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp perception.cpp point_cloud.cpp push_plane.cpp
+  SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp pcd_write.cpp perception.cpp point_cloud.cpp
+          push_plane.cpp
           stages.cpp
           ${FOOTHOLDS_BAG_SOURCES}
   HEADERS frames.h options.h perception.h point_cloud.h push_plane.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
-  PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+  PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} liblzf::liblzf
+          ${FOOTHOLDS_PCL_IO_PLY})
 target_include_directories(footholds_perception SYSTEM PRIVATE
   ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 # OCTOMAP_NODEBUGOUT: OctoMap's templates instantiated here print their debug lines
 # (fprintf to stderr) unless it is defined.
-target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS} OCTOMAP_NODEBUGOUT)
+target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS} OCTOMAP_NODEBUGOUT
+                                                     PCL_NO_PRECOMPILE)
 if(NOT BUILD_SHARED_LIBS)
   # ... and hidden visibility makes the calls bind to those quiet copies, not to Debian's
   # liboctomap ones (which print) when the code lands in a shared module (footholds-cloud.so).

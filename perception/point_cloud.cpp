@@ -1,15 +1,16 @@
 #include "perception/point_cloud.h"
 
+#include <lzf.h>
 #include <octomap/AbstractOcTree.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
+#include <pcl/io/ply/ply_parser.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -98,10 +99,6 @@ PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blo
 
 namespace {
 
-PointCloud fromBlob(const std::string& path, const pcl::PCLPointCloud2& blob) {
-  return detail::cloudFromBlob(path, blob);
-}
-
 /// A header word as it may be shown in a message: printable, short.
 std::string shown(const std::string& w) {
   std::string o;
@@ -109,22 +106,34 @@ std::string shown(const std::string& w) {
   return o;
 }
 
-/// Checks a PCD header and the amount of data behind it before PCL reads the file: PCL's
-/// reader trusts the header and crashes on garbage or truncated data.
-/// Returns the declared point count, whether the data is ASCII, and the number of fields.
-struct PcdStructure {
-  std::size_t points;
-  bool ascii;
-  std::size_t fields;
+/// A PCD header (the format of PCL's documentation, "The PCD (Point Cloud Data) file format"),
+/// checked against itself and against the amount of data behind it.
+struct PcdHeader {
+  struct Field {
+    std::string name;
+    int size = 4;     ///< bytes of one value: 1, 2, 4, 8
+    char type = 'F';  ///< F float, I signed, U unsigned
+    std::uint64_t count = 1;
+    std::uint64_t offset = 0;  ///< in a point's record (binary), or the first token (ascii)
+  };
+  std::vector<Field> fields;
+  std::uint64_t width = 0, height = 1, points = 0;
+  std::uint64_t point_size = 0;   ///< bytes of one point's record
+  std::uint64_t tokens = 0;       ///< values of one point (ascii)
+  std::string data;               ///< ascii, binary or binary_compressed
+  std::uint64_t data_offset = 0;  ///< where the data starts in the file
+  std::uint32_t compressed_size = 0;
+  /// VIEWPOINT tx ty tz qw qx qy qz (default: the identity at the origin).
+  std::array<double, 7> viewpoint{0, 0, 0, 1, 0, 0, 0};
 };
 
-PcdStructure checkPcdStructure(const std::string& path) {
+PcdHeader readPcdHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) bad(path, std::strerror(errno));
   in.seekg(0, std::ios::end);
   const auto file_size = static_cast<std::uint64_t>(in.tellg());
   in.seekg(0);
-  std::vector<std::string> fields, sizes, types, counts;
+  std::vector<std::string> fields, sizes, types, counts, viewpoint;
   long long width = -1, height = 1, points = -1;
   std::string data;
   std::string line;
@@ -158,7 +167,11 @@ PcdStructure checkPcdStructure(const std::string& path) {
     // PCL and this check must read the same header: a key given twice is refused.
     if (!seen.insert(key).second)
       bad(path, "malformed PCD header: " + shown(key) + " appears twice");
-    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "VERSION") continue;
+    if (key == "VIEWPOINT") {
+      viewpoint = vals;
+      continue;
+    }
     if (key == "FIELDS")
       fields = vals;
     else if (key == "SIZE")
@@ -188,6 +201,7 @@ PcdStructure checkPcdStructure(const std::string& path) {
   if (points < 0) points = width * height;
   if (points != width * height)
     bad(path, "malformed PCD header: POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
+  PcdHeader h;
   std::uint64_t point_size = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::string& sz = sizes[i];
@@ -196,7 +210,26 @@ PcdStructure checkPcdStructure(const std::string& path) {
         (types[i] != "F" && types[i] != "I" && types[i] != "U"))
       bad(path,
           "malformed PCD header: bad SIZE, TYPE or COUNT of field '" + shown(fields[i]) + "'");
-    point_size += static_cast<std::uint64_t>(std::atoi(sz.c_str())) * static_cast<std::uint64_t>(c);
+    PcdHeader::Field f;
+    f.name = fields[i];
+    f.size = std::atoi(sz.c_str());
+    f.type = types[i][0];
+    f.count = static_cast<std::uint64_t>(c);
+    f.offset = point_size;
+    h.fields.push_back(f);
+    point_size += static_cast<std::uint64_t>(f.size) * f.count;
+    h.tokens += f.count;
+  }
+  if (!viewpoint.empty()) {
+    if (viewpoint.size() != 7)
+      bad(path, "malformed PCD header: VIEWPOINT must be 7 numbers (tx ty tz qw qx qy qz)");
+    for (std::size_t i = 0; i < 7; ++i) {
+      char* end = nullptr;
+      h.viewpoint[i] = std::strtof(viewpoint[i].c_str(), &end);  // floats, as PCL keeps them
+      if (end == viewpoint[i].c_str() || *end != '\0')
+        bad(path,
+            "malformed PCD header: VIEWPOINT value '" + shown(viewpoint[i]) + "' is not a number");
+    }
   }
   const auto offset = static_cast<std::uint64_t>(in.tellg());
   const std::uint64_t expected = static_cast<std::uint64_t>(points) * point_size;
@@ -214,81 +247,154 @@ PcdStructure checkPcdStructure(const std::string& path) {
     if (sizes2[1] != expected)
       bad(path, "corrupt: the compressed data does not hold the declared " +
                     std::to_string(points) + " points");
+    h.compressed_size = sizes2[0];
   }
-  return {static_cast<std::size_t>(points), data == "ascii", fields.size()};
+  h.width = static_cast<std::uint64_t>(width);
+  h.height = static_cast<std::uint64_t>(height);
+  h.points = static_cast<std::uint64_t>(points);
+  h.point_size = point_size;
+  h.data = data;
+  h.data_offset = offset;
+  return h;
 }
 
-/// ASCII PCD: PCL silently accepts fewer data lines than POINTS; count them ourselves.
-void checkAsciiPcdCount(const std::string& path, std::size_t declared) {
-  std::ifstream in(path);
-  std::string line;
-  bool data = false;
-  std::size_t rows = 0;
-  while (std::getline(in, line)) {
-    if (!data) {
-      if (line.rfind("DATA", 0) == 0) data = true;
-      continue;
+/// Where a point's x, y, z are: byte offsets in a record (binary), column starts (binary
+/// compressed: the data is stored field by field), or token indices (ascii).
+std::array<std::uint64_t, 3> xyzFields(const std::string& path, const PcdHeader& h) {
+  std::array<std::uint64_t, 3> at{};
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    const PcdHeader::Field* f = nullptr;
+    for (const PcdHeader::Field& g : h.fields)
+      if (g.name == names[k] && !f) f = &g;
+    if (!f) bad(path, std::string("no '") + names[k] + "' field");
+    if (f->type != 'F' || f->size != 4 || f->count != 1)
+      bad(path, std::string("field '") + names[k] +
+                    "' is not a single 32-bit float (only float32 x, y, z are read)");
+    if (h.data == "ascii") {
+      std::uint64_t token = 0;
+      for (const PcdHeader::Field& g : h.fields) {
+        if (&g == f) break;
+        token += g.count;
+      }
+      at[k] = token;
+    } else if (h.data == "binary") {
+      at[k] = f->offset;
+    } else {
+      std::uint64_t column = 0;
+      for (const PcdHeader::Field& g : h.fields) {
+        if (&g == f) break;
+        column += static_cast<std::uint64_t>(g.size) * g.count * h.points;
+      }
+      at[k] = column;
     }
-    if (line.find_first_not_of(" \t\r") != std::string::npos) ++rows;
   }
-  if (rows != declared)
-    bad(path, "the header declares " + std::to_string(declared) + " points but the file has " +
-                  std::to_string(rows) + " data lines");
+  return at;
 }
 
-/// Reads a file into a PCLPointCloud2 with a PCL reader (PCD or PLY): an error or an
-/// exception from PCL is an input Error naming the file.
-template <typename Reader>
-pcl::PCLPointCloud2 readBlob(Reader& reader, const std::string& path, const char* format) {
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0;
-  int rc = -1;
-  try {
-    rc = reader.read(path, blob, origin, orientation, version);
-  } catch (const std::exception& e) {
-    bad(path, std::string("malformed ") + format + ": " + e.what());
+/// A decimal number, or nan / inf / infinity (any case, signed): what PCL's ASCII reader
+/// reads the same way (not hexadecimal floats, not NaN payloads).
+bool plainNumber(const char* t) {
+  std::string w(t);
+  if (!w.empty() && (w[0] == '+' || w[0] == '-')) w.erase(0, 1);
+  std::transform(w.begin(), w.end(), w.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (w == "nan" || w == "inf" || w == "infinity") return true;
+  return w.find_first_not_of("0123456789+-.e") == std::string::npos;
+}
+
+float floatAt(const char* p) {
+  float v;
+  std::memcpy(&v, p, 4);  // PCD binary data is little-endian, as this host
+  return v;
+}
+
+/// The point data of a PCD file whose header `h` was read and checked by readPcdHeader.
+PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
+  const std::array<std::uint64_t, 3> at = xyzFields(path, h);
+  const std::size_t n = static_cast<std::size_t>(h.points);
+  if (n == 0) bad(path, "the cloud is empty (0 points)");
+  PclCloud::Ptr c(new PclCloud);
+  c->resize(n);
+  c->width = static_cast<std::uint32_t>(h.width);
+  c->height = static_cast<std::uint32_t>(h.height);
+  c->is_dense = false;
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(h.data_offset));
+  if (h.data == "ascii") {
+    std::string line;
+    std::size_t i = 0, line_no = 0;
+    std::vector<const char*> tok;
+    while (std::getline(in, line)) {
+      ++line_no;
+      tok.clear();
+      for (char* q = line.data(); *q;) {  // whitespace-separated values
+        while (*q == ' ' || *q == '\t' || *q == '\r') *q++ = '\0';
+        if (!*q) break;
+        tok.push_back(q);
+        while (*q && *q != ' ' && *q != '\t' && *q != '\r') ++q;
+      }
+      if (tok.empty()) continue;  // a blank line
+      if (i == n)
+        bad(path, "the header declares " + std::to_string(n) +
+                      " points but the file has more data lines");
+      if (tok.size() != h.tokens)
+        bad(path, "data line " + std::to_string(line_no) + " has " + std::to_string(tok.size()) +
+                      " values, the header declares " + std::to_string(h.tokens));
+      float xyz[3];
+      for (int k = 0; k < 3; ++k) {
+        const char* t = tok[static_cast<std::size_t>(at[k])];
+        char* end = nullptr;
+        xyz[k] = std::strtof(t, &end);  // also nan, inf
+        if (end == t || *end != '\0' || !plainNumber(t))
+          bad(path,
+              "data line " + std::to_string(line_no) + ": '" + shown(t) + "' is not a number");
+      }
+      (*c)[i++] = pcl::PointXYZ(xyz[0], xyz[1], xyz[2]);
+    }
+    if (i != n)
+      bad(path, "the header declares " + std::to_string(n) + " points but the file has " +
+                    std::to_string(i) + " data lines");
+    return c;
   }
-  if (rc < 0) bad(path, std::string("malformed or truncated ") + format + " file");
-  return blob;
+  std::vector<char> data(static_cast<std::size_t>(h.points * h.point_size));
+  if (h.data == "binary") {
+    if (!in.read(data.data(), static_cast<std::streamsize>(data.size())))
+      bad(path, "truncated: the point data ends early");
+    for (std::size_t i = 0; i < n; ++i) {
+      const char* rec = data.data() + i * h.point_size;
+      (*c)[i] = pcl::PointXYZ(floatAt(rec + at[0]), floatAt(rec + at[1]), floatAt(rec + at[2]));
+    }
+    return c;
+  }
+  // binary_compressed: two uint32 (compressed and raw size), then LZF data (liblzf).
+  in.seekg(static_cast<std::streamoff>(h.data_offset + 8));
+  std::vector<char> packed(h.compressed_size);
+  if (!in.read(packed.data(), static_cast<std::streamsize>(packed.size())))
+    bad(path, "truncated: the compressed data ends early");
+  const unsigned got = lzf_decompress(packed.data(), static_cast<unsigned>(packed.size()),
+                                      data.data(), static_cast<unsigned>(data.size()));
+  if (got != data.size())
+    bad(path, "corrupt: the compressed data does not decompress to the declared " +
+                  std::to_string(n) + " points");
+  for (std::size_t i = 0; i < n; ++i)
+    (*c)[i] =
+        pcl::PointXYZ(floatAt(data.data() + at[0] + 4 * i), floatAt(data.data() + at[1] + 4 * i),
+                      floatAt(data.data() + at[2] + 4 * i));
+  return c;
 }
 
 LoadedInput loadPcd(const std::string& path) {
-  const PcdStructure structure = checkPcdStructure(path);
-  const std::size_t declared_points = structure.points, declared_fields = structure.fields;
-  const bool ascii = structure.ascii;
-  if (ascii) checkAsciiPcdCount(path, declared_points);
-  pcl::PCDReader reader;
-  pcl::PCLPointCloud2 header;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int version = 0, data_type = 0;
-  unsigned int data_idx = 0;
-  int header_rc = -1;
-  try {
-    header_rc = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
-  } catch (const std::exception& e) {
-    bad(path, std::string("malformed PCD header: ") + e.what());
-  }
-  if (header_rc < 0) bad(path, "not a valid PCD file (bad header)");
-  // PCL must have read the header as we did (a second guard before it reads the data).
-  if (static_cast<std::size_t>(header.width) * header.height != declared_points ||
-      ascii != (data_type == 0) || header.fields.size() != declared_fields)
-    bad(path, "malformed PCD header: inconsistent with itself");
-  const std::size_t declared = static_cast<std::size_t>(header.width) * header.height;
-  const pcl::PCLPointCloud2 blob = readBlob(reader, path, "PCD");
+  const PcdHeader h = readPcdHeader(path);
   LoadedInput in;
   in.path = path;
   in.format = "pcd";
-  in.points = declared;
-  in.cloud = fromBlob(path, blob);
-  if (std::isfinite(origin[0]) && std::isfinite(origin[1]) && std::isfinite(origin[2]) &&
-      std::isfinite(orientation.x()) && std::isfinite(orientation.y()) &&
-      std::isfinite(orientation.z()) && std::isfinite(orientation.w()) && orientation.norm() > 0.5f)
-    in.viewpoint =
-        std::array<double, 7>{origin[0],       origin[1],       origin[2],      orientation.x(),
-                              orientation.y(), orientation.z(), orientation.w()};
+  in.points = static_cast<std::size_t>(h.points);
+  in.cloud = wrap(readPcdData(path, h));
+  const auto& v = h.viewpoint;  // tx ty tz qw qx qy qz -> x y z qx qy qz qw
+  bool finite = true;
+  for (double x : v) finite = finite && std::isfinite(x);
+  if (finite && std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]) > 0.5)
+    in.viewpoint = std::array<double, 7>{v[0], v[1], v[2], v[4], v[5], v[6], v[3]};
   return in;
 }
 
@@ -384,15 +490,81 @@ void checkPlyStructure(const std::string& path) {
   }
 }
 
+/// The PLY scalar types a vertex x, y or z may be declared with; only float32 is read.
+template <typename T>
+void refuseOtherXyzType(pcl::io::ply::ply_parser::scalar_property_definition_callbacks_type& cbs,
+                        std::string& wrong) {
+  pcl::io::ply::ply_parser::at<T>(cbs) =
+      [&wrong](const std::string& element, const std::string& property) -> std::function<void(T)> {
+    if (element == "vertex" && (property == "x" || property == "y" || property == "z") &&
+        wrong.empty())
+      wrong = property;
+    return {};
+  };
+}
+
+/// A PLY file's vertices (x, y, z float32) with the PLY parser of PCL's libpcl_io_ply (ASCII
+/// and binary of either byte order); the rest of the file is parsed and ignored.
 LoadedInput loadPly(const std::string& path) {
   checkPlyStructure(path);
-  pcl::PLYReader reader;
-  const pcl::PCLPointCloud2 blob = readBlob(reader, path, "PLY");
+  namespace ply = pcl::io::ply;
+  ply::ply_parser parser;
+  std::string error;
+  parser.error_callback([&error](std::size_t line, const std::string& m) {
+    if (error.empty()) error = "line " + std::to_string(line) + ": " + m;
+  });
+  parser.warning_callback([](std::size_t, const std::string&) {});
+  parser.info_callback([](std::size_t, const std::string&) {});
+  PclCloud::Ptr cloud(new PclCloud);
+  std::size_t vertex = 0;
+  bool vertices = false;
+  parser.element_definition_callback(
+      [&](const std::string& name, std::size_t count) -> ply::ply_parser::element_callbacks_type {
+        if (name != "vertex" || vertices) return {};
+        vertices = true;
+        cloud->resize(count);  // checkPlyStructure made sure the file can hold them
+        return {nullptr, [&vertex] { ++vertex; }};
+      });
+  std::array<bool, 3> have{false, false, false};
+  std::string wrong;
+  ply::ply_parser::scalar_property_definition_callbacks_type scalars;
+  refuseOtherXyzType<ply::int8>(scalars, wrong);
+  refuseOtherXyzType<ply::int16>(scalars, wrong);
+  refuseOtherXyzType<ply::int32>(scalars, wrong);
+  refuseOtherXyzType<ply::uint8>(scalars, wrong);
+  refuseOtherXyzType<ply::uint16>(scalars, wrong);
+  refuseOtherXyzType<ply::uint32>(scalars, wrong);
+  refuseOtherXyzType<ply::float64>(scalars, wrong);
+  ply::ply_parser::at<ply::float32>(scalars) =
+      [&](const std::string& element,
+          const std::string& property) -> std::function<void(ply::float32)> {
+    const int k = property == "x" ? 0 : property == "y" ? 1 : property == "z" ? 2 : -1;
+    if (element != "vertex" || k < 0) return {};
+    have[static_cast<std::size_t>(k)] = true;
+    return [&, k](ply::float32 v) {
+      if (vertex < cloud->size()) (*cloud)[vertex].data[k] = v;
+    };
+  };
+  parser.scalar_property_definition_callbacks(scalars);
+  if (!wrong.empty())  // (set while the header is parsed)
+    bad(path, "field '" + wrong + "' is not a single 32-bit float (only float32 x, y, z are read)");
+  const bool ok = parser.parse(path);
+  if (!wrong.empty())
+    bad(path, "field '" + wrong + "' is not a single 32-bit float (only float32 x, y, z are read)");
+  for (std::size_t k = 0; k < 3; ++k)
+    if (!have[k]) bad(path, std::string("no '") + "xyz"[k] + "' field");
+  if (!ok || !error.empty())
+    bad(path, "malformed or truncated PLY file" + (error.empty() ? "" : " (" + error + ")"));
+  if (cloud->empty()) bad(path, "the cloud is empty (0 points)");
+  if (vertex != cloud->size()) bad(path, "truncated: fewer vertices than the header declares");
+  cloud->width = static_cast<std::uint32_t>(cloud->size());
+  cloud->height = 1;
+  cloud->is_dense = false;
   LoadedInput in;
   in.path = path;
   in.format = "ply";
-  in.points = static_cast<std::size_t>(blob.width) * blob.height;
-  in.cloud = fromBlob(path, blob);
+  in.points = cloud->size();
+  in.cloud = wrap(cloud);
   return in;
 }
 
@@ -499,7 +671,8 @@ void OccupancyMap::saveBinary(const std::string& path) const {
       std::ofstream f(tmp, std::ios::binary);
       f << "# Octomap OcTree binary file\n#\nid " << t.getTreeType() << "\nsize " << t.size()
         << "\nres " << t.getResolution() << "\ndata\n";
-      ok = f && t.octomap::OccupancyOcTreeBase<octomap::OcTreeNode>::writeBinaryData(f) && static_cast<bool>(f.flush());
+      ok = f && t.octomap::OccupancyOcTreeBase<octomap::OcTreeNode>::writeBinaryData(f) &&
+           static_cast<bool>(f.flush());
     }
     std::cout.rdbuf(out);
     std::cerr.rdbuf(err);
@@ -536,16 +709,6 @@ LoadedInput loadInput(const std::string& path, const BagQuery* bag) {
     return loadBag(path, *bag);
   }
   bad(path, "unsupported format '." + ext + "' (expected .pcd, .ply, .bag, .bt or .ot)");
-}
-
-void savePcd(const PointCloud& cloud, const std::string& path) {
-  quietPcl();
-  writeViaTemporary(
-      path,
-      [&](const std::string& tmp) {
-        return pcl::io::savePCDFileBinary(tmp, *cloud.impl().cloud) >= 0;
-      },
-      ".pcd");
 }
 
 }  // namespace footholds::perception

@@ -14,12 +14,9 @@ json inputJson(const perception::PerceptionResult& r, const std::string& cloud) 
   json j = {{"cloud", cloud}, {"format", r.format}, {"points", r.points}};
   if (r.filtered) {
     j["points_used"] = r.filtered->size();
-    j["filter"] = {{"zero_points", r.counts.zero_points},
-                   {"finite", r.counts.finite},
-                   {"flying_pixels", r.counts.flying_pixels},
-                   {"cropped", r.counts.cropped},
-                   {"voxelized", r.counts.voxelized},
-                   {"inliers", r.counts.inliers}};
+    j["filter"] = {{"zero_points", r.counts.zero_points},     {"finite", r.counts.finite},
+                   {"flying_pixels", r.counts.flying_pixels}, {"cropped", r.counts.cropped},
+                   {"voxelized", r.counts.voxelized},         {"inliers", r.counts.inliers}};
     const perception::FrameInfo& f = r.frame;
     j["frame"] = {{"source", f.source},
                   {"rotation", f.rotation},
@@ -30,8 +27,10 @@ json inputJson(const perception::PerceptionResult& r, const std::string& cloud) 
     j["points_used"] = 0;
   }
   if (r.bag_message) {
-    j["bag"] = {{"message", *r.bag_message}, {"time", r.bag_time.value_or(0.0)},
-                {"frame_id", r.frame_id}, {"stamp", r.stamp ? json(*r.stamp) : json()}};
+    j["bag"] = {{"message", *r.bag_message},
+                {"time", r.bag_time.value_or(0.0)},
+                {"frame_id", r.frame_id},
+                {"stamp", r.stamp ? json(*r.stamp) : json()}};
   }
   if (r.sensor_origin)
     j["sensor_origin"] = {r.sensor_origin->x, r.sensor_origin->y, r.sensor_origin->z};

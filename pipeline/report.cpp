@@ -1,12 +1,14 @@
 #include "pipeline/report.h"
 
+#include <png.h>
+#include <zlib.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <limits>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -83,14 +85,44 @@ void axes(cv::Mat& img, const Frame& f, const cv::Rect& plot, const std::string&
   cv::putText(img, ylabel, {8, plot.y - 10}, kFont, 0.5, kBlack, 1, cv::LINE_AA);
 }
 
+/// libpng's write callback: appends to the vector (no C++ exception may cross libpng).
+void appendPng(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  try {
+    out->insert(out->end(), data, data + n);
+  } catch (...) {
+    png_error(png, "out of memory");
+  }
+}
+
+/// The PNG of an 8-bit BGR image, encoded by libpng (OpenCV's imgcodecs would load some 140
+/// shared libraries, ~0.2 s, for this one call: docs/ARCHITECTURE.md, "Start-up"). Fast
+/// settings: these plots are mostly flat colour, which run-length coding handles well.
 std::vector<unsigned char> encode(const cv::Mat& img) {
-  std::vector<unsigned char> png;
-  // Fast settings: these plots are mostly flat colour, which run-length coding handles well.
-  if (!cv::imencode(
-          ".png", img, png,
-          {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}))
-    throw Error(ErrorKind::kInternal, "internal error: PNG encoding failed");
-  return png;
+  FOOTHOLDS_REQUIRE(img.type() == CV_8UC3 && img.isContinuous(), "a continuous 8-bit BGR image");
+  std::vector<unsigned char> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  std::vector<png_bytep> rows(static_cast<std::size_t>(img.rows));
+  for (int v = 0; v < img.rows; ++v)
+    rows[static_cast<std::size_t>(v)] = const_cast<png_bytep>(img.ptr(v));
+  bool ok = png && info;
+  if (ok && setjmp(png_jmpbuf(png)) == 0) {  // libpng reports errors by longjmp here
+    png_set_write_fn(png, &out, appendPng, nullptr);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows),
+                 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                 PNG_FILTER_TYPE_DEFAULT);
+    png_set_compression_level(png, 1);
+    png_set_compression_strategy(png, Z_RLE);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_rows(png, info, rows.data());
+    png_write_png(png, info, PNG_TRANSFORM_BGR, nullptr);  // OpenCV keeps B, G, R
+  } else {
+    ok = false;
+  }
+  png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
+  if (!ok || out.empty()) throw Error(ErrorKind::kInternal, "internal error: PNG encoding failed");
+  return out;
 }
 
 /// A legend entry: a filled dot, a line, or a band swatch, in a colour.

@@ -32,10 +32,16 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   endforeach()
   add_executable(perception_tests
     perception/loader_test.cpp
+    perception/reader_equivalence_test.cpp
     perception/synthetic_test.cpp
     perception/real_data_test.cpp)
+  # PCL's own readers (libpcl_io) are the reference of reader_equivalence_test.cpp.
+  find_package(MPI COMPONENTS C)  # Debian's PCL config needs MPI found first
+  find_package(PCL 1.10 REQUIRED COMPONENTS common io)
   target_link_libraries(perception_tests PRIVATE footholds::perception footholds_scenes
-                                                 GTest::gtest_main)
+                                                 GTest::gtest_main ${PCL_LIBRARIES})
+  target_include_directories(perception_tests SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(perception_tests PRIVATE ${PCL_DEFINITIONS})
   target_compile_definitions(perception_tests PRIVATE
     FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}")
   gtest_discover_tests(perception_tests DISCOVERY_TIMEOUT 60)
@@ -59,7 +65,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
   gtest_discover_tests(terrain_accuracy_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(cli_tests tools/cli_test.cpp)
+  add_executable(cli_tests tools/cli_test.cpp tools/startup_test.cpp)
   target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE
     FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
@@ -85,7 +91,6 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
 
   if(FOOTHOLDS_WITH_ROSBAG)
     # Real ROS bags, written with the rosbag C++ API from the synthetic scenes.
-    find_package(PCL 1.10 REQUIRED COMPONENTS common io)
     add_executable(write_test_bag tools/write_test_bag.cpp)
     target_link_libraries(write_test_bag PRIVATE footholds_rosbag_deps ${PCL_LIBRARIES})
     target_include_directories(write_test_bag SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

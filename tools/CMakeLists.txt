@@ -39,3 +39,16 @@ target_link_options(footholds PRIVATE -Wl,--as-needed)
 add_dependencies(footholds footholds_cloud)  # the binary is not whole without its module
 install(TARGETS footholds RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS footholds_cloud LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/footholds)
+
+# tools/startup_benchmark.py times the binary's start-up against this program, built the same way.
+if(FOOTHOLDS_BUILD_BENCHMARKS)
+  add_executable(startup_baseline startup_baseline.cpp)
+  if(BUILD_TESTING)
+    find_package(Python3 COMPONENTS Interpreter)
+    if(Python3_Interpreter_FOUND)
+      add_test(NAME benchmark.startup_smoke
+               COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/startup_benchmark.py
+                       --build ${PROJECT_BINARY_DIR} --reps 3)
+    endif()
+  endif()
+endif()

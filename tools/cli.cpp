@@ -78,23 +78,22 @@ int runCloudCommand(const CloudCommand& command, std::ostream& err) {
   const std::string dir = binaryDir();
   std::string tried;
   void* module = nullptr;
-  for (const std::string& path : {dir + "/footholds-cloud.so",
-                                  dir + "/" + FOOTHOLDS_MODULE_DIR + "/footholds-cloud.so"}) {
+  for (const std::string& path :
+       {dir + "/footholds-cloud.so", dir + "/" + FOOTHOLDS_MODULE_DIR + "/footholds-cloud.so"}) {
     if (::access(path.c_str(), F_OK) != 0) {
       tried += (tried.empty() ? "" : ", ") + path;
       continue;
     }
     module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!module)
-      throw Error(ErrorKind::kInternal, "cannot load the cloud module " + path + ": " +
-                                            oneLine(::dlerror()));
+      throw Error(ErrorKind::kInternal,
+                  "cannot load the cloud module " + path + ": " + oneLine(::dlerror()));
     const auto* version =
         reinterpret_cast<const char* const*>(::dlsym(module, kCloudVersionSymbol));
     if (!version || std::string(*version) != FOOTHOLDS_VERSION)
       throw Error(ErrorKind::kInternal,
-                  "the cloud module " + path + " is version " +
-                      (version ? *version : "(unknown)") + ", this footholds is " +
-                      FOOTHOLDS_VERSION + ": reinstall footholds");
+                  "the cloud module " + path + " is version " + (version ? *version : "(unknown)") +
+                      ", this footholds is " + FOOTHOLDS_VERSION + ": reinstall footholds");
     break;
   }
   if (!module)

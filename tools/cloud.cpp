@@ -172,8 +172,6 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
   return 0;
 }
 
-
-
 int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
   pipeline::BatchOptions opt;
@@ -193,7 +191,6 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   }
   return s.failed > 0 ? 4 : 0;
 }
-
 
 }  // namespace
 

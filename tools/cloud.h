@@ -27,10 +27,9 @@ struct CloudArgs {
   std::optional<std::size_t> message;  // set per message of a bag
   bool quiet = false;
 
-
-  perception::PushPlane plane() const;       ///< --com, --vel, --direction
-  std::optional<perception::Vec3> origin() const;  ///< --sensor-origin
-  std::optional<perception::BagQuery> bag() const; ///< --topic, --time (a .bag only)
+  perception::PushPlane plane() const;              ///< --com, --vel, --direction
+  std::optional<perception::Vec3> origin() const;   ///< --sensor-origin
+  std::optional<perception::BagQuery> bag() const;  ///< --topic, --time (a .bag only)
   /// The configuration, with the frame flags in place of its `frame` section when given.
   pipeline::Config loadConfig() const;
 };
@@ -44,9 +43,9 @@ struct BatchArgs {
 /// One cloud command, as the command line parsed it.
 struct CloudCommand {
   enum class Kind { kSlice, kRun, kBatch } kind = Kind::kRun;
-  CloudArgs cloud;     ///< slice, run
+  CloudArgs cloud;       ///< slice, run
   bool verbose = false;  ///< run --verbose
-  BatchArgs batch;     ///< batch
+  BatchArgs batch;       ///< batch
 };
 
 /// The module's entry point (extern "C", looked up by name): runs the command, returns the

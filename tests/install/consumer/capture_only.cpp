@@ -1,10 +1,10 @@
 // An outside program using the installed capture core: the flat-ground capture point of the
 // exact solver must equal the LIP closed form.
-#include <cmath>
-#include <cstdio>
-
 #include <footholds/capture/enumerate.h>
 #include <footholds/capture/lip.h>
+
+#include <cmath>
+#include <cstdio>
 
 int main() {
   using namespace footholds::capture;

@@ -1,16 +1,16 @@
 // An outside program using every component of the footholds package through its API on the
 // bundled stairs (datasets/real/ori_entrance_stairs_06.pcd), each result checked against the
 // recorded facts of that cloud (datasets/README.md) or recomputed through another component.
+#include <footholds/capture/enumerate.h>
+#include <footholds/perception/perception.h>
+#include <footholds/pipeline/run.h>
+#include <footholds/terrain2d/simplify.h>
+
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
 #include <vector>
-
-#include <footholds/capture/enumerate.h>
-#include <footholds/perception/perception.h>
-#include <footholds/pipeline/run.h>
-#include <footholds/terrain2d/simplify.h>
 
 namespace fh = footholds;
 
@@ -83,8 +83,7 @@ int main() {
 
     // capture: the straight-path capture point recomputed through the core.
     const fh::capture::TerrainIndex index(r.problem.terrain);
-    const auto cp =
-        fh::capture::firstCapturePoint(index, r.problem.state, 0.0, r.problem.options);
+    const auto cp = fh::capture::firstCapturePoint(index, r.problem.state, 0.0, r.problem.options);
     check(cp.has_value() && r.capture.straight_path.has_value(), "a straight-path capture point");
     if (cp && r.capture.straight_path)
       check(cp->point.x == r.capture.straight_path->point.x &&
