@@ -14,7 +14,7 @@ endif()
 
 # ROS 1 bags through Debian's rosbag_storage, sensor_msgs and pcl_conversions (optional).
 option(FOOTHOLDS_WITH_ROSBAG "Read ROS 1 bags (needs Debian's librosbag-storage-dev)" ON)
-set(FOOTHOLDS_BAG_SOURCES "")
+set(FOOTHOLDS_BAG_SOURCES no_bag.cpp)
 if(FOOTHOLDS_WITH_ROSBAG)
   # Found library by library: Debian's rosbag_storage.pc requires a pluginlib.pc that its
   # (ROS 2) pluginlib-dev does not ship, so pkg-config cannot resolve it.
@@ -47,6 +47,13 @@ if(FOOTHOLDS_WITH_ROSBAG)
                         "librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev")
   endif()
   set(FOOTHOLDS_BAG_SOURCES bag.cpp)
+  # The same library without bags, for the cloud module of non-bag inputs (tools/).
+  add_library(footholds_perception_no_bag OBJECT no_bag.cpp)
+  target_compile_features(footholds_perception_no_bag PRIVATE cxx_std_17)
+  set_target_properties(footholds_perception_no_bag PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                                               CXX_VISIBILITY_PRESET hidden)
+  target_include_directories(footholds_perception_no_bag SYSTEM PRIVATE ${PROJECT_SOURCE_DIR}
+    ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
   # One target with the ROS libraries and headers, for perception and the tests' bag writer.
   add_library(footholds_rosbag_deps INTERFACE)
   target_link_libraries(footholds_rosbag_deps INTERFACE ${FOOTHOLDS_ROSBAG_LIBS})

@@ -63,6 +63,8 @@ void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) 
 
 }  // namespace
 
+bool bagSupport() { return true; }
+
 std::vector<BagMessage> listBagMessages(const std::string& path, const std::string& topic) {
   std::vector<BagMessage> out;
   forEachMessage(path, topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {

@@ -680,17 +680,7 @@ void OccupancyMap::saveBinary(const std::string& path) const {
   });
 }
 
-#ifndef FOOTHOLDS_WITH_ROSBAG
-bool bagSupport() { return false; }
-std::vector<BagMessage> listBagMessages(const std::string& path, const std::string&) {
-  bad(path, "this build of footholds cannot read ROS bags (configure with FOOTHOLDS_WITH_ROSBAG)");
-}
-LoadedInput loadBag(const std::string& path, const BagQuery&) {
-  bad(path, "this build of footholds cannot read ROS bags (configure with FOOTHOLDS_WITH_ROSBAG)");
-}
-#else
-bool bagSupport() { return true; }
-#endif
+// bagSupport, listBagMessages and loadBag: bag.cpp (ROS bag support) or no_bag.cpp.
 
 LoadedInput loadInput(const std::string& path, const BagQuery* bag) {
   quietPcl();

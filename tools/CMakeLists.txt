@@ -24,21 +24,37 @@ target_link_libraries(footholds_cli PUBLIC footholds::pipeline footholds_args ${
 target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_VERSION="${PROJECT_VERSION}"
                                                  FOOTHOLDS_MODULE_DIR="${FOOTHOLDS_MODULE_DIR}")
 
-add_library(footholds_cloud MODULE cloud.cpp)
-set_target_properties(footholds_cloud PROPERTIES PREFIX "" OUTPUT_NAME footholds-cloud
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
-target_compile_options(footholds_cloud PRIVATE -Wall -Wextra -Wpedantic)
-target_compile_definitions(footholds_cloud PRIVATE FOOTHOLDS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(footholds_cloud PRIVATE footholds::pipeline footholds_args)
-# The static libraries' symbols stay inside the module (fewer relocations, no interposition).
-target_link_options(footholds_cloud PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
+# footholds_cloud_module(TARGET FILE [objects...]): the cloud commands as a loadable module.
+function(footholds_cloud_module target file)
+  add_library(${target} MODULE cloud.cpp ${ARGN})
+  set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${file} SUFFIX ".so"
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  target_compile_definitions(${target} PRIVATE FOOTHOLDS_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(${target} PRIVATE footholds::pipeline footholds_args)
+  # The static libraries' symbols stay inside the module (fewer relocations, no interposition).
+  target_link_options(${target} PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
+  install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/footholds)
+endfunction()
+# Two modules when bags can be read: footholds-cloud.so refuses them (no_bag.cpp is linked
+# ahead of the perception library, so no ROS library is loaded: rosbag brings libpython
+# through rospack), footholds-cloud-bag.so reads them (for .bag inputs and batch runs).
+if(TARGET footholds_perception_no_bag)
+  footholds_cloud_module(footholds_cloud footholds-cloud
+                         $<TARGET_OBJECTS:footholds_perception_no_bag>)
+  footholds_cloud_module(footholds_cloud_bag footholds-cloud-bag)
+  set(FOOTHOLDS_CLOUD_MODULES footholds_cloud footholds_cloud_bag)
+  target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_BAG_MODULE)
+else()
+  footholds_cloud_module(footholds_cloud footholds-cloud)
+  set(FOOTHOLDS_CLOUD_MODULES footholds_cloud)
+endif()
 
 add_executable(footholds main.cpp)
 target_link_libraries(footholds PRIVATE footholds_cli)
 target_link_options(footholds PRIVATE -Wl,--as-needed)
-add_dependencies(footholds footholds_cloud)  # the binary is not whole without its module
+add_dependencies(footholds ${FOOTHOLDS_CLOUD_MODULES})  # not whole without its modules
 install(TARGETS footholds RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS footholds_cloud LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/footholds)
 
 # tools/startup_benchmark.py times the binary's start-up against this program, built the same way.
 if(FOOTHOLDS_BUILD_BENCHMARKS)

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -72,14 +73,30 @@ std::string binaryDir() {
   return slash == std::string::npos ? "." : p.substr(0, slash);
 }
 
-/// Runs a cloud command in footholds-cloud.so: beside the binary (a build tree), else where
-/// `cmake --install` puts it (FOOTHOLDS_MODULE_DIR, relative to the binary's folder).
+/// Whether a path names a ROS bag (.bag, any case).
+bool isBag(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string e = path.substr(path.size() - 4);
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == ".bag";
+}
+
+/// Runs a cloud command in its module: footholds-cloud-bag.so for ROS bags and batch runs
+/// (whose manifests may name bags), footholds-cloud.so otherwise (no ROS library loaded).
+/// Looked for beside the binary (a build tree), else where `cmake --install` puts it
+/// (FOOTHOLDS_MODULE_DIR, relative to the binary's folder).
 int runCloudCommand(const CloudCommand& command, std::ostream& err) {
+#ifdef FOOTHOLDS_BAG_MODULE
+  const bool bags = command.kind == CloudCommand::Kind::kBatch || isBag(command.cloud.cloud);
+#else
+  const bool bags = false;
+#endif
+  const std::string file = bags ? "footholds-cloud-bag.so" : "footholds-cloud.so";
   const std::string dir = binaryDir();
   std::string tried;
   void* module = nullptr;
   for (const std::string& path :
-       {dir + "/footholds-cloud.so", dir + "/" + FOOTHOLDS_MODULE_DIR + "/footholds-cloud.so"}) {
+       {dir + "/" + file, dir + "/" + FOOTHOLDS_MODULE_DIR + "/" + file}) {
     if (::access(path.c_str(), F_OK) != 0) {
       tried += (tried.empty() ? "" : ", ") + path;
       continue;
@@ -97,9 +114,8 @@ int runCloudCommand(const CloudCommand& command, std::ostream& err) {
     break;
   }
   if (!module)
-    throw Error(ErrorKind::kInternal,
-                "the cloud module footholds-cloud.so is missing (looked for " + tried +
-                    "): reinstall footholds");
+    throw Error(ErrorKind::kInternal, "the cloud module " + file + " is missing (looked for " +
+                                          tried + "): reinstall footholds");
   const auto main = reinterpret_cast<CloudMain>(::dlsym(module, kCloudMainSymbol));
   if (!main) throw Error(ErrorKind::kInternal, "the cloud module has no entry point");
   return main(command, err);  // the module stays loaded until exit

@@ -1,6 +1,7 @@
 // What each command loads (docs/ARCHITECTURE.md, "Start-up"): the commands that read no cloud
 // load no PCL, VTK, Qt, OpenCV, OctoMap or ROS library, and not the cloud module; the cloud
-// commands load the module; a missing module is one clear error line. Measured with the
+// commands load a cloud module, and `run` on a cloud file loads no VTK, Qt or ROS library; a
+// missing module is one clear error line. Measured with the
 // dynamic loader's own record of every object it maps (LD_DEBUG=files).
 #include <dirent.h>
 #include <gtest/gtest.h>
@@ -83,14 +84,18 @@ TEST_F(Startup, CommandsWithoutACloudLoadNoCloudLibrary) {
   }
 }
 
-TEST_F(Startup, CloudCommandsLoadTheCloudModule) {
-  int code = -1;
-  const std::set<std::string> libs =
-      loaded(FOOTHOLDS_CLI, "run " + kStairs + kStairsArgs + " --no-images -q --out " + dir_ + "/r",
-             &code);
-  EXPECT_EQ(code, 0) << slurp(dir_ + "/err");
-  EXPECT_TRUE(libs.count("footholds-cloud.so"));
-  EXPECT_NE(heavy(libs).find("libpcl_common"), std::string::npos);  // the module's own
+TEST_F(Startup, RunLoadsTheCloudModuleButNoVtkQtOrRos) {
+  for (const std::string& extra : {std::string(" --no-images"), std::string()}) {
+    int code = -1;
+    const std::set<std::string> libs = loaded(
+        FOOTHOLDS_CLI, "run " + kStairs + kStairsArgs + extra + " -q --out " + dir_ + "/r", &code);
+    EXPECT_EQ(code, 0) << slurp(dir_ + "/err");
+    EXPECT_TRUE(libs.count("footholds-cloud.so")) << extra;
+    const std::string h = heavy(libs);
+    EXPECT_NE(h.find("libpcl_common"), std::string::npos) << h;  // the module's own
+    const std::regex forbidden("^lib(vtk|Qt|rosbag|roscpp|python|pcl_io\\.).*");
+    for (const std::string& l : libs) EXPECT_FALSE(std::regex_match(l, forbidden)) << l << extra;
+  }
 }
 
 TEST_F(Startup, AMissingCloudModuleIsOneClearError) {
