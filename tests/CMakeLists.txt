@@ -122,3 +122,7 @@ endif()
 # A clone stands on its own: no tracked file names a path outside the repository.
 add_test(NAME repo.no_outside_paths
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/no_outside_paths.sh ${PROJECT_SOURCE_DIR})
+# ... and a clone of the committed tree, alone in an empty folder, configures with its tests.
+add_test(NAME repo.fresh_clone_configures
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/fresh_clone.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(repo.fresh_clone_configures PROPERTIES TIMEOUT 300)
