@@ -67,7 +67,8 @@ def main():
             overheads.append(w - total)
         w, o = statistics.median(walls), statistics.median(overheads)
         print(f"{'run stairs --no-images':<28}{w:>10.2f}{w / t0:>12.1f}")
-        print(f"  start-up overhead (wall - pipeline total): {o:.2f} ms = {o / t0:.1f}x baseline")
+        print(f"  start-up overhead (wall - pipeline total): {o:.2f} ms = {o / t0:.1f}x baseline"
+              f" ({o - t0:.2f} ms beyond the trivial program's own start)")
 
 
 if __name__ == "__main__":
