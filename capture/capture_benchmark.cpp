@@ -1,9 +1,13 @@
 // Enumeration benchmark (paper Algorithm 3), exact vs shooting, at resolution 0.01, on:
-//   Fig9     the paper's Fig. 9 state over a flat 2 m segment;
+//   Fig9     the paper's Fig. 9 problem (datasets/capture/fig9_uneven.json: its state and
+//            uneven terrain of two polylines with risers);
+//   Flat2m   the Fig. 9 state over a flat 2 m segment;
 //   Stairs   a 7-step staircase;
-//   Ridged   a 10,000-segment ridged terrain.
-// All limits of the default robot profile are checked. After the runs it prints, for each
-// terrain, the per-candidate cost and the ratio shooting / exact, both measured in this run.
+//   Ridged1k, Ridged   1,000- and 10,000-segment ridged terrains.
+// All limits of the default robot profile are checked. Also the terrain index's build on each
+// terrain. After the runs it prints, for each terrain, the per-candidate cost, the ratio
+// shooting / exact, and the index build as a ratio to one exact enumeration, all measured in
+// this run.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -37,17 +41,25 @@ Terrain stairs7() {
   return {p};
 }
 
-Terrain ridged10k() {
+Terrain ridged(int n) {
   Polyline p;
-  for (int i = 0; i <= 10000; ++i) p.push_back({-1.0 + 0.002 * i, (i % 2) ? 0.01 : 0.0});
+  for (int i = 0; i <= n; ++i) p.push_back({-1.0 + 20.0 / n * i, (i % 2) ? 0.01 : 0.0});
   return {p};
+}
+
+/// datasets/capture/fig9_uneven.json (the benchmark links the core alone: no JSON reader).
+Terrain fig9Uneven() {
+  return {{{0.6, 0.0}, {1.16, 0.0}, {1.16, 0.08}, {1.27, 0.08}, {1.33, 0.02}},
+          {{1.36, -0.06}, {1.52, -0.06}, {1.52, 0.04}, {1.70, 0.10}}};
 }
 
 const std::vector<Scene>& scenes() {
   static const std::vector<Scene> s = {
-      {"Fig9", {1.0, 0.8, 1.0, -0.4}, flat2m()},
+      {"Fig9", {1.0, 0.8, 1.0, -0.4}, fig9Uneven()},
+      {"Flat2m", {1.0, 0.8, 1.0, -0.4}, flat2m()},
       {"Stairs", {0.0, 1.0, 2.0, 0.0}, stairs7()},
-      {"Ridged", {0.0, 1.0, 2.0, 0.0}, ridged10k()},
+      {"Ridged1k", {0.0, 1.0, 2.0, 0.0}, ridged(1000)},
+      {"Ridged", {0.0, 1.0, 2.0, 0.0}, ridged(10000)},
   };
   return s;
 }
@@ -78,6 +90,14 @@ void BM_Enumerate(benchmark::State& st, const Scene* scene, Method method) {
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+void BM_IndexBuild(benchmark::State& st, const Scene* scene) {
+  for (auto _ : st) {
+    const TerrainIndex terrain(scene->terrain);
+    benchmark::DoNotOptimize(terrain.segments().data());
+  }
+  st.counters["segments"] = static_cast<double>(TerrainIndex(scene->terrain).segments().size());
+}
+
 /// Console output plus a closing table of ratios, measured in the same run.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
@@ -92,16 +112,19 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\n%-8s %12s %12s %14s %14s %10s\n", "terrain", "exact[us]", "shoot[us]",
-                "exact/cand[ns]", "shoot/cand[ns]", "shoot/exact");
+    std::printf("\n%-8s %12s %12s %14s %14s %10s %10s %12s\n", "terrain", "exact[us]", "shoot[us]",
+                "exact/cand[ns]", "shoot/cand[ns]", "shoot/exact", "index[us]", "index/exact");
     for (const Scene& s : scenes()) {
       const std::string e = std::string("Enumerate/") + s.name + "/exact";
       const std::string h = std::string("Enumerate/") + s.name + "/shooting";
-      if (!seconds_.count(e) || !seconds_.count(h)) continue;
-      const double te = seconds_[e], th = seconds_[h];
-      std::printf("%-8s %12.2f %12.1f %14.1f %14.1f %10.0fx\n", s.name, te * 1e6, th * 1e6,
-                  te * 1e9 / std::max(1.0, candidates_[e]),
-                  th * 1e9 / std::max(1.0, candidates_[h]), th / te);
+      const std::string b = std::string("IndexBuild/") + s.name;
+      if (!seconds_.count(e)) continue;
+      const double te = seconds_[e];
+      const double th = seconds_.count(h) ? seconds_[h] : NAN;
+      const double tb = seconds_.count(b) ? seconds_[b] : NAN;
+      std::printf("%-8s %12.2f %12.1f %14.1f %14.1f %10.0fx %10.2f %11.2fx\n", s.name, te * 1e6,
+                  th * 1e6, te * 1e9 / std::max(1.0, candidates_[e]),
+                  th * 1e9 / std::max(1.0, candidates_[h]), th / te, tb * 1e6, tb / te);
     }
   }
 
@@ -120,6 +143,7 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark((std::string("Enumerate/") + s.name + "/shooting").c_str(),
                                  BM_Enumerate, &s, Method::kShooting)
         ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("IndexBuild/") + s.name).c_str(), BM_IndexBuild, &s);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
-#include "common/error.h"
 #include "capture/exact.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 namespace {
@@ -93,18 +94,47 @@ std::uint32_t violationsOf(const Context& c, const TerrainSegment& seg, double d
   return v;
 }
 
-/// Grid indices [k0, k1] of a non-vertical segment (empty when k0 > k1), honouring the
-/// shared-vertex rule: a vertex that is a grid point belongs to the earlier segment.
-void gridRange(const ForwardFrame& f, double res, const TerrainSegment& s, double& k0, double& k1) {
-  const double t1 = f.distance(s.p1.x) / res;
-  const double t2 = f.distance(s.p2.x) / res;
-  k0 = std::max(1.0, std::ceil(std::min(t1, t2)));
-  k1 = std::floor(std::max(t1, t2));
-  if (s.start_owned_by_previous && t1 == std::floor(t1)) {
-    if (k0 == t1) k0 += 1.0;
-    if (k1 == t1) k1 -= 1.0;
+/// A vertex's grid coordinate t = D / res, and whether it is on a grid point (then `k`).
+struct GridCoordinate {
+  double t = 0.0;
+  bool on_grid = false;
+  long k = 0;
+};
+
+GridCoordinate gridCoordinate(double x0, double sigma, double res, double x) {
+  GridCoordinate g;
+  g.t = sigma * (x - x0) / res;
+  // The rounding bound of computing t: the subtraction's error scales with |x| + |x0|, the
+  // division's with |t|; 8 ulp of each, and never less than 8 ulp of one grid step.
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double tol = 8.0 * eps * ((std::fabs(x) + std::fabs(x0)) / res + std::fabs(g.t) + 1.0);
+  const double r = std::nearbyint(g.t);
+  if (std::fabs(g.t - r) <= tol) {
+    g.on_grid = true;
+    g.k = static_cast<long>(r);
   }
+  return g;
 }
+
+}  // namespace
+
+GridRange gridRange(double x0, double sigma, double res, const TerrainSegment& s) {
+  const GridCoordinate c1 = gridCoordinate(x0, sigma, res, s.p1.x);
+  const GridCoordinate c2 = gridCoordinate(x0, sigma, res, s.p2.x);
+  const GridCoordinate& lo = c1.t <= c2.t ? c1 : c2;
+  const GridCoordinate& hi = c1.t <= c2.t ? c2 : c1;
+  // |t| <= 2e6 / 1e-6 = 2e12 (coordinates within 1e6 m, resolution >= 1e-6): exact in a long.
+  GridRange r;
+  r.first = std::max(1L, lo.on_grid ? lo.k : static_cast<long>(std::ceil(lo.t)));
+  r.last = hi.on_grid ? hi.k : static_cast<long>(std::floor(hi.t));
+  if (s.start_owned_by_previous && c1.on_grid) {
+    if (r.first == c1.k) ++r.first;
+    if (r.last == c1.k) --r.last;
+  }
+  return r;
+}
+
+namespace {
 
 /// The highest terrain point strictly below the CoM (vx = 0), or nullptr.
 const TerrainSegment* supportBelow(const TerrainIndex& t, const State& s, double& zb) {
@@ -139,9 +169,9 @@ void atRest(const TerrainIndex& t, const State& s, const Limits& L, std::vector<
   if (L.friction && !(std::fabs(slope) <= *L.friction)) v |= kFriction;
   if (L.max_slope && *L.max_slope < 90.0 && std::fabs(slope) > std::tan(*L.max_slope * kPi / 180.0))
     v |= kSlope;
-  if (L.edge_margin && std::min(std::hypot(s.x - seg->p1.x, zb - seg->p1.z) - seg->u1,
-                                std::hypot(s.x - seg->p2.x, zb - seg->p2.z) - seg->u2) <
-                           *L.edge_margin)
+  if (L.edge_margin &&
+      std::min(std::hypot(s.x - seg->p1.x, zb - seg->p1.z) - seg->u1,
+               std::hypot(s.x - seg->p2.x, zb - seg->p2.z) - seg->u2) < *L.edge_margin)
     v |= kEdge;
   if (L.clearance && c.com_height < *L.clearance) v |= kClearance;
   c.violations = v;
@@ -205,12 +235,8 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
   const double res = opt.resolution;
 
   double total = 0.0;
-  for (const TerrainSegment& seg : terrain.segments()) {
-    if (seg.vertical) continue;
-    double k0 = 0.0, k1 = 0.0;
-    gridRange(c.f, res, seg, k0, k1);
-    if (k1 >= k0) total += k1 - k0 + 1.0;
-  }
+  for (const TerrainSegment& seg : terrain.segments())
+    if (!seg.vertical) total += static_cast<double>(gridRange(c.f.x0, c.f.sigma, res, seg).size());
   FOOTHOLDS_REQUIRE(total <= static_cast<double>(opt.max_grid_points),
                     "resolution " + show(res) + " puts " + show(total) +
                         " candidate positions on this terrain (more than " +
@@ -226,14 +252,13 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
   const bool exact = opt.method == Method::kExact;
   for (const TerrainSegment& seg : terrain.segments()) {
     if (seg.vertical) continue;
-    double k0d = 0.0, k1d = 0.0;
-    gridRange(c.f, res, seg, k0d, k1d);
-    const auto k0 = static_cast<long>(k0d);
-    const auto k1 = static_cast<long>(k1d);
-    for (long k = k0; k <= k1; ++k) {
+    const GridRange range = gridRange(c.f.x0, c.f.sigma, res, seg);
+    for (long k = range.first; k <= range.last; ++k) {
       const double d = static_cast<double>(k) * res;
       const double x = c.f.worldX(d);
-      const double zb = seg.zAt(x);
+      // A grid point on a vertex may fall a rounding error outside the segment: its height
+      // is the vertex's, not an extrapolation.
+      const double zb = seg.zAt(std::clamp(x, seg.x_lo, seg.x_hi));
       Candidate cand;
       if (exact) {
         const std::optional<ExactCapture> cap = exactCurvature(c.f, d, zb);

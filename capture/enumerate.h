@@ -57,6 +57,20 @@ inline constexpr double kMaxShootingShots = 5e6;
 /// Throws a usage Error unless the state is finite and within +-kMaxCoordinate, +-kMaxSpeed.
 void validateState(const State& s);
 
+/// The candidate grid indices k >= 1 (x_k = x0 + sign(vx) k resolution) that a non-vertical
+/// segment holds: [first, last], empty when first > last. Membership is decided per k: a
+/// vertex within the floating-point rounding bound of computing its k (8 ulp of the
+/// coordinates' magnitude over the resolution) is on that grid point, so 1.36 = 1.0 + 36 x 0.01
+/// belongs to its segment whatever the binary rounding of 0.36 / 0.01. A vertex shared with an
+/// earlier non-vertical segment of the polyline (directly, or across vertical risers) counts
+/// once, on that earlier segment (docs/INTERFACES.md, "Candidate grid").
+struct GridRange {
+  long first = 1, last = 0;
+  [[nodiscard]] bool empty() const { return first > last; }
+  [[nodiscard]] long size() const { return empty() ? 0 : last - first + 1; }
+};
+GridRange gridRange(double x0, double sigma, double resolution, const TerrainSegment& segment);
+
 /// Algorithm 3: all candidates, sorted by grid index k then polyline then segment, written
 /// into `out` (cleared first). Does not allocate when `out` already has the capacity (reuse
 /// the buffer across calls). vx = 0: the single terrain point below the CoM, at k = 0.

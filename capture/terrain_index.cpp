@@ -25,6 +25,9 @@ TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& unce
                           where + " holds a value outside [0, 1000] m");
     }
   }
+  std::size_t count = 0;
+  for (const Polyline& line : terrain) count += line.empty() ? 0 : line.size() - 1;
+  segments_.reserve(count);
   for (std::size_t p = 0; p < terrain.size(); ++p) {
     const Polyline& line = terrain[p];
     const std::string where = "terrain[" + std::to_string(p) + "]";
@@ -43,7 +46,11 @@ TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& unce
       s.polyline = static_cast<int>(p);
       s.segment = static_cast<int>(v);
       s.vertical = s.p1.x == s.p2.x;
-      s.start_owned_by_previous = v > 0 && line[v - 1].x != line[v].x;
+      // The start belongs to the previous non-vertical segment of the polyline, if any,
+      // looking back across vertical risers: a shared x counts once, on the earlier segment.
+      std::size_t j = v;
+      while (j > 0 && line[j - 1].x == line[j].x) --j;
+      s.start_owned_by_previous = j > 0;
       s.x_lo = std::min(s.p1.x, s.p2.x);
       s.x_hi = std::max(s.p1.x, s.p2.x);
       s.z_hi = std::max(s.p1.z, s.p2.z);
@@ -51,12 +58,16 @@ TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& unce
       segments_.push_back(s);
     }
   }
+  // Everything below is linear in the segments when they come in x order (a simplified
+  // profile's do): the sort is skipped then.
   const std::size_t n = segments_.size();
   by_x_.resize(n);
   std::iota(by_x_.begin(), by_x_.end(), std::size_t{0});
-  std::stable_sort(by_x_.begin(), by_x_.end(), [&](std::size_t a, std::size_t b) {
+  const auto by_lo = [&](std::size_t a, std::size_t b) {
     return segments_[a].x_lo < segments_[b].x_lo;
-  });
+  };
+  if (!std::is_sorted(by_x_.begin(), by_x_.end(), by_lo))
+    std::stable_sort(by_x_.begin(), by_x_.end(), by_lo);
   x_lo_sorted_.resize(n);
   x_hi_prefix_max_.resize(n);
   double run = -kInf;
@@ -65,18 +76,10 @@ TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& unce
     run = std::max(run, segments_[by_x_[i]].x_hi);
     x_hi_prefix_max_[i] = run;
   }
-  // Sparse table: level k holds max z_hi over [i, i + 2^k).
-  if (n > 0) {
-    z_sparse_.emplace_back(n);
-    for (std::size_t i = 0; i < n; ++i) z_sparse_[0][i] = segments_[by_x_[i]].z_hi;
-    for (std::size_t k = 1; (std::size_t{1} << k) <= n; ++k) {
-      const std::size_t half = std::size_t{1} << (k - 1);
-      const std::vector<double>& prev = z_sparse_[k - 1];
-      std::vector<double> level(n - (std::size_t{1} << k) + 1);
-      for (std::size_t i = 0; i < level.size(); ++i) level[i] = std::max(prev[i], prev[i + half]);
-      z_sparse_.push_back(std::move(level));
-    }
-  }
+  // A max segment tree of z_hi in by_x_ order: leaves at [n, 2n), node i = max of 2i, 2i + 1.
+  z_tree_.assign(2 * n, -kInf);
+  for (std::size_t i = 0; i < n; ++i) z_tree_[n + i] = segments_[by_x_[i]].z_hi;
+  for (std::size_t i = n; i-- > 1;) z_tree_[i] = std::max(z_tree_[2 * i], z_tree_[2 * i + 1]);
 }
 
 std::pair<std::size_t, std::size_t> TerrainIndex::candidateRange(double lo, double hi) const {
@@ -90,12 +93,14 @@ std::pair<std::size_t, std::size_t> TerrainIndex::candidateRange(double lo, doub
 }
 
 double TerrainIndex::maxHeightBound(double lo, double hi) const {
-  const auto [first, last] = candidateRange(lo, hi);
-  if (first >= last) return -kInf;
-  const std::size_t len = last - first;
-  std::size_t k = 0;
-  while ((std::size_t{2} << k) <= len) ++k;
-  return std::max(z_sparse_[k][first], z_sparse_[k][last - (std::size_t{1} << k)]);
+  auto [first, last] = candidateRange(lo, hi);
+  const std::size_t n = x_lo_sorted_.size();
+  double m = -kInf;
+  for (first += n, last += n; first < last; first /= 2, last /= 2) {
+    if (first & 1) m = std::max(m, z_tree_[first++]);
+    if (last & 1) m = std::max(m, z_tree_[--last]);
+  }
+  return m;
 }
 
 }  // namespace footholds::capture

@@ -60,10 +60,10 @@ class TerrainIndex {
 
   Terrain terrain_;
   std::vector<TerrainSegment> segments_;
-  std::vector<std::size_t> by_x_;              ///< segment ids sorted by x_lo
-  std::vector<double> x_lo_sorted_;            ///< x_lo in by_x_ order
-  std::vector<double> x_hi_prefix_max_;        ///< running max of x_hi in by_x_ order
-  std::vector<std::vector<double>> z_sparse_;  ///< sparse table of z_hi in by_x_ order
+  std::vector<std::size_t> by_x_;        ///< segment ids sorted by x_lo
+  std::vector<double> x_lo_sorted_;      ///< x_lo in by_x_ order
+  std::vector<double> x_hi_prefix_max_;  ///< running max of x_hi in by_x_ order
+  std::vector<double> z_tree_;           ///< max segment tree of z_hi in by_x_ order
 };
 
 }  // namespace footholds::capture

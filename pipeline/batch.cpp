@@ -395,8 +395,8 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
     } else {
       h << "<tr><td><a href=\"" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
         << "</td><td>" << o.feasible << " / " << o.candidates << "</td>";
-      std::error_code ec;
-      if (fs::exists(opt.out + "/" + o.id + "/report.png", ec)) {
+      std::error_code png_ec;
+      if (fs::exists(opt.out + "/" + o.id + "/report.png", png_ec)) {
         h << "<td><a href=\"" << id << "/report.png\"><img src=\"" << id
           << "/report.png\" width=\"480\"></a></td><td><a href=\"" << id
           << "/topdown.png\"><img src=\"" << id << "/topdown.png\" width=\"360\"></a></td></tr>\n";

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <map>
 
-#include "common/error.h"
 #include "capture/exact.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 namespace {
@@ -50,12 +50,14 @@ TEST(Enumerate, SharedVertexCountsOnceOnTheEarlierSegment) {
   std::map<long, std::vector<int>> by_k;
   for (const Candidate& c : out) by_k[c.k].push_back(c.segment);
   // x = 0.5 is shared by segments 0 and 1: only segment 0. x = 1.0 ends segment 1 and starts
-  // the riser (segment 2, never a foothold) whose top starts segment 3: both points count.
+  // the riser (segment 2, never a foothold) whose top starts segment 3: the x counts once, on
+  // the earlier segment 1 (INTERFACES.md, "Candidate grid").
   ASSERT_EQ(by_k[2].size(), 1u);
   EXPECT_EQ(by_k[2][0], 0);
-  ASSERT_EQ(by_k[4].size(), 2u);
+  ASSERT_EQ(by_k[4].size(), 1u);
   EXPECT_EQ(by_k[4][0], 1);
-  EXPECT_EQ(by_k[4][1], 3);
+  ASSERT_EQ(by_k[5].size(), 1u);  // the next grid point is on the top
+  EXPECT_EQ(by_k[5][0], 3);
   for (const Candidate& c : out) EXPECT_NE(c.segment, 2);
 }
 
