@@ -66,7 +66,13 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
   gtest_discover_tests(terrain_accuracy_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(cli_tests tools/cli_test.cpp tools/startup_test.cpp)
+  # What each command loads is a property of the module build (FOOTHOLDS_CLOUD_MODULE=ON, the
+  # default); the sanitizer build links the cloud commands into the binary instead.
+  if(FOOTHOLDS_CLOUD_MODULE)
+    add_executable(cli_tests tools/cli_test.cpp tools/startup_test.cpp)
+  else()
+    add_executable(cli_tests tools/cli_test.cpp)
+  endif()
   target_link_libraries(cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_tests PRIVATE
     FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"

@@ -36,24 +36,33 @@ function(footholds_cloud_module target file)
   target_link_options(${target} PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
   install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/footholds)
 endfunction()
-# Two modules when bags can be read: footholds-cloud.so refuses them (no_bag.cpp is linked
-# ahead of the perception library, so no ROS library is loaded: rosbag brings libpython
-# through rospack), footholds-cloud-bag.so reads them (for .bag inputs and batch runs).
-if(TARGET footholds_perception_no_bag)
-  footholds_cloud_module(footholds_cloud footholds-cloud
-                         $<TARGET_OBJECTS:footholds_perception_no_bag>)
-  footholds_cloud_module(footholds_cloud_bag footholds-cloud-bag)
-  set(FOOTHOLDS_CLOUD_MODULES footholds_cloud footholds_cloud_bag)
-  target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_BAG_MODULE)
+option(FOOTHOLDS_CLOUD_MODULE
+  "Load the cloud commands from a module (the fast start); OFF links them into the binary (the sanitizer and fuzzing builds: LeakSanitizer cannot follow the thread-local storage of dlopen'd libraries)" ON)
+if(FOOTHOLDS_CLOUD_MODULE)
+  # Two modules when bags can be read: footholds-cloud.so refuses them (no_bag.cpp is linked
+  # ahead of the perception library, so no ROS library is loaded: rosbag brings libpython
+  # through rospack), footholds-cloud-bag.so reads them (for .bag inputs and batch runs).
+  if(TARGET footholds_perception_no_bag)
+    footholds_cloud_module(footholds_cloud footholds-cloud
+                           $<TARGET_OBJECTS:footholds_perception_no_bag>)
+    footholds_cloud_module(footholds_cloud_bag footholds-cloud-bag)
+    set(FOOTHOLDS_CLOUD_MODULES footholds_cloud footholds_cloud_bag)
+    target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_BAG_MODULE)
+  else()
+    footholds_cloud_module(footholds_cloud footholds-cloud)
+    set(FOOTHOLDS_CLOUD_MODULES footholds_cloud)
+  endif()
 else()
-  footholds_cloud_module(footholds_cloud footholds-cloud)
-  set(FOOTHOLDS_CLOUD_MODULES footholds_cloud)
+  target_sources(footholds_cli PRIVATE cloud.cpp)
+  target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_CLOUD_LINKED)
 endif()
 
 add_executable(footholds main.cpp)
 target_link_libraries(footholds PRIVATE footholds_cli)
 target_link_options(footholds PRIVATE -Wl,--as-needed)
-add_dependencies(footholds ${FOOTHOLDS_CLOUD_MODULES})  # not whole without its modules
+if(FOOTHOLDS_CLOUD_MODULE)
+  add_dependencies(footholds ${FOOTHOLDS_CLOUD_MODULES})  # not whole without its modules
+endif()
 install(TARGETS footholds RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # tools/startup_benchmark.py times the binary's start-up against this program, built the same way.

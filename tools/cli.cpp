@@ -26,6 +26,11 @@
 #include "tools/args.h"
 #include "tools/cloud.h"
 
+#ifdef FOOTHOLDS_CLOUD_LINKED
+extern "C" int footholds_cloud_main(const footholds::tools::CloudCommand& command,
+                                    std::ostream& err);
+#endif
+
 namespace footholds::tools {
 namespace {
 
@@ -86,6 +91,9 @@ bool isBag(const std::string& path) {
 /// Looked for beside the binary (a build tree), else where `cmake --install` puts it
 /// (FOOTHOLDS_MODULE_DIR, relative to the binary's folder).
 int runCloudCommand(const CloudCommand& command, std::ostream& err) {
+#ifdef FOOTHOLDS_CLOUD_LINKED
+  return footholds_cloud_main(command, err);  // FOOTHOLDS_CLOUD_MODULE=OFF: in the binary
+#endif
 #ifdef FOOTHOLDS_BAG_MODULE
   const bool bags = command.kind == CloudCommand::Kind::kBatch || isBag(command.cloud.cloud);
 #else
