@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 
@@ -55,6 +56,25 @@ TEST_F(Loader, AsciiPcdWithExtraFields) {
   ASSERT_EQ(in.cloud->size(), 3u);
   EXPECT_FLOAT_EQ(in.cloud->at(2).z, 9.5f);
   EXPECT_FLOAT_EQ(in.cloud->at(1).x, 4.f);
+}
+
+TEST_F(Loader, BinaryDataThatStartsWithTheBytesDataIsData) {
+  // The header ends at the first DATA line: point data whose first bytes spell "DATA" (PCL's
+  // own reader throws on it) is read as the floats it holds.
+  std::string bytes =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA binary\n";
+  const float pts[6] = {0.f, 1.5f, -2.f, 3.f, 4.f, 5.f};
+  std::string data(reinterpret_cast<const char*>(pts), sizeof pts);
+  data.replace(0, 4, "DATA");
+  float x0 = 0.f;
+  std::memcpy(&x0, data.data(), 4);
+  const LoadedInput in = loadInput(write("data.pcd", bytes + data));
+  ASSERT_TRUE(in.cloud);
+  ASSERT_EQ(in.cloud->size(), 2u);
+  EXPECT_EQ(in.cloud->at(0).x, x0);
+  EXPECT_EQ(in.cloud->at(0).y, 1.5f);
+  EXPECT_EQ(in.cloud->at(1).z, 5.f);
 }
 
 TEST_F(Loader, BinaryPcdRoundTrip) {
