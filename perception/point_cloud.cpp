@@ -205,7 +205,14 @@ PcdHeader readPcdHeader(const std::string& path) {
   std::uint64_t point_size = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::string& sz = sizes[i];
-    const long long c = counts.empty() ? 1 : std::atoll(counts[i].c_str());
+    // A whole decimal number ("1x" is not 1: PCL reads it as 0 and drops the field).
+    long long c = 1;
+    if (!counts.empty()) {
+      const std::string& w = counts[i];
+      c = w.empty() || w.size() > 9 || w.find_first_not_of("0123456789") != std::string::npos
+              ? -1
+              : std::atoll(w.c_str());
+    }
     if ((sz != "1" && sz != "2" && sz != "4" && sz != "8") || c < 1 || c > 1 << 20 ||
         (types[i] != "F" && types[i] != "I" && types[i] != "U"))
       bad(path,

@@ -2,9 +2,10 @@
 // bytes written to a file, as users give them. Differential: whenever both our loader and
 // PCL's own reader (libpcl_io) accept a file, they must read the same points, bit for bit; a
 // difference aborts (the loaders are perception/point_cloud.cpp's, written from the formats'
-// specifications). A file only PCL refuses is no verdict: PCL throws on some valid files
-// (binary data that starts with the bytes "DATA" is read as a second DATA line:
-// corpus/pcd/regression-data-in-payload.pcd).
+// specifications). A file only PCL refuses is no verdict, nor one whose header PCL reads past
+// the first DATA line: its reader goes on parsing lines after DATA as header lines, so point
+// data that looks like header lines changes its header, or makes it throw
+// (corpus/pcd/regression-data-in-payload.pcd). The PCD header ends at its DATA line.
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
@@ -25,7 +26,34 @@
 
 namespace {
 
-void compareWithPcl(const std::string& path, const footholds::perception::LoadedInput& in) {
+/// The offset just after the first line that starts with "DATA" (where the PCD data begins).
+long pcdDataOffset(const uint8_t* data, size_t size) {
+  size_t line = 0;
+  for (size_t i = 0; i < size; ++i)
+    if (data[i] == '\n') {
+      if (i - line >= 4 && std::memcmp(data + line, "DATA", 4) == 0)
+        return static_cast<long>(i + 1);
+      line = i + 1;
+    }
+  return -1;
+}
+
+void compareWithPcl(const std::string& path, const footholds::perception::LoadedInput& in,
+                    long data_offset) {
+  if (std::string(FUZZ_EXTENSION) == ".pcd") {
+    pcl::PCLPointCloud2 header;
+    Eigen::Vector4f o;
+    Eigen::Quaternionf q;
+    int version = 0, type = 0;
+    unsigned int idx = 0;
+    try {
+      pcl::PCDReader r;
+      if (r.readHeader(path, header, o, q, version, type, idx) < 0) return;
+    } catch (...) {
+      return;
+    }
+    if (static_cast<long>(idx) != data_offset) return;  // PCL read past the DATA line
+  }
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
@@ -76,7 +104,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fclose(f);
   try {
     const footholds::perception::LoadedInput in = footholds::perception::loadInput(path);
-    if (in.cloud) compareWithPcl(path, in);
+    if (in.cloud) compareWithPcl(path, in, pcdDataOffset(data, size));
   } catch (const footholds::Error&) {
   }
   return 0;

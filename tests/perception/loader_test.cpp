@@ -77,6 +77,13 @@ TEST_F(Loader, BinaryDataThatStartsWithTheBytesDataIsData) {
   EXPECT_EQ(in.cloud->at(1).z, 5.f);
 }
 
+TEST_F(Loader, ACountWithTrailingLettersIsRefused) {
+  // "1x" is no count (found by the differential fuzzer: it was read as 1, PCL reads it as 0).
+  std::string h = kAsciiHeader;
+  h.replace(h.find("COUNT 1 1 1 1"), 13, "COUNT 1 1 1x 1");
+  expectInputError(write("c.pcd", h + "1 2 3 9\n4 5 6 9\n7 8 9.5 9\n"), "bad SIZE, TYPE or COUNT");
+}
+
 TEST_F(Loader, BinaryPcdRoundTrip) {
   std::vector<Point3f> pts;
   for (int i = 0; i < 1000; ++i) pts.push_back({0.01f * i, -0.5f, 0.001f * i});
