@@ -7,19 +7,22 @@
 #include "perception/point_cloud.h"
 
 namespace footholds::perception {
+namespace {
+
+[[noreturn]] void noBags(const std::string& path) {
+  throw Error(ErrorKind::kInput, "cannot load '" + path +
+                                     "': this build of footholds cannot read ROS bags "
+                                     "(configure with FOOTHOLDS_WITH_ROSBAG)");
+}
+
+}  // namespace
 
 bool bagSupport() { return false; }
 
 std::vector<BagMessage> listBagMessages(const std::string& path, const std::string&) {
-  throw Error(ErrorKind::kInput, "cannot load '" + path +
-                                     "': this build of footholds cannot read ROS bags "
-                                     "(configure with FOOTHOLDS_WITH_ROSBAG)");
+  noBags(path);
 }
 
-LoadedInput loadBag(const std::string& path, const BagQuery&) {
-  throw Error(ErrorKind::kInput, "cannot load '" + path +
-                                     "': this build of footholds cannot read ROS bags "
-                                     "(configure with FOOTHOLDS_WITH_ROSBAG)");
-}
+LoadedInput loadBag(const std::string& path, const BagQuery&) { noBags(path); }
 
 }  // namespace footholds::perception

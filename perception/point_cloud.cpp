@@ -6,6 +6,7 @@
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/ply/ply_parser.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -31,6 +32,11 @@ namespace {
 
 [[noreturn]] void bad(const std::string& path, const std::string& what) {
   throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
+}
+
+/// x, y or z declared with another type, size or count than one float32 (every format).
+[[noreturn]] void notFloat32(const std::string& path, const std::string& field) {
+  bad(path, "field '" + field + "' is not a single 32-bit float (only float32 x, y, z are read)");
 }
 
 std::string extension(const std::string& path) {
@@ -75,9 +81,7 @@ PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blo
   // or size would be read out of bounds or as garbage. Refuse it, naming it.
   for (const auto& fl : blob.fields) {
     if (fl.name != "x" && fl.name != "y" && fl.name != "z") continue;
-    if (fl.datatype != pcl::PCLPointField::FLOAT32 || fl.count != 1)
-      bad(path,
-          "field '" + fl.name + "' is not a single 32-bit float (only float32 x, y, z are read)");
+    if (fl.datatype != pcl::PCLPointField::FLOAT32 || fl.count != 1) notFloat32(path, fl.name);
     if (static_cast<std::uint64_t>(fl.offset) + 4 > blob.point_step)
       bad(path, "field '" + fl.name + "' lies beyond the point's " +
                     std::to_string(blob.point_step) + " bytes");
@@ -114,7 +118,8 @@ struct PcdHeader {
     int size = 4;     ///< bytes of one value: 1, 2, 4, 8
     char type = 'F';  ///< F float, I signed, U unsigned
     std::uint64_t count = 1;
-    std::uint64_t offset = 0;  ///< in a point's record (binary), or the first token (ascii)
+    std::uint64_t offset = 0;  ///< bytes before it in a point's record
+    std::uint64_t token = 0;   ///< values before it on a point's line (ascii)
   };
   std::vector<Field> fields;
   std::uint64_t width = 0, height = 1, points = 0;
@@ -223,6 +228,7 @@ PcdHeader readPcdHeader(const std::string& path) {
     f.type = types[i][0];
     f.count = static_cast<std::uint64_t>(c);
     f.offset = point_size;
+    f.token = h.tokens;
     h.fields.push_back(f);
     point_size += static_cast<std::uint64_t>(f.size) * f.count;
     h.tokens += f.count;
@@ -266,35 +272,17 @@ PcdHeader readPcdHeader(const std::string& path) {
 }
 
 /// Where a point's x, y, z are: byte offsets in a record (binary), column starts (binary
-/// compressed: the data is stored field by field), or token indices (ascii).
+/// compressed stores the data field by field: a field's column starts at its record offset
+/// times the point count), or token indices (ascii).
 std::array<std::uint64_t, 3> xyzFields(const std::string& path, const PcdHeader& h) {
   std::array<std::uint64_t, 3> at{};
   const char* names[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) {
-    const PcdHeader::Field* f = nullptr;
-    for (const PcdHeader::Field& g : h.fields)
-      if (g.name == names[k] && !f) f = &g;
-    if (!f) bad(path, std::string("no '") + names[k] + "' field");
-    if (f->type != 'F' || f->size != 4 || f->count != 1)
-      bad(path, std::string("field '") + names[k] +
-                    "' is not a single 32-bit float (only float32 x, y, z are read)");
-    if (h.data == "ascii") {
-      std::uint64_t token = 0;
-      for (const PcdHeader::Field& g : h.fields) {
-        if (&g == f) break;
-        token += g.count;
-      }
-      at[k] = token;
-    } else if (h.data == "binary") {
-      at[k] = f->offset;
-    } else {
-      std::uint64_t column = 0;
-      for (const PcdHeader::Field& g : h.fields) {
-        if (&g == f) break;
-        column += static_cast<std::uint64_t>(g.size) * g.count * h.points;
-      }
-      at[k] = column;
-    }
+    const auto f = std::find_if(h.fields.begin(), h.fields.end(),
+                                [&](const PcdHeader::Field& g) { return g.name == names[k]; });
+    if (f == h.fields.end()) bad(path, std::string("no '") + names[k] + "' field");
+    if (f->type != 'F' || f->size != 4 || f->count != 1) notFloat32(path, names[k]);
+    at[k] = h.data == "ascii" ? f->token : h.data == "binary" ? f->offset : f->offset * h.points;
   }
   return at;
 }
@@ -302,11 +290,9 @@ std::array<std::uint64_t, 3> xyzFields(const std::string& path, const PcdHeader&
 /// A decimal number, or nan / inf / infinity (any case, signed): what PCL's ASCII reader
 /// reads the same way (not hexadecimal floats, not NaN payloads).
 bool plainNumber(const char* t) {
-  std::string w(t);
-  if (!w.empty() && (w[0] == '+' || w[0] == '-')) w.erase(0, 1);
-  std::transform(w.begin(), w.end(), w.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (w == "nan" || w == "inf" || w == "infinity") return true;
-  return w.find_first_not_of("0123456789+-.e") == std::string::npos;
+  if (*t == '+' || *t == '-') ++t;
+  if (!strcasecmp(t, "nan") || !strcasecmp(t, "inf") || !strcasecmp(t, "infinity")) return true;
+  return t[std::strspn(t, "0123456789+-.eE")] == '\0';
 }
 
 float floatAt(const char* p) {
@@ -553,11 +539,8 @@ LoadedInput loadPly(const std::string& path) {
     };
   };
   parser.scalar_property_definition_callbacks(scalars);
-  if (!wrong.empty())  // (set while the header is parsed)
-    bad(path, "field '" + wrong + "' is not a single 32-bit float (only float32 x, y, z are read)");
-  const bool ok = parser.parse(path);
-  if (!wrong.empty())
-    bad(path, "field '" + wrong + "' is not a single 32-bit float (only float32 x, y, z are read)");
+  const bool ok = parser.parse(path);  // runs the definition callbacks as it reads the header
+  if (!wrong.empty()) notFloat32(path, wrong);
   for (std::size_t k = 0; k < 3; ++k)
     if (!have[k]) bad(path, std::string("no '") + "xyz"[k] + "' field");
   if (!ok || !error.empty())
