@@ -1,5 +1,6 @@
 #include "tools/args.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,13 @@
 #include "common/error.h"
 
 namespace footholds::tools {
+
+bool isBag(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string e = path.substr(path.size() - 4);
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e == ".bag";
+}
 
 std::string oneLine(std::string s) {
   for (char& c : s)

@@ -17,6 +17,9 @@ std::vector<double> parseNumbers(const std::string& text, std::size_t n, const s
 
 perception::Vec3 parseVec3(const std::string& text, const std::string& flag);
 
+/// Whether a path names a ROS bag: ends in .bag, in any case (as the loader reads extensions).
+bool isBag(const std::string& path);
+
 /// "12 ms"
 std::string fmtMs(double ms);
 

@@ -5,7 +5,6 @@
 
 #include <CLI/CLI.hpp>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -76,14 +75,6 @@ std::string binaryDir() {
   std::string p(buf, static_cast<std::size_t>(n));
   const std::size_t slash = p.rfind('/');
   return slash == std::string::npos ? "." : p.substr(0, slash);
-}
-
-/// Whether a path names a ROS bag (.bag, any case).
-bool isBag(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string e = path.substr(path.size() - 4);
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e == ".bag";
 }
 
 /// Runs a cloud command in its module: footholds-cloud-bag.so for ROS bags and batch runs

@@ -33,8 +33,7 @@ std::optional<perception::Vec3> CloudArgs::origin() const {
 }
 std::optional<perception::BagQuery> CloudArgs::bag() const {
   if (topic.empty() && !time) return std::nullopt;
-  const bool is_bag = cloud.size() > 4 && cloud.substr(cloud.size() - 4) == ".bag";
-  if (!is_bag)
+  if (!isBag(cloud))
     throw Error(ErrorKind::kUsage, std::string(topic.empty() ? "--time" : "--topic") +
                                        " is for a ROS bag (.bag); '" + cloud + "' is not one");
   if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
@@ -100,8 +99,7 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err);
 
 /// A bag without --time: one run per message, into DIR/msg-NNNN.
 int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
-  const bool is_bag = args.cloud.size() > 4 && args.cloud.substr(args.cloud.size() - 4) == ".bag";
-  if (!is_bag || args.time) return runRunOne(args, verbose, err);
+  if (!isBag(args.cloud) || args.time) return runRunOne(args, verbose, err);
   if (args.topic.empty())
     throw Error(ErrorKind::kUsage, "reading the ROS bag '" + args.cloud + "' needs --topic");
   args.plane();  // check the flags before the work

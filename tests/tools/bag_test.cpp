@@ -103,6 +103,21 @@ TEST_F(Bag, TimePicksTheNearestMessage) {
   EXPECT_EQ(json::parse(slurp(dir_ + "/p.json"))["input"]["bag"]["message"], 2);  // the last
 }
 
+TEST_F(Bag, AnUpperCaseExtensionIsABagToo) {
+  // The loader reads extensions in any case; so do the flag checks and the module choice.
+  const std::string upper = dir_ + "/SCENES.BAG";
+  std::ofstream(upper, std::ios::binary) << slurp(bag_);
+  std::string err;
+  ASSERT_EQ(
+      cli("run " + upper + " --topic /points --time 0.6" + kPush + " --out " + dir_ + "/u", &err),
+      0)
+      << err;
+  EXPECT_EQ(json::parse(slurp(dir_ + "/u/footholds.json"))["input"]["bag"]["message"], 1);
+  ASSERT_EQ(cli("run " + upper + " --topic /points" + kPush + " --out " + dir_ + "/all", &err), 0)
+      << err;
+  EXPECT_TRUE(exists(dir_ + "/all/msg-0002/footholds.json"));  // one run per message
+}
+
 TEST_F(Bag, ManifestRows) {
   const std::string m = dir_ + "/manifest.csv";
   std::ofstream(m) << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,topic,time\n"
