@@ -319,6 +319,9 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
     std::vector<const char*> tok;
     while (std::getline(in, line)) {
       ++line_no;
+      // A NUL would end the scan below early and make the line look blank.
+      if (line.find('\0') != std::string::npos)
+        bad(path, "data line " + std::to_string(line_no) + " holds binary bytes");
       tok.clear();
       for (char* q = line.data(); *q;) {  // whitespace-separated values
         while (*q == ' ' || *q == '\t' || *q == '\r') *q++ = '\0';

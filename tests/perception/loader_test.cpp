@@ -84,6 +84,13 @@ TEST_F(Loader, ACountWithTrailingLettersIsRefused) {
   expectInputError(write("c.pcd", h + "1 2 3 9\n4 5 6 9\n7 8 9.5 9\n"), "bad SIZE, TYPE or COUNT");
 }
 
+TEST_F(Loader, AnAsciiLineWithANulByteIsRefused) {
+  // Found by the differential fuzzer: the line was taken for a blank one and skipped.
+  expectInputError(write("n.pcd", std::string(kAsciiHeader) + "1 2 3 9\n" + std::string(1, '\0') +
+                                      "4 5 6 9\n7 8 9.5 9\n"),
+                   "holds binary bytes");
+}
+
 TEST_F(Loader, BinaryPcdRoundTrip) {
   std::vector<Point3f> pts;
   for (int i = 0; i < 1000; ++i) pts.push_back({0.01f * i, -0.5f, 0.001f * i});
