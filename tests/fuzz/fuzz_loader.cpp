@@ -14,6 +14,7 @@
 #include <pcl/point_types.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -39,8 +40,17 @@ long pcdDataOffset(const uint8_t* data, size_t size) {
 }
 
 void compareWithPcl(const std::string& path, const footholds::perception::LoadedInput& in,
-                    long data_offset) {
+                    const uint8_t* data, size_t size, long data_offset) {
   if (std::string(FUZZ_EXTENSION) == ".pcd") {
+    // PCL would parse the first data line as a header line (and may allocate gigabytes for
+    // it): no reference then.
+    if (data_offset < 0 || data_offset > static_cast<long>(size)) return;
+    const std::string first(reinterpret_cast<const char*>(data) + data_offset,
+                            std::min<size_t>(16, size - static_cast<size_t>(data_offset)));
+    for (const char* key : {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
+                            "VIEWPOINT", "POINTS", "DATA", "#"})
+      if (first.rfind(key, 0) == 0) return;
+    if (first.empty() || first[0] == '\n' || first[0] == '\r') return;
     pcl::PCLPointCloud2 header;
     Eigen::Vector4f o;
     Eigen::Quaternionf q;
@@ -104,7 +114,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fclose(f);
   try {
     const footholds::perception::LoadedInput in = footholds::perception::loadInput(path);
-    if (in.cloud) compareWithPcl(path, in, pcdDataOffset(data, size));
+    if (in.cloud) compareWithPcl(path, in, data, size, pcdDataOffset(data, size));
   } catch (const footholds::Error&) {
   }
   return 0;
