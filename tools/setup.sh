@@ -30,6 +30,10 @@ packages=(
   clang libclang-rt-14-dev
 )
 
+start=$SECONDS
+# How long each stage took (CI budgets its time): "setup: <stage> took N s".
+stage_done() { echo "setup: $1 took $((SECONDS - start)) s"; start=$SECONDS; }
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -44,11 +48,13 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -q
   $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+  stage_done "installing packages"
 fi
 
 jobs="$(nproc)"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j "$jobs"
+stage_done "the build"
 
 case "$action" in
   demo)
@@ -64,9 +70,12 @@ case "$action" in
     ;;
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    stage_done "the test suite"
     echo "setup: the test suite with AddressSanitizer + UndefinedBehaviorSanitizer"
     bash "$root/tools/sanitize.sh"
+    stage_done "the sanitizer build and suite"
     echo "setup: fuzzing each harness for ${FOOTHOLDS_FUZZ_SECONDS:-45} s"
     bash "$root/tools/fuzz.sh" "${FOOTHOLDS_FUZZ_SECONDS:-45}"
+    stage_done "the fuzzers"
     ;;
 esac
