@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
 
@@ -29,8 +31,28 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
 PerceptionResult runPerception(const LoadedInput& in, double load_ms, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options) {
+  MultiPerception m = runPerception(in, load_ms, std::vector<PushPlane>{plane}, sensor_origin,
+                                    options);
+  PerceptionResult& r = m.shared;
+  PlaneSlice& p = m.planes.front();
+  // The warnings in the order they arise: the frame's, the strip's, the slice's.
+  r.warnings.insert(r.warnings.end(), p.warnings.begin(), p.warnings.end());
+  return std::move(m.shared);
+}
+
+MultiPerception runPerception(const LoadedInput& in, double load_ms,
+                              const std::vector<PushPlane>& planes,
+                              const std::optional<Vec3>& sensor_origin,
+                              const PerceptionOptions& options) {
   options.validate();
-  PerceptionResult r;
+  if (planes.empty()) throw Error(ErrorKind::kUsage, "runPerception: no push plane");
+  for (const PushPlane& p : planes)
+    if (p.com().x != planes.front().com().x || p.com().y != planes.front().com().y ||
+        p.com().z != planes.front().com().z)
+      throw Error(ErrorKind::kUsage, "runPerception: the push planes need one CoM");
+  MultiPerception out;
+  out.planes.resize(planes.size());
+  PerceptionResult& r = out.shared;
   r.timings.load_ms = load_ms;
   r.format = in.format;
   r.points = in.points;
@@ -38,7 +60,7 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
   r.bag_message = in.bag_message;
   r.frame_id = in.frame_id;
   r.stamp = in.stamp;
-  SliceOptions slice = options.slice;
+  std::vector<SliceOptions> slices(planes.size(), options.slice);
   auto t0 = std::chrono::steady_clock::now();
   if (in.cloud) {
     const FilterOptions& f = options.filter;
@@ -62,28 +84,34 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
     r.timings.frame_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     // A sparse strip is widened (doubled) until it holds min_points, up to max_half_width:
-    // the counts of every width from one pass over the cloud.
-    std::vector<double> widths{slice.half_width};
-    while (widths.back() < slice.max_half_width)
-      widths.push_back(std::min(2.0 * widths.back(), slice.max_half_width));
-    const std::vector<std::size_t> counts = countStripPoints(*r.world, plane, f, widths);
-    std::size_t pick = 0;
-    while (counts[pick] < static_cast<std::size_t>(slice.min_points) && pick + 1 < widths.size())
-      ++pick;
-    slice.half_width = widths[pick];
-    r.strip_points = counts[pick];
-    if (slice.half_width != options.slice.half_width) {
-      char b[256];
-      std::snprintf(b, sizeof b,
-                    "sparse cloud: the slice strip was widened from %.3f to %.3f m "
-                    "(slice.max_half_width) to hold %zu points",
-                    options.slice.half_width, slice.half_width, r.strip_points);
-      r.warnings.emplace_back(b);
+    // the counts of every width from one pass over the cloud, per plane.
+    std::vector<double> widths{options.slice.half_width};
+    while (widths.back() < options.slice.max_half_width)
+      widths.push_back(std::min(2.0 * widths.back(), options.slice.max_half_width));
+    CropRegion region{planes, {}};
+    for (std::size_t i = 0; i < planes.size(); ++i) {
+      const std::vector<std::size_t> counts = countStripPoints(*r.world, planes[i], f, widths);
+      std::size_t pick = 0;
+      while (counts[pick] < static_cast<std::size_t>(options.slice.min_points) &&
+             pick + 1 < widths.size())
+        ++pick;
+      PlaneSlice& ps = out.planes[i];
+      slices[i].half_width = widths[pick];
+      ps.strip_points = counts[pick];
+      region.half_widths.push_back(widths[pick]);
+      if (slices[i].half_width != options.slice.half_width) {
+        char b[256];
+        std::snprintf(b, sizeof b,
+                      "sparse cloud: the slice strip was widened from %.3f to %.3f m "
+                      "(slice.max_half_width) to hold %zu points",
+                      options.slice.half_width, slices[i].half_width, ps.strip_points);
+        ps.warnings.emplace_back(b);
+      }
     }
     const Vec3 view = r.sensor_origin.value_or(r.frame.origin());
     PointCloud cropped;
     try {
-      r.filtered = filterCloud(*r.world, plane, f, slice, &r.counts, view, &cropped);
+      r.filtered = filterCloud(*r.world, region, f, &r.counts, view, &cropped);
     } catch (const Error& e) {
       // A cloud in the wrong frame most often fails here: say so in the one error line.
       if (r.warnings.empty() || r.frame.source != "none") throw;
@@ -94,28 +122,38 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
     if (r.frame.source != "none") r.counts.zero_points += r.frame.zero_points;
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
-    const RayClip clip{&plane, &options.filter, &slice};
+    const RayClip clip{&planes.front(), &options.filter, &slices.front(), &region};
     r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
                               options.filter.crop ? &clip : nullptr);
     r.timings.octomap_ms = msSince(t0);
   } else {
     r.map = in.map;
   }
-  r.half_width = slice.half_width;
   r.map_leaves = r.map->leafCount();
-  t0 = std::chrono::steady_clock::now();
-  r.profile = sliceProfile(*r.map, r.cropped ? &*r.cropped : nullptr, plane, options.filter, slice);
-  r.timings.slice_ms = msSince(t0);
-  if (r.profile.sampleCount() < 2 && in.cloud) {
-    char b[320];
-    std::snprintf(b, sizeof b,
-                  "no terrain in the push plane: %zu points within %.3f m of it; widen the strip "
-                  "(slice.max_half_width, slice.min_points), join sparser samples "
-                  "(slice.max_gap = %.3f m) or check --com and --vel",
-                  r.strip_points, slice.half_width, slice.max_gap);
-    r.warnings.emplace_back(b);
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    PlaneSlice& ps = out.planes[i];
+    const SliceOptions& slice = slices[i];
+    ps.half_width = slice.half_width;
+    t0 = std::chrono::steady_clock::now();
+    ps.profile =
+        sliceProfile(*r.map, r.cropped ? &*r.cropped : nullptr, planes[i], options.filter, slice);
+    ps.slice_ms = msSince(t0);
+    if (ps.profile.sampleCount() < 2 && in.cloud) {
+      char b[320];
+      std::snprintf(b, sizeof b,
+                    "no terrain in the push plane: %zu points within %.3f m of it; widen the "
+                    "strip (slice.max_half_width, slice.min_points), join sparser samples "
+                    "(slice.max_gap = %.3f m) or check --com and --vel",
+                    ps.strip_points, slice.half_width, slice.max_gap);
+      ps.warnings.emplace_back(b);
+    }
   }
-  return r;
+  const PlaneSlice& first = out.planes.front();
+  r.profile = first.profile;
+  r.half_width = first.half_width;
+  r.strip_points = first.strip_points;
+  r.timings.slice_ms = first.slice_ms;
+  return out;
 }
 
 }  // namespace footholds::perception

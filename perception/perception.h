@@ -59,4 +59,29 @@ PerceptionResult runPerception(const LoadedInput& input, double load_ms, const P
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options);
 
+/// One push plane's slice of a map shared by several planes (an atlas).
+struct PlaneSlice {
+  terrain2d::HeightProfile profile;
+  double half_width = 0.0;       ///< the strip half-width used (widened for sparse clouds)
+  std::size_t strip_points = 0;  ///< points in that strip
+  std::vector<std::string> warnings;  ///< a widened strip, no terrain in the plane
+  double slice_ms = 0.0;
+};
+
+/// The perception of several push planes through one CoM: loaded, put in the world frame,
+/// filtered and fused once, over the union of the planes' corridors (CropRegion), then
+/// sliced per plane. `shared` holds what is common (its profile, half_width, strip_points
+/// and slice time are those of the first plane; its warnings only the shared ones).
+struct MultiPerception {
+  PerceptionResult shared;
+  std::vector<PlaneSlice> planes;
+};
+
+/// @throws Error as runPerception; (usage) for no plane, or planes through different CoMs.
+/// One plane gives exactly runPerception's result.
+MultiPerception runPerception(const LoadedInput& input, double load_ms,
+                              const std::vector<PushPlane>& planes,
+                              const std::optional<Vec3>& sensor_origin,
+                              const PerceptionOptions& options);
+
 }  // namespace footholds::perception

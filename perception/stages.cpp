@@ -132,9 +132,31 @@ std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPla
   return n;
 }
 
+bool CropRegion::contains(double x, double y, double z, const FilterOptions& f) const {
+  if (planes.empty()) return false;
+  const Vec3& com = planes.front().com();
+  const double m = f.crop_margin, dz = z - com.z;
+  if (dz < -f.crop_depth - m || dz > m) return false;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    const double s = planes[i].s(x, y);
+    if (s < -f.crop_behind - m || s > f.crop_radius + m) continue;
+    if (std::fabs(planes[i].lateral(x, y)) <= half_widths[i] + m) return true;
+  }
+  return false;
+}
+
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts, const Vec3& view_origin,
                        PointCloud* cropped) {
+  return filterCloud(in, CropRegion{{plane}, {slice.half_width}}, f, counts, view_origin, cropped);
+}
+
+PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
+                       FilterCounts* counts, const Vec3& view_origin, PointCloud* cropped) {
+  if (region.planes.empty() || region.planes.size() != region.half_widths.size())
+    throw Error(ErrorKind::kUsage, "filterCloud: a crop region needs one half-width per plane");
+  const PushPlane& plane = region.planes.front();
+  const bool one = region.planes.size() == 1;
   FilterCounts c;
   const PclCloud& src = *in.impl().cloud;
   c.input = src.size();
@@ -169,15 +191,19 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
     // The image-neighbour test needs the layout: run it on the source, only for the points
     // the crop keeps.
     const auto m = f.crop_margin;
-    const CorridorTest box{
-        plane, -f.crop_behind - m, f.crop_radius + m, slice.half_width + m, -f.crop_depth - m, m};
+    const CorridorTest box{plane,
+                           -f.crop_behind - m,
+                           f.crop_radius + m,
+                           region.half_widths.front() + m,
+                           -f.crop_depth - m,
+                           m};
     const NeighbourTest test(src, f, view_origin);
     PclCloud::Ptr out(new PclCloud);
     for (std::size_t i = 0; i < src.size(); ++i) {
       const pcl::PointXYZ& p = src[i];
       if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
       if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) continue;
-      if (f.crop && !box.inside(p)) continue;
+      if (f.crop && !(one ? box.inside(p) : region.contains(p.x, p.y, p.z, f))) continue;
       if (!test.keep(i)) {
         ++c.flying_pixels;
         continue;
@@ -185,12 +211,18 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
       out->push_back(p);
     }
     cur = out;
+  } else if (f.crop && !one) {
+    PclCloud::Ptr out(new PclCloud);
+    out->reserve(cur->size() / 2);
+    for (const pcl::PointXYZ& p : *cur)
+      if (region.contains(p.x, p.y, p.z, f)) out->push_back(p);
+    cur = out;
   } else if (f.crop) {
     // The corridor reaches crop_margin beyond the slice range on every side, so that no
     // voxel-grid leaf the slice uses straddles the crop: cropping then leaves the profile
     // unchanged (up to float rounding of the voxel centroids).
     const auto m = static_cast<float>(f.crop_margin);
-    const float half = static_cast<float>(slice.half_width) + m;
+    const float half = static_cast<float>(region.half_widths.front()) + m;
     pcl::CropBox<pcl::PointXYZ> box;
     box.setMin(Eigen::Vector4f(static_cast<float>(-f.crop_behind) - m, -half,
                                static_cast<float>(-f.crop_depth) - m, 1.f));
@@ -287,8 +319,21 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
     // As insertPointCloud (free cells of every ray, minus the scan's endpoints, then the
     // endpoints as hits), with each ray starting where it enters the cropped corridor: free
     // space outside the corridor cannot change the slice.
-    const PushPlane& plane = *clip->plane;
-    const Corridor box = corridorOf(*clip->filter, *clip->slice);
+    // Several planes: the box (in the frame of a +x plane through the CoM) around them all.
+    std::optional<PushPlane> x_plane;
+    Corridor box{};
+    if (clip->region && clip->region->planes.size() > 1) {
+      const FilterOptions& f = *clip->filter;
+      const double m = f.crop_margin;
+      const double wide = *std::max_element(clip->region->half_widths.begin(),
+                                            clip->region->half_widths.end());
+      const double ext = std::hypot(std::max(f.crop_radius, f.crop_behind) + m, wide + m);
+      x_plane = PushPlane::make(clip->region->planes.front().com(), {1.0, 0.0, 0.0});
+      box = {-ext, ext, ext, -f.crop_depth - m, m};
+    } else {
+      box = corridorOf(*clip->filter, *clip->slice);
+    }
+    const PushPlane& plane = x_plane ? *x_plane : *clip->plane;
     auto toPlane = [&](double x, double y, double z, double out[3]) {
       out[0] = plane.s(x, y), out[1] = plane.lateral(x, y), out[2] = z - plane.com().z;
     };

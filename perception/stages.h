@@ -39,6 +39,24 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
                        const SliceOptions& slice, FilterCounts* counts = nullptr,
                        const Vec3& view_origin = {}, PointCloud* cropped = nullptr);
 
+/// The region an atlas crops to: the union of the corridors of several push planes through
+/// one CoM, each with its own strip half-width (as filterCloud crops for one plane).
+struct CropRegion {
+  std::vector<PushPlane> planes;    ///< all through the same CoM
+  std::vector<double> half_widths;  ///< the strip half-width of each plane [m]
+  /// Whether a world point lies in some plane's corridor (crop_margin included).
+  [[nodiscard]] bool contains(double x, double y, double z, const FilterOptions& f) const;
+};
+
+/// filterCloud over the union of the region's corridors: each step runs once, on all of it.
+/// With one plane it is exactly filterCloud for that plane and its half-width. Every
+/// corridor's points are the same as filterCloud for that plane keeps, up to the corridor's
+/// boundary; the statistical outlier removal, whose threshold PCL takes from the statistics
+/// of the whole filtered cloud, can judge a borderline point differently.
+PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
+                       FilterCounts* counts = nullptr, const Vec3& view_origin = {},
+                       PointCloud* cropped = nullptr);
+
 /// The usage error of a CoM inside or under the ground (filterCloud checks it in its first
 /// pass; an occupancy-map input is checked by the run).
 [[noreturn]] void throwComBelow(double surface_z, double com_z);
@@ -55,6 +73,9 @@ struct RayClip {
   const PushPlane* plane;
   const FilterOptions* filter;
   const SliceOptions* slice;
+  /// Several planes (an atlas): rays start where they enter the box around all of the
+  /// region's corridors (then `plane` and `slice` are not used).
+  const CropRegion* region = nullptr;
 };
 
 /// Fuses points into an OctoMap: with ray casting from `sensor_origin` (free space carved,

@@ -3,9 +3,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PNG REQUIRED)  # the reports' encoder (libpng: no imgcodecs at run time)
 footholds_library(pipeline
-  SOURCES batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp perception_json.cpp
+  SOURCES atlas.cpp batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp perception_json.cpp
           profile_io.cpp report.cpp run.cpp terrain_io.cpp
-  HEADERS batch.h capture_io.h config.h profile_io.h report.h run.h terrain_io.h)
+  HEADERS atlas.h batch.h capture_io.h config.h profile_io.h report.h run.h terrain_io.h)
 target_link_libraries(footholds_pipeline
   PUBLIC footholds::capture footholds::terrain2d footholds::perception
   PRIVATE nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS} PNG::PNG)

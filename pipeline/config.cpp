@@ -172,6 +172,9 @@ void Config::validate() const {
   FOOTHOLDS_REQUIRE(
       report.width >= 64 && report.width <= 16384 && report.height >= 64 && report.height <= 16384,
       "report.width and report.height must be in [64, 16384]");
+  FOOTHOLDS_REQUIRE(std::isfinite(atlas.raster_resolution) && atlas.raster_resolution >= 0.001 &&
+                        atlas.raster_resolution <= 1.0,
+                    "atlas.raster_resolution must be in [0.001, 1] m");
 }
 
 Config parseConfigNodes(const std::string& text, const std::string& source);
@@ -295,6 +298,11 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.integer("height", c.report.height);
     s.done();
   }
+  {
+    Section s = top.sub("atlas");
+    s.number("raster_resolution", c.atlas.raster_resolution);
+    s.done();
+  }
   top.done();
   try {
     c.validate();
@@ -379,6 +387,9 @@ report:                  # report.png, the side view
   width: 1280
   height: 720
   images: true           # false: no report.png / topdown.png, footholds.json only (--no-images)
+
+atlas:                   # footholds atlas (every push direction and speed)
+  raster_resolution: 0.02  # cell edge of the raster layers, m (--raster-resolution)
 )";
 }
 

@@ -16,11 +16,17 @@ struct ReportOptions {
   bool images = true;  ///< render report.png and topdown.png (false: footholds.json only)
 };
 
+/// `footholds atlas` (config section `atlas`).
+struct AtlasOptions {
+  double raster_resolution = 0.02;  ///< the raster's cell edge [m], in [0.001, 1]
+};
+
 struct Config {
   perception::PerceptionOptions perception;  ///< sections perception, octomap, slice
   double terrain_tolerance = 0.01;           ///< section terrain: max deviation [m]
   capture::CaptureOptions capture = defaultCaptureOptions();  ///< section capture
   ReportOptions report;
+  AtlasOptions atlas;
 
   /// The capture defaults of a run: the default robot profile, a human-sized biped
   /// (CoM about 0.95 m high standing, legs up to 1.3 m).

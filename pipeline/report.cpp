@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "pipeline/atlas.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -95,34 +96,41 @@ void appendPng(png_structp png, png_bytep data, png_size_t n) {
   }
 }
 
-/// The PNG of an 8-bit BGR image, encoded by libpng (OpenCV's imgcodecs would load some 140
+/// A PNG from rows of samples, encoded by libpng (OpenCV's imgcodecs would load some 140
 /// shared libraries, ~0.2 s, for this one call: docs/ARCHITECTURE.md, "Start-up"). Fast
-/// settings: these plots are mostly flat colour, which run-length coding handles well.
-std::vector<unsigned char> encode(const cv::Mat& img) {
-  FOOTHOLDS_REQUIRE(img.type() == CV_8UC3 && img.isContinuous(), "a continuous 8-bit BGR image");
+/// settings: these images are mostly flat colour, which run-length coding handles well.
+std::vector<unsigned char> writePng(int width, int height, int bit_depth, int colour_type,
+                                    std::vector<png_bytep>& rows, int transforms) {
   std::vector<unsigned char> out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
-  std::vector<png_bytep> rows(static_cast<std::size_t>(img.rows));
-  for (int v = 0; v < img.rows; ++v)
-    rows[static_cast<std::size_t>(v)] = const_cast<png_bytep>(img.ptr(v));
   bool ok = png && info;
   if (ok && setjmp(png_jmpbuf(png)) == 0) {  // libpng reports errors by longjmp here
     png_set_write_fn(png, &out, appendPng, nullptr);
-    png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols), static_cast<png_uint_32>(img.rows),
-                 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+    png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+                 bit_depth, colour_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(png, 1);
     png_set_compression_strategy(png, Z_RLE);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_rows(png, info, rows.data());
-    png_write_png(png, info, PNG_TRANSFORM_BGR, nullptr);  // OpenCV keeps B, G, R
+    png_write_png(png, info, transforms, nullptr);
   } else {
     ok = false;
   }
   png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
   if (!ok || out.empty()) throw Error(ErrorKind::kInternal, "internal error: PNG encoding failed");
   return out;
+}
+
+/// The PNG of an 8-bit BGR image.
+std::vector<unsigned char> encode(const cv::Mat& img) {
+  FOOTHOLDS_REQUIRE(img.type() == CV_8UC3 && img.isContinuous(), "a continuous 8-bit BGR image");
+  std::vector<png_bytep> rows(static_cast<std::size_t>(img.rows));
+  for (int v = 0; v < img.rows; ++v)
+    rows[static_cast<std::size_t>(v)] = const_cast<png_bytep>(img.ptr(v));
+  // OpenCV keeps B, G, R.
+  return writePng(img.cols, img.rows, 8, PNG_COLOR_TYPE_RGB, rows, PNG_TRANSFORM_BGR);
 }
 
 /// A legend entry: a filled dot, a line, or a band swatch, in a colour.
@@ -147,6 +155,55 @@ void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items)
       cv::rectangle(img, {p.x - 10, p.y - 6}, {p.x + 10, p.y + 6}, e.colour, cv::FILLED);
     cv::putText(img, e.label, {p.x + 22, p.y + 5}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
+}
+
+/// The points a top view shows: the cloud as loaded, or a map's occupied voxel centres;
+/// finite only.
+std::vector<perception::Point3f> viewPoints(const perception::PerceptionResult& p) {
+  std::vector<perception::Point3f> pts;
+  if (p.input) {
+    pts = p.input->points();
+  } else if (p.map) {
+    pts = p.map->occupiedCenters();
+  }
+  pts.erase(std::remove_if(pts.begin(), pts.end(),
+                           [](const perception::Point3f& q) {
+                             return !std::isfinite(q.x) || !std::isfinite(q.y) ||
+                                    !std::isfinite(q.z);
+                           }),
+            pts.end());
+  return pts;
+}
+
+/// Height map of the plot: the highest point per pixel, splatted over about 2 cm
+/// (-infinity where nothing was seen).
+cv::Mat splatHeights(const std::vector<perception::Point3f>& pts, const Frame& f,
+                     const cv::Rect& plot) {
+  cv::Mat height(plot.height, plot.width, CV_32F,
+                 cv::Scalar(-std::numeric_limits<float>::infinity()));
+  const int r_px = std::max(0, static_cast<int>(std::lround(0.01 * f.k)));
+  for (const auto& p : pts) {
+    const cv::Point q = f.px(p.x, p.y);
+    for (int du = -r_px; du <= r_px; ++du)
+      for (int dv = -r_px; dv <= r_px; ++dv) {
+        const int u = q.x + du - plot.x, v = q.y + dv - plot.y;
+        if (u < 0 || v < 0 || u >= plot.width || v >= plot.height) continue;
+        float& h = height.at<float>(v, u);
+        h = std::max(h, p.z);
+      }
+  }
+  return height;
+}
+
+/// The 2nd and 98th percentiles of the heights (a range for the colours).
+std::pair<double, double> heightRange(std::vector<float> zs) {
+  double z_lo = 0.0, z_hi = 1.0;
+  if (!zs.empty()) {
+    std::sort(zs.begin(), zs.end());
+    z_lo = zs[zs.size() / 50], z_hi = zs[zs.size() - 1 - zs.size() / 50];
+    if (z_hi <= z_lo) z_hi = z_lo + 0.1;
+  }
+  return {z_lo, z_hi};
 }
 
 }  // namespace
@@ -261,18 +318,7 @@ Image renderSideView(const RunResult& r, const ReportOptions& opt) {
 
 Image renderTopView(const RunResult& r, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
-  std::vector<perception::Point3f> pts;
-  if (r.perception.input) {
-    pts = r.perception.input->points();
-  } else if (r.perception.map) {
-    pts = r.perception.map->occupiedCenters();
-  }
-  pts.erase(std::remove_if(pts.begin(), pts.end(),
-                           [](const perception::Point3f& p) {
-                             return !std::isfinite(p.x) || !std::isfinite(p.y) ||
-                                    !std::isfinite(p.z);
-                           }),
-            pts.end());
+  const std::vector<perception::Point3f> pts = viewPoints(r.perception);
   const perception::PushPlane& plane = r.plane;
   const perception::FilterOptions& fo = r.perception_options.filter;
   const perception::Vec3 tip = plane.toWorld(fo.crop_radius, 0.0);
@@ -287,26 +333,8 @@ Image renderTopView(const RunResult& r, const ReportOptions& opt) {
   }
   const cv::Rect plot(80, 50, opt.width - 190, opt.height - 110);
   const Frame f = fit(x0 - 0.1, x1 + 0.1, y0 - 0.1, y1 + 0.1, plot);
-  // Height map: the highest point per pixel, splatted over about 2 cm.
-  double z_lo = 0.0, z_hi = 1.0;
-  if (!zs.empty()) {
-    std::sort(zs.begin(), zs.end());
-    z_lo = zs[zs.size() / 50], z_hi = zs[zs.size() - 1 - zs.size() / 50];
-    if (z_hi <= z_lo) z_hi = z_lo + 0.1;
-  }
-  cv::Mat height(plot.height, plot.width, CV_32F,
-                 cv::Scalar(-std::numeric_limits<float>::infinity()));
-  const int r_px = std::max(0, static_cast<int>(std::lround(0.01 * f.k)));
-  for (const auto& p : pts) {
-    const cv::Point q = f.px(p.x, p.y);
-    for (int du = -r_px; du <= r_px; ++du)
-      for (int dv = -r_px; dv <= r_px; ++dv) {
-        const int u = q.x + du - plot.x, v = q.y + dv - plot.y;
-        if (u < 0 || v < 0 || u >= plot.width || v >= plot.height) continue;
-        float& h = height.at<float>(v, u);
-        h = std::max(h, p.z);
-      }
-  }
+  const auto [z_lo, z_hi] = heightRange(std::move(zs));
+  const cv::Mat height = splatHeights(pts, f, plot);
   cv::Mat grey(plot.height, plot.width, CV_8U), mask(plot.height, plot.width, CV_8U);
   for (int v = 0; v < plot.height; ++v)
     for (int u = 0; u < plot.width; ++u) {
@@ -356,6 +384,231 @@ Image renderTopView(const RunResult& r, const ReportOptions& opt) {
   cv::putText(img,
               "top view, coloured by height | push direction (" + fmt("%.2f", plane.dx()) + ", " +
                   fmt("%.2f", plane.dy()) + ") | " + std::to_string(pts.size()) + " points",
+              {plot.x, 30}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
+  Image out;
+  out.width = opt.width, out.height = opt.height, out.px_per_m = f.k, out.u0 = f.u0, out.v0 = f.v0;
+  out.png = encode(img);
+  return out;
+}
+
+std::vector<unsigned char> encodeGray16(int width, int height,
+                                        const std::vector<std::uint16_t>& cells) {
+  FOOTHOLDS_REQUIRE(width > 0 && height > 0 &&
+                        cells.size() == static_cast<std::size_t>(width) *
+                                            static_cast<std::size_t>(height),
+                    "a 16-bit image of width x height cells");
+  std::vector<png_bytep> rows(static_cast<std::size_t>(height));
+  for (int v = 0; v < height; ++v)
+    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<std::uint16_t*>(
+        cells.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width)));
+  // PNG stores 16-bit samples big-endian: libpng swaps the host's little-endian ones.
+  return writePng(width, height, 16, PNG_COLOR_TYPE_GRAY, rows, PNG_TRANSFORM_SWAP_ENDIAN);
+}
+
+namespace {
+
+/// Speed bands of an atlas: at most 8, each a run of the atlas's speeds, coloured from slow
+/// (dark) to fast (bright) along a colour map.
+struct SpeedBands {
+  std::vector<double> lo, hi;  ///< the band's slowest and fastest speed
+  std::vector<cv::Scalar> colour;
+  [[nodiscard]] int of(double v) const {
+    for (std::size_t b = 0; b < hi.size(); ++b)
+      if (v <= hi[b] + 1e-9) return static_cast<int>(b);
+    return static_cast<int>(hi.size()) - 1;
+  }
+};
+
+SpeedBands speedBands(const std::vector<double>& speeds) {
+  SpeedBands b;
+  const std::size_t n = speeds.size(), nb = std::min<std::size_t>(n, 8);
+  cv::Mat ramp(1, static_cast<int>(nb), CV_8U), colour;
+  for (std::size_t i = 0; i < nb; ++i) {
+    const std::size_t first = i * n / nb, last = (i + 1) * n / nb - 1;
+    b.lo.push_back(speeds[first]);
+    b.hi.push_back(speeds[last]);
+    ramp.at<unsigned char>(0, static_cast<int>(i)) =
+        static_cast<unsigned char>(nb > 1 ? 40 + 215 * i / (nb - 1) : 200);
+  }
+  cv::applyColorMap(ramp, colour, cv::COLORMAP_PLASMA);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const cv::Vec3b c = colour.at<cv::Vec3b>(0, static_cast<int>(i));
+    b.colour.emplace_back(c[0], c[1], c[2]);
+  }
+  return b;
+}
+
+std::string bandLabel(const SpeedBands& b, std::size_t i) {
+  return b.lo[i] == b.hi[i] ? fmt("%.2f m/s", b.lo[i])
+                            : fmt("%.2f", b.lo[i]) + " - " + fmt("%.2f m/s", b.hi[i]);
+}
+
+}  // namespace
+
+Image renderAtlasView(const Atlas& a, const ReportOptions& opt) {
+  cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
+  const AtlasRaster& r = a.raster;
+  const perception::Vec3& com = a.directions.front().plane.com();
+  // The view: the capture region and 0.5 m around the CoM, with a margin; the whole raster
+  // when nothing is captured.
+  double x0 = com.x - 0.5, x1 = com.x + 0.5, y0 = com.y - 0.5, y1 = com.y + 0.5;
+  bool any = false;
+  for (int row = 0; row < r.height; ++row)
+    for (int col = 0; col < r.width; ++col) {
+      if (std::isnan(r.max_speed[r.index(col, row)])) continue;
+      any = true;
+      const double cx = r.origin_x + col * r.resolution, cy = r.origin_y + row * r.resolution;
+      x0 = std::min(x0, cx), x1 = std::max(x1, cx + r.resolution);
+      y0 = std::min(y0, cy), y1 = std::max(y1, cy + r.resolution);
+    }
+  if (any) {
+    x0 -= 0.3, x1 += 0.3, y0 -= 0.3, y1 += 0.3;
+  } else {
+    x0 = r.origin_x, x1 = r.origin_x + r.width * r.resolution;
+    y0 = r.origin_y, y1 = r.origin_y + r.height * r.resolution;
+  }
+  std::vector<perception::Point3f> pts = viewPoints(a.perception);
+  pts.erase(std::remove_if(pts.begin(), pts.end(),
+                           [&](const perception::Point3f& p) {
+                             return p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1;
+                           }),
+            pts.end());
+  std::vector<float> zs;
+  zs.reserve(pts.size());
+  for (const auto& p : pts) zs.push_back(p.z);
+  const cv::Rect plot(80, 50, opt.width - 380, opt.height - 110);
+  const Frame f = fit(x0, x1, y0, y1, plot);
+  const auto [z_lo, z_hi] = heightRange(std::move(zs));
+  // The mapped area in grey, lighter higher.
+  const cv::Mat height = splatHeights(pts, f, plot);
+  for (int v = 0; v < plot.height; ++v)
+    for (int u = 0; u < plot.width; ++u) {
+      const float h = height.at<float>(v, u);
+      if (!std::isfinite(h)) continue;
+      const auto g = static_cast<unsigned char>(
+          120.0 + 110.0 * std::clamp((h - z_lo) / (z_hi - z_lo), 0.0, 1.0));
+      img.at<cv::Vec3b>(plot.y + v, plot.x + u) = cv::Vec3b(g, g, g);
+    }
+  axes(img, f, plot, "x [m]", "y [m]");
+  // The push directions (under the capture region), then the region: each cell with a
+  // feasible foothold, by the band of its fastest push.
+  const double reach = a.perception_options.filter.crop_radius;
+  cv::Mat layer = img.clone();
+  for (const AtlasDirection& d : a.directions) {
+    const perception::Vec3 tip = d.plane.toWorld(reach, 0.0);
+    cv::line(layer, f.px(com.x, com.y), f.px(tip.x, tip.y), kBlack, 1, cv::LINE_AA);
+  }
+  cv::Mat clipped = img.clone();
+  layer(plot).copyTo(clipped(plot));
+  img = clipped;
+  const SpeedBands bands = speedBands(a.speeds);
+  for (int row = 0; row < r.height; ++row)
+    for (int col = 0; col < r.width; ++col) {
+      const float vmax = r.max_speed[r.index(col, row)];
+      if (std::isnan(vmax)) continue;
+      const double cx = r.origin_x + col * r.resolution, cy = r.origin_y + row * r.resolution;
+      cv::Point p0 = f.px(cx, cy + r.resolution), p1 = f.px(cx + r.resolution, cy);
+      if (p1.x - p0.x < 2) p1.x = p0.x + 2;
+      if (p1.y - p0.y < 2) p1.y = p0.y + 2;
+      cv::rectangle(img, cv::Rect(p0, p1), bands.colour[static_cast<std::size_t>(bands.of(vmax))],
+                    cv::FILLED);
+    }
+  const cv::Point c = f.px(com.x, com.y);
+  cv::circle(img, c, 8, kBlack, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, c, 4, kWhite, cv::FILLED, cv::LINE_AA);
+  // Legend beside the plot: the bands, then the other marks.
+  const int lx = plot.x + plot.width + 20;
+  int ly = plot.y + 10;
+  cv::putText(img, "fastest push captured", {lx, ly}, kFont, 0.5, kBlack, 1, cv::LINE_AA);
+  for (std::size_t i = bands.hi.size(); i-- > 0;) {
+    ly += 24;
+    cv::rectangle(img, {lx, ly - 12}, {lx + 24, ly + 4}, bands.colour[i], cv::FILLED);
+    cv::putText(img, bandLabel(bands, i), {lx + 32, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  }
+  ly += 34;
+  cv::line(img, {lx, ly - 4}, {lx + 24, ly - 4}, kBlack, 1, cv::LINE_AA);
+  cv::putText(img, "push direction", {lx + 32, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  ly += 24;
+  cv::circle(img, {lx + 12, ly - 4}, 6, kBlack, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, {lx + 12, ly - 4}, 3, kWhite, cv::FILLED, cv::LINE_AA);
+  cv::putText(img, "CoM", {lx + 32, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  ly += 24;
+  cv::putText(img, "grey: mapped, lighter higher", {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  ly += 20;
+  cv::putText(img, fmt("(%.2f", z_lo) + fmt(" to %.2f m)", z_hi), {lx, ly}, kFont, 0.45, kBlack,
+              1, cv::LINE_AA);
+  cv::putText(img,
+              "capture atlas, top view | " + std::to_string(a.directions.size()) +
+                  " directions x " + std::to_string(a.speeds.size()) + " speeds | " +
+                  std::to_string(a.feasibleCount()) + " feasible footholds",
+              {plot.x, 30}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
+  Image out;
+  out.width = opt.width, out.height = opt.height, out.px_per_m = f.k, out.u0 = f.u0, out.v0 = f.v0;
+  out.png = encode(img);
+  return out;
+}
+
+Image renderPolarView(const Atlas& a, const ReportOptions& opt) {
+  cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
+  const double vmax = *std::max_element(a.speeds.begin(), a.speeds.end());
+  const int side = std::min(opt.width - 360, opt.height - 110);
+  const cv::Rect plot(80, 50, side, side);
+  const Frame f = fit(-1.1 * vmax, 1.1 * vmax, -1.1 * vmax, 1.1 * vmax, plot);
+  // Speed rings with labels, and the +x / +y axes.
+  const double step = tickStep(f.k, 50.0);
+  const cv::Point o = f.px(0.0, 0.0);
+  for (double v = step; v <= 1.1 * vmax; v += step) {
+    cv::circle(img, o, static_cast<int>(std::lround(v * f.k)), kLightGrey, 1, cv::LINE_AA);
+    cv::putText(img, fmt(step < 0.1 ? "%.2f" : "%.1f", v), f.px(v * 0.7071, v * 0.7071), kFont,
+                0.4, kGrey, 1, cv::LINE_AA);
+  }
+  cv::line(img, f.px(-1.1 * vmax, 0), f.px(1.1 * vmax, 0), kGrey, 1, cv::LINE_AA);
+  cv::line(img, f.px(0, -1.1 * vmax), f.px(0, 1.1 * vmax), kGrey, 1, cv::LINE_AA);
+  cv::putText(img, "+x", f.px(1.1 * vmax, 0) + cv::Point(6, 5), kFont, 0.5, kBlack, 1, cv::LINE_AA);
+  cv::putText(img, "+y", f.px(0, 1.1 * vmax) + cv::Point(-8, -8), kFont, 0.5, kBlack, 1,
+              cv::LINE_AA);
+  // Per direction: each speed as a dot (red: some feasible foothold), and a bar over each run
+  // of consecutive captured speeds.
+  const std::size_t ns = a.speeds.size();
+  for (std::size_t i = 0; i < a.directions.size(); ++i) {
+    const double dx = a.directions[i].plane.dx(), dy = a.directions[i].plane.dy();
+    for (std::size_t j = 0; j < ns; ++j) {
+      if (a.push(i, j).feasible == 0) continue;
+      std::size_t k = j;
+      while (k + 1 < ns && a.push(i, k + 1).feasible > 0) ++k;
+      const double v0 = a.speeds[j], v1 = a.speeds[k];
+      cv::line(img, f.px(v0 * dx, v0 * dy), f.px(v1 * dx, v1 * dy), kRed, 3, cv::LINE_AA);
+      j = k;
+    }
+    for (std::size_t j = 0; j < ns; ++j) {
+      const bool ok = a.push(i, j).feasible > 0;
+      const double v = a.speeds[j];
+      cv::circle(img, f.px(v * dx, v * dy), ok ? 4 : 2, ok ? kRed : kBlue, cv::FILLED,
+                 cv::LINE_AA);
+    }
+  }
+  cv::circle(img, o, 4, kBlack, cv::FILLED, cv::LINE_AA);
+  const int lx = plot.x + plot.width + 30;
+  int ly = plot.y + 20;
+  cv::circle(img, {lx + 10, ly - 4}, 4, kRed, cv::FILLED, cv::LINE_AA);
+  cv::putText(img, "a feasible foothold exists", {lx + 24, ly}, kFont, 0.45, kBlack, 1,
+              cv::LINE_AA);
+  ly += 24;
+  cv::circle(img, {lx + 10, ly - 4}, 2, kBlue, cv::FILLED, cv::LINE_AA);
+  cv::putText(img, "none (the push is not captured)", {lx + 24, ly}, kFont, 0.45, kBlack, 1,
+              cv::LINE_AA);
+  ly += 24;
+  cv::line(img, {lx, ly - 4}, {lx + 20, ly - 4}, kRed, 3, cv::LINE_AA);
+  cv::putText(img, "captured speeds", {lx + 24, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  ly += 30;
+  cv::putText(img, "radius: push speed [m/s]", {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  ly += 20;
+  cv::putText(img, "angle: push direction", {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+  const perception::Vec3& com = a.directions.front().plane.com();
+  cv::putText(img,
+              "pushes captured, by direction and speed | CoM (" + fmt("%.2f", com.x) + ", " +
+                  fmt("%.2f", com.y) + ", " + fmt("%.2f", com.z) + ") | vz " +
+                  fmt("%.2f m/s", a.vz),
               {plot.x, 30}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
   Image out;
   out.width = opt.width, out.height = opt.height, out.px_per_m = f.k, out.u0 = f.u0, out.v0 = f.v0;

@@ -6,9 +6,14 @@
 // - the top view: the mapped area coloured by height, the push line and the footholds.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "pipeline/run.h"
 
 namespace footholds::pipeline {
+
+class Atlas;
 
 /// Colours (B, G, R) of the footholds in both images, exact in the PNG.
 inline constexpr unsigned char kFeasibleBgr[3] = {0, 0, 255};
@@ -23,5 +28,18 @@ Image renderSideView(const RunResult& r, const ReportOptions& opt);
 
 /// The top view: u = u0 + k x, v = v0 - k y (world coordinates).
 Image renderTopView(const RunResult& r, const ReportOptions& opt);
+
+/// atlas.png: the top view of an atlas: the mapped area in grey by height, every raster cell
+/// with a feasible foothold coloured by its speed band (the fastest push it captures), the
+/// push directions and the CoM. u = u0 + k x, v = v0 - k y (world coordinates).
+Image renderAtlasView(const Atlas& atlas, const ReportOptions& opt);
+
+/// polar.png: per push direction, the speeds of the atlas that have at least one feasible
+/// foothold (radius = speed). u = u0 + k v cos(angle), v = v0 - k v sin(angle).
+Image renderPolarView(const Atlas& atlas, const ReportOptions& opt);
+
+/// A 16-bit greyscale PNG (libpng), `cells` row by row from the top.
+std::vector<unsigned char> encodeGray16(int width, int height,
+                                        const std::vector<std::uint16_t>& cells);
 
 }  // namespace footholds::pipeline

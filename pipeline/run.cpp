@@ -29,11 +29,15 @@ std::string show(double v) {
   return b;
 }
 
-/// A CoM inside or under the ground is a bad --com: the recorded surface lies just above it
-/// in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below
-/// (within 0.15 m horizontally, down to crop_depth).
-/// A CoM inside or under the ground is a bad --com (an occupancy map given as input; clouds
-/// are checked by perception::filterCloud in its first pass).
+nlohmann::json imageJson(const Image& im, const char* file, const char* frame) {
+  nlohmann::json j = {{"file", file},   {"width", im.width},       {"height", im.height},
+                      {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
+  if (!im.title.empty()) j["title"] = im.title;
+  return j;
+}
+
+}  // namespace
+
 void checkComAboveMap(const perception::PerceptionResult& p, const perception::PushPlane& plane,
                       double depth) {
   if (p.world || !p.map) return;
@@ -48,15 +52,14 @@ void checkComAboveMap(const perception::PerceptionResult& p, const perception::P
   if (above > -1e300 && !below) perception::throwComBelow(above, c.z);
 }
 
-/// A sensor origin below the ground under it (or below all the ground seen) is most likely
-/// a wrong --sensor-origin or frame.
 std::optional<std::string> sensorBelowTerrain(const perception::PerceptionResult& p,
+                                              const terrain2d::HeightProfile& profile,
                                               const perception::PushPlane& plane) {
   if (!p.sensor_origin) return std::nullopt;
   const perception::Vec3& o = *p.sensor_origin;
   const double so = plane.s(o.x, o.y);
   double lowest = 1e300, under = -1e300;
-  for (const auto& run : p.profile.runs)
+  for (const auto& run : profile.runs)
     for (const capture::Point2& q : run) {
       lowest = std::min(lowest, q.z);
       if (std::fabs(q.x - so) <= 0.1 && std::fabs(plane.lateral(o.x, o.y)) <= 0.5)
@@ -69,15 +72,6 @@ std::optional<std::string> sensorBelowTerrain(const perception::PerceptionResult
          (under > -1e300 ? "under it" : "seen") + " (z = " + show(ground) +
          " m): check --sensor-origin and the cloud's frame";
 }
-
-nlohmann::json imageJson(const Image& im, const char* file, const char* frame) {
-  nlohmann::json j = {{"file", file},   {"width", im.width},       {"height", im.height},
-                      {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
-  if (!im.title.empty()) j["title"] = im.title;
-  return j;
-}
-
-}  // namespace
 
 int RunResult::feasibleCount() const {
   int n = 0;
@@ -93,20 +87,25 @@ double RunResult::totalMs() const {
 
 RunResult runPipeline(const RunRequest& req) {
   req.config.validate();
+  (void)perception::PushPlane::make(req.com, req.vel, req.direction);  // before loading
+  const auto t0 = Clock::now();
+  const perception::LoadedInput in =
+      perception::loadInput(req.cloud, req.bag ? &*req.bag : nullptr);
+  return runPipeline(in, msSince(t0), req);
+}
+
+RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const RunRequest& req) {
+  req.config.validate();
   RunResult r;
   r.plane = perception::PushPlane::make(req.com, req.vel, req.direction);
   r.perception_options = req.config.perception;
-  auto t0 = Clock::now();
-  const perception::LoadedInput in =
-      perception::loadInput(req.cloud, req.bag ? &*req.bag : nullptr);
-  const double load_ms = msSince(t0);
   r.perception =
       perception::runPerception(in, load_ms, r.plane, req.sensor_origin, req.config.perception);
   checkComAboveMap(r.perception, r.plane, req.config.perception.filter.crop_depth);
   r.warnings = r.perception.warnings;
-  if (auto w = sensorBelowTerrain(r.perception, r.plane)) r.warnings.push_back(*w);
+  if (auto w = sensorBelowTerrain(r.perception, r.perception.profile, r.plane)) r.warnings.push_back(*w);
 
-  t0 = Clock::now();
+  auto t0 = Clock::now();
   terrain2d::SimplifyOptions so;
   so.tolerance = req.config.terrain_tolerance;
   r.problem.terrain = terrain2d::simplifyProfile(r.perception.profile, so, &r.simplify,

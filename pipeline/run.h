@@ -51,9 +51,27 @@ struct RunResult {
   [[nodiscard]] double totalMs() const;
 };
 
+/// A CoM inside or under the ground is a bad --com: the recorded surface lies just above it in
+/// its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below (within
+/// 0.15 m horizontally, down to `depth`). Checks an occupancy-map input (clouds are checked
+/// by perception::filterCloud in its first pass). @throws Error (usage).
+void checkComAboveMap(const perception::PerceptionResult& p, const perception::PushPlane& plane,
+                      double depth);
+
+/// A sensor origin below the ground under it (or below all the ground of `profile`) is most
+/// likely a wrong --sensor-origin or frame: the warning, if so.
+std::optional<std::string> sensorBelowTerrain(const perception::PerceptionResult& p,
+                                              const terrain2d::HeightProfile& profile,
+                                              const perception::PushPlane& plane);
+
 /// Runs everything in memory; nothing is written. @throws Error: input (cloud problems),
 /// usage (invalid flags or config, CoM below the terrain).
 RunResult runPipeline(const RunRequest& request);
+
+/// The same on an input already loaded (request.cloud and request.bag are not read again;
+/// `load_ms`: how long loading took, for the timings).
+RunResult runPipeline(const perception::LoadedInput& input, double load_ms,
+                      const RunRequest& request);
 
 /// The footholds.map/1 document.
 std::string footholdsMapJson(const RunRequest& request, const RunResult& result);

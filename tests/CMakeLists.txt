@@ -58,6 +58,11 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(pipeline_tests DISCOVERY_TIMEOUT 60)
 
+  # The capture atlas on synthetic height fields: closed forms, symmetries, equality with runs.
+  add_executable(atlas_tests pipeline/atlas_test.cpp)
+  target_link_libraries(atlas_tests PRIVATE footholds::pipeline GTest::gtest_main)
+  gtest_discover_tests(atlas_tests DISCOVERY_TIMEOUT 60)
+
   # Perception, terrain and capture together on synthetic frames with exact profiles.
   add_executable(terrain_accuracy_tests pipeline/terrain_accuracy_test.cpp)
   target_link_libraries(terrain_accuracy_tests PRIVATE footholds::pipeline footholds_scenes
@@ -84,6 +89,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
 
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp tools/bad_input_test.cpp
+                           tools/atlas_cli_test.cpp
                            tools/frames_test.cpp)
   target_link_libraries(run_tests PRIVATE footholds::perception GTest::gtest_main
                                           nlohmann_json::nlohmann_json ${OpenCV_LIBS})

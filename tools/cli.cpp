@@ -33,8 +33,8 @@ extern "C" int footholds_cloud_main(const footholds::tools::CloudCommand& comman
 namespace footholds::tools {
 namespace {
 
-/// The flags of the cloud commands (their meaning: tools/cloud.h, docs/INTERFACES.md).
-void addCloudFlags(CLI::App* app, CloudArgs& a) {
+/// The input flags of the cloud commands (their meaning: tools/cloud.h, docs/INTERFACES.md).
+void addInputFlags(CLI::App* app, CloudArgs& a) {
   app->add_option("cloud", a.cloud,
                   "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot) or ROS 1 bag (.bag, with "
                   "--topic)")
@@ -42,12 +42,9 @@ void addCloudFlags(CLI::App* app, CloudArgs& a) {
   app->add_option("--com", a.com, "CoM position in the world frame [m]")
       ->type_name("X,Y,Z")
       ->required();
-  app->add_option("--vel", a.vel, "CoM velocity [m/s]")->type_name("VX,VY,VZ")->required();
   app->add_option("--sensor-origin", a.sensor_origin,
                   "Sensor position: enables ray casting (free space)")
       ->type_name("X,Y,Z");
-  app->add_option("--direction", a.direction, "Push direction (default: the horizontal velocity)")
-      ->type_name("DX,DY");
   app->add_option("--pose", a.pose,
                   "The pose of the cloud's frame in the z-up world (world = R p + t); the "
                   "sensor is at X,Y,Z unless --sensor-origin")
@@ -65,6 +62,14 @@ void addCloudFlags(CLI::App* app, CloudArgs& a) {
   app->add_option("--time", a.time,
                   "The bag message nearest to this time [s since the bag's start]");
   app->add_flag("--quiet,-q", a.quiet, "No summary line on stderr");
+}
+
+/// The flags of slice and run: the input's, and the push (--vel, --direction).
+void addCloudFlags(CLI::App* app, CloudArgs& a) {
+  addInputFlags(app, a);
+  app->add_option("--vel", a.vel, "CoM velocity [m/s]")->type_name("VX,VY,VZ")->required();
+  app->add_option("--direction", a.direction, "Push direction (default: the horizontal velocity)")
+      ->type_name("DX,DY");
 }
 
 /// The directory of the running binary (for the cloud module beside it).
@@ -231,6 +236,37 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");
 
+  CloudCommand atc;
+  atc.kind = CloudCommand::Kind::kAtlas;
+  CloudArgs& at = atc.cloud;
+  AtlasArgs& aa = atc.atlas;
+  CLI::App* atlas = app.add_subcommand(
+      "atlas",
+      "The capture atlas: footholds for every push direction and speed at once (JSON, raster "
+      "layers, PLY, images)");
+  addInputFlags(atlas, at);
+  atlas->add_option("--speeds", aa.speeds, "Push speeds [m/s]: MIN:MAX:STEP, or one speed")
+      ->type_name("MIN:MAX:STEP")
+      ->required();
+  CLI::Option* ndirs = atlas->add_option(
+      "--directions", aa.directions,
+      "N push directions evenly spaced from +x counter-clockwise (default 36)");
+  CLI::Option* dlist =
+      atlas->add_option("--direction-list", aa.direction_list, "The push directions, listed")
+          ->type_name("DX,DY;DX,DY;...");
+  ndirs->excludes(dlist);
+  atlas->add_option("--vz", aa.vz, "The CoM's vertical velocity, for every push [m/s] (default 0)");
+  atlas->add_option("--raster-resolution", aa.raster_resolution,
+                    "Cell edge of the raster layers [m] (atlas.raster_resolution, default 0.02)");
+  atlas->add_option("--out", at.out,
+                    "Output directory: atlas.json, raster.json + raster_*.png, atlas.ply, "
+                    "atlas.png, polar.png")
+      ->required();
+  atlas->add_flag("--verbose,-v", atc.verbose, "Also print each stage's details");
+  bool atlas_no_images = false;
+  atlas->add_flag("--no-images", atlas_no_images,
+                  "No atlas.png / polar.png (report.images: false); the raster is written");
+
   bool defaults = false;
   std::string check;
   CLI::App* config =
@@ -285,6 +321,10 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       return runCloudCommand(ruc, err);
     }
     if (batch->parsed()) return runCloudCommand(bac, err);
+    if (atlas->parsed()) {
+      at.no_images = atlas_no_images;
+      return runCloudCommand(atc, err);
+    }
     if (config->parsed()) {
       if (defaults) {
         out << pipeline::defaultConfigYaml();

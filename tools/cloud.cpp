@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "perception/perception.h"
+#include "pipeline/atlas.h"
 #include "pipeline/batch.h"
 #include "pipeline/files.h"
 #include "pipeline/profile_io.h"
@@ -170,6 +171,72 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
   return 0;
 }
 
+/// The shared warnings in full; of the directions' warnings the first, and how many more.
+void printAtlasWarnings(const pipeline::Atlas& a, std::ostream& err) {
+  const std::size_t shared = a.perception.warnings.size();
+  for (std::size_t i = 0; i < a.warnings.size() && i <= shared; ++i)
+    err << "footholds: warning: " << oneLine(a.warnings[i]) << "\n";
+  if (a.warnings.size() > shared + 1)
+    err << "footholds: warning: ... and " << a.warnings.size() - shared - 1
+        << " more warning(s) of other directions: atlas.json \"warnings\"\n";
+}
+
+int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, std::ostream& err) {
+  pipeline::AtlasRequest req;
+  req.cloud = args.cloud;
+  req.com = parseVec3(args.com, "--com");
+  req.directions = at.direction_list.empty() ? pipeline::evenDirections(at.directions)
+                                             : pipeline::parseDirectionList(at.direction_list);
+  req.speeds = pipeline::parseSpeeds(at.speeds);
+  req.vz = at.vz;
+  req.sensor_origin = args.origin();
+  req.bag = args.bag();
+  req.config = args.loadConfig();
+  if (at.raster_resolution) {
+    req.config.atlas.raster_resolution = *at.raster_resolution;
+    if (!std::isfinite(*at.raster_resolution) || *at.raster_resolution < 0.001 ||
+        *at.raster_resolution > 1.0)
+      throw Error(ErrorKind::kUsage, "--raster-resolution must be in [0.001, 1] m");
+  }
+  const pipeline::Atlas a = pipeline::buildAtlas(req);
+  pipeline::writeAtlasOutputs(args.out, req, a);
+  if (!args.save_octomap.empty()) a.perception.map->saveBinary(args.save_octomap);
+  printAtlasWarnings(a, err);
+  std::size_t captured = 0;
+  for (const pipeline::AtlasPush& p : a.pushes) captured += p.feasible > 0 ? 1 : 0;
+  if (verbose && !args.quiet) {
+    const perception::PerceptionResult& p = a.perception;
+    const auto& c = p.counts;
+    double slice = 0.0;
+    for (const pipeline::AtlasDirection& d : a.directions) slice += d.slice.slice_ms;
+    err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
+        << p.points << " points\n";
+    err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source
+        << "\n";
+    if (p.filtered)
+      err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
+          << ", flying pixels " << c.flying_pixels << ", in the corridors " << c.cropped
+          << ", voxel grid " << c.voxelized << ", outlier removal " << c.inliers << "\n";
+    err << "footholds:   octomap  " << fmtMs(p.timings.octomap_ms) << ": " << p.map_leaves
+        << " leaves\n";
+    err << "footholds:   slice    " << fmtMs(slice) << ": " << a.directions.size()
+        << " push planes\n";
+    err << "footholds:   simplify " << fmtMs(a.simplify_ms) << "\n";
+    err << "footholds:   capture  " << fmtMs(a.capture_ms) << ": " << a.pushes.size()
+        << " pushes\n";
+    err << "footholds:   raster   " << fmtMs(a.raster_ms) << ": " << a.raster.width << " x "
+        << a.raster.height << " cells of " << a.raster.resolution << " m\n";
+    err << "footholds:   report   " << fmtMs(a.report_ms) << "\n";
+  }
+  if (!args.quiet) {
+    err << "footholds: atlas: " << a.perception.points << " points, " << a.directions.size()
+        << " directions x " << a.speeds.size() << " speeds, " << captured << " of "
+        << a.pushes.size() << " pushes captured, " << a.feasibleCount() << " feasible footholds, "
+        << fmtMs(a.totalMs()) << " -> " << args.out << "/atlas.json\n";
+  }
+  return 0;
+}
+
 int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
   pipeline::BatchOptions opt;
@@ -206,6 +273,9 @@ __attribute__((visibility("default"))) int footholds_cloud_main(
       return footholds::tools::runRun(command.cloud, command.verbose, err);
     case CloudCommand::Kind::kBatch:
       return footholds::tools::runBatchCommand(command.batch, err);
+    case CloudCommand::Kind::kAtlas:
+      return footholds::tools::runAtlasCommand(command.cloud, command.atlas, command.verbose,
+                                               err);
   }
   return static_cast<int>(footholds::ErrorKind::kInternal);
 }

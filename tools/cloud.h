@@ -1,4 +1,4 @@
-// The commands that read recorded clouds (slice, run, batch). They live in a module of their
+// The commands that read recorded clouds (slice, run, batch, atlas). They live in a module of their
 // own, footholds-cloud.so, that the footholds binary loads only for them: the other commands
 // (capture, terrain, config, --version, --help) then start without loading PCL, OctoMap or
 // OpenCV (docs/ARCHITECTURE.md, "Start-up").
@@ -40,12 +40,22 @@ struct BatchArgs {
   bool resume = false, quiet = false, no_images = false;
 };
 
+/// The atlas's own flags (its input flags are in CloudArgs; --vel and --direction unused).
+struct AtlasArgs {
+  std::string speeds;          ///< --speeds MIN:MAX:STEP
+  int directions = 36;         ///< --directions N
+  std::string direction_list;  ///< --direction-list DX,DY;...
+  double vz = 0.0;             ///< --vz
+  std::optional<double> raster_resolution;  ///< --raster-resolution (atlas.raster_resolution)
+};
+
 /// One cloud command, as the command line parsed it.
 struct CloudCommand {
-  enum class Kind { kSlice, kRun, kBatch } kind = Kind::kRun;
-  CloudArgs cloud;       ///< slice, run
-  bool verbose = false;  ///< run --verbose
+  enum class Kind { kSlice, kRun, kBatch, kAtlas } kind = Kind::kRun;
+  CloudArgs cloud;       ///< slice, run, atlas
+  bool verbose = false;  ///< run --verbose, atlas --verbose
   BatchArgs batch;       ///< batch
+  AtlasArgs atlas;       ///< atlas
 };
 
 /// The module's entry point (extern "C", looked up by name): runs the command, returns the

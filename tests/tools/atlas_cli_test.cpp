@@ -1,0 +1,185 @@
+// `footholds atlas` through the binary, on the bundled real stairs: atlas.json against
+// `footholds run` for the same velocity, the raster layers (16-bit PNG) and the PLY point set
+// against the pushes' candidates, the images, and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+#include <vector>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <utility>
+
+#include "perception/point_cloud.h"
+#include "test_support.h"
+
+namespace {
+
+using footholds::testing::absentOrEmpty;
+using footholds::testing::exists;
+using footholds::testing::makeTempDir;
+using footholds::testing::removeTree;
+using footholds::testing::runFootholds;
+using footholds::testing::slurp;
+using nlohmann::json;
+
+const std::string kStairs = std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd";
+const std::string kPose = " --com 1.6,0.85,1.5 --sensor-origin -0.029,-0.006,0.988";
+
+class AtlasCli : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = makeTempDir("footholds_atlas_"); }
+  void TearDown() override { removeTree(dir_); }
+  footholds::testing::CliRun cli(const std::string& args) { return runFootholds(args, dir_); }
+  std::string dir_;
+};
+
+TEST_F(AtlasCli, RealStairsEveryOutputAgrees) {
+  const std::string out = dir_ + "/atlas";
+  const auto r = cli("atlas " + kStairs + kPose + " --directions 12 --speeds 0.6:1.8:0.4 --out " +
+                     out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.rfind("footholds: atlas: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one summary line: " << r.err;
+  const json a = json::parse(slurp(out + "/atlas.json"));
+  EXPECT_EQ(a["schema"], "footholds.atlas/1");
+  ASSERT_EQ(a["speeds"].size(), 4u);
+  ASSERT_EQ(a["directions"].size(), 12u);
+  ASSERT_EQ(a["pushes"].size(), 48u);
+  EXPECT_EQ(a["directions"][3]["direction"], json::array({0.0, 1.0}));  // a quarter turn, exact
+
+  // Direction 0 and 3 at 1.0 m/s are the runs of those velocities, candidate for candidate.
+  for (const auto& [index, vel] : {std::make_pair(0, std::string("1.0,0,0")),
+                                   std::make_pair(3, std::string("0,1.0,0"))}) {
+    const std::string run_out = dir_ + "/run" + std::to_string(index);
+    const auto rr = cli("run " + kStairs + kPose + " --vel " + vel + " --no-images -q --out " +
+                        run_out);
+    ASSERT_EQ(rr.code, 0) << rr.err;
+    const json m = json::parse(slurp(run_out + "/footholds.json"));
+    const json& push = a["pushes"][static_cast<std::size_t>(index * 4 + 1)];
+    ASSERT_EQ(push["speed"], 1.0);
+    ASSERT_EQ(push["direction_index"], index);
+    EXPECT_EQ(m["terrain"], a["directions"][static_cast<std::size_t>(index)]["terrain"]);
+    EXPECT_EQ(m["capture"]["candidates"], push["candidates"]) << "direction " << index;
+    EXPECT_EQ(m["capture"]["straight_path"], push["straight_path"]);
+  }
+
+  // The raster layers against the pushes' feasible footholds.
+  const json h = json::parse(slurp(out + "/raster.json"));
+  EXPECT_EQ(h["schema"], "footholds.raster/1");
+  const int w = h["width"], ht = h["height"];
+  const double res = h["resolution"], ox = h["origin"][0], oy = h["origin"][1];
+  EXPECT_EQ(res, 0.02);
+  EXPECT_EQ(w, ht);
+  EXPECT_NEAR(ox + 0.5 * w * res, 1.6, 1e-9);  // the CoM at the centre of the middle cell
+  auto layer = [&](const char* name) {
+    const cv::Mat m = cv::imread(out + "/" + std::string(h["layers"][name]["file"]),
+                                 cv::IMREAD_UNCHANGED);
+    EXPECT_EQ(m.type(), CV_16UC1) << name;
+    EXPECT_EQ(m.cols, w);
+    EXPECT_EQ(m.rows, ht);
+    return m;
+  };
+  const cv::Mat vmax = layer("max_speed"), vmin = layer("min_speed"), ndir = layer("directions");
+  const double smax = h["layers"]["max_speed"]["scale"], omax = h["layers"]["max_speed"]["offset"];
+  std::map<std::pair<int, int>, std::pair<double, double>> speeds;  // (col, image row)
+  std::map<std::pair<int, int>, std::set<int>> dirs;
+  int feasible = 0;
+  for (const json& p : a["pushes"])
+    for (const json& c : p["candidates"]) {
+      if (!c["feasible"].get<bool>()) continue;
+      ++feasible;
+      const int col = static_cast<int>(std::floor((c["world"][0].get<double>() - ox) / res));
+      const int row = static_cast<int>(std::floor((c["world"][1].get<double>() - oy) / res));
+      const std::pair<int, int> key{col, ht - 1 - row};
+      const double v = p["speed"];
+      auto it = speeds.emplace(key, std::make_pair(v, v)).first;
+      it->second.first = std::min(it->second.first, v);
+      it->second.second = std::max(it->second.second, v);
+      dirs[key].insert(p["direction_index"].get<int>());
+    }
+  ASSERT_GT(feasible, 50);
+  int cells = 0;
+  for (int v = 0; v < ht; ++v)
+    for (int u = 0; u < w; ++u) {
+      const auto it = speeds.find({u, v});
+      const unsigned px = vmax.at<unsigned short>(v, u);
+      ASSERT_EQ(px != 0, it != speeds.end()) << u << ", " << v;
+      if (it == speeds.end()) continue;
+      ++cells;
+      EXPECT_NEAR(omax + smax * px, it->second.second, 0.5 * smax);
+      EXPECT_NEAR(omax + smax * vmin.at<unsigned short>(v, u), it->second.first, 0.5 * smax);
+      EXPECT_EQ(ndir.at<unsigned short>(v, u), dirs[std::make_pair(u, v)].size());
+    }
+  EXPECT_GT(cells, 30);
+
+  // The PLY point set: every feasible foothold, read by the project's own loader.
+  const footholds::perception::LoadedInput ply = footholds::perception::loadInput(out + "/atlas.ply");
+  EXPECT_EQ(ply.points, static_cast<std::size_t>(feasible));
+  EXPECT_EQ(a["point_set"]["points"], feasible);
+
+  // The images, at the report size, with what they show.
+  for (const char* img : {"atlas.png", "polar.png"}) {
+    const cv::Mat m = cv::imread(out + "/" + img, cv::IMREAD_COLOR);
+    ASSERT_FALSE(m.empty()) << img;
+    EXPECT_EQ(m.cols, 1280);
+    EXPECT_EQ(m.rows, 720);
+  }
+  const cv::Mat polar = cv::imread(out + "/polar.png", cv::IMREAD_COLOR);
+  int red = 0;
+  for (int v = 0; v < polar.rows; ++v)
+    for (int u = 0; u < polar.cols; ++u)
+      red += polar.at<cv::Vec3b>(v, u) == cv::Vec3b(0, 0, 255) ? 1 : 0;
+  EXPECT_GT(red, 100);
+  EXPECT_EQ(a["report"]["images"], true);
+}
+
+TEST_F(AtlasCli, NoImagesAndADirectionList) {
+  const std::string out = dir_ + "/atlas";
+  const auto r = cli("atlas " + kStairs + kPose +
+                     " --direction-list '1,0;0,-2' --speeds 1.1 --no-images --raster-resolution "
+                     "0.05 --vz 0.1 -q --out " +
+                     out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_FALSE(exists(out + "/atlas.png"));
+  EXPECT_FALSE(exists(out + "/polar.png"));
+  const json a = json::parse(slurp(out + "/atlas.json"));
+  EXPECT_EQ(a["directions"][1]["direction"], json::array({0.0, -1.0}));
+  EXPECT_EQ(a["pushes"][0]["state"]["vz"], 0.1);
+  EXPECT_EQ(json::parse(slurp(out + "/raster.json"))["resolution"], 0.05);
+  EXPECT_EQ(a["report"]["images"], false);
+}
+
+TEST_F(AtlasCli, BadInputIsOneLineAndNoOutput) {
+  const std::string out = dir_ + "/atlas";
+  struct Case {
+    std::string args;
+    int code;
+    std::string fragment;
+  };
+  for (const Case& c : std::vector<Case>{
+           {kStairs + kPose + " --speeds 0:1:0.5", 2, "--speeds"},
+           {kStairs + kPose + " --speeds 1:0.5:0.1", 2, "MAX must be at least MIN"},
+           {kStairs + kPose + " --speeds fast", 2, "MIN:MAX:STEP"},
+           {kStairs + kPose + " --speeds 1 --directions 0", 2, "--directions"},
+           {kStairs + kPose + " --speeds 1 --direction-list '1,0;2,0'", 2, "repeats"},
+           {kStairs + kPose + " --speeds 1 --direction-list '0,0'", 2, "is zero"},
+           {kStairs + kPose + " --speeds 1 --directions 4 --direction-list '1,0'", 2, "excludes"},
+           {kStairs + kPose + " --speeds 1 --raster-resolution 0", 2, "--raster-resolution"},
+           {kStairs + " --com 1.6,0.85,nan --speeds 1", 2, "--com"},
+           {kStairs + kPose, 2, "--speeds"},
+           {dir_ + "/missing.pcd" + kPose + " --speeds 1", 3, "missing.pcd"},
+       }) {
+    const auto r = cli("atlas " + c.args + " --out " + out);
+    EXPECT_EQ(r.code, c.code) << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find(c.fragment), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("footholds: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+    EXPECT_TRUE(absentOrEmpty(out)) << c.args;
+  }
+}
+
+}  // namespace
