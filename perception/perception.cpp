@@ -43,7 +43,7 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
 MultiPerception runPerception(const LoadedInput& in, double load_ms,
                               const std::vector<PushPlane>& planes,
                               const std::optional<Vec3>& sensor_origin,
-                              const PerceptionOptions& options) {
+                              const PerceptionOptions& options, bool carve_free_space) {
   options.validate();
   if (planes.empty()) throw Error(ErrorKind::kUsage, "runPerception: no push plane");
   for (const PushPlane& p : planes)
@@ -89,8 +89,9 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     while (widths.back() < options.slice.max_half_width)
       widths.push_back(std::min(2.0 * widths.back(), options.slice.max_half_width));
     CropRegion region{planes, {}};
+    const std::vector<std::vector<std::size_t>> all = countStripPoints(*r.world, planes, f, widths);
     for (std::size_t i = 0; i < planes.size(); ++i) {
-      const std::vector<std::size_t> counts = countStripPoints(*r.world, planes[i], f, widths);
+      const std::vector<std::size_t>& counts = all[i];
       std::size_t pick = 0;
       while (counts[pick] < static_cast<std::size_t>(options.slice.min_points) &&
              pick + 1 < widths.size())
@@ -124,7 +125,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     t0 = std::chrono::steady_clock::now();
     const RayClip clip{&planes.front(), &options.filter, &slices.front(), &region};
     r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
-                              options.filter.crop ? &clip : nullptr);
+                              options.filter.crop ? &clip : nullptr, carve_free_space);
     r.timings.octomap_ms = msSince(t0);
   } else {
     r.map = in.map;

@@ -78,10 +78,11 @@ struct MultiPerception {
 };
 
 /// @throws Error as runPerception; (usage) for no plane, or planes through different CoMs.
-/// One plane gives exactly runPerception's result.
+/// One plane gives exactly runPerception's result. With `carve_free_space` false no ray is
+/// cast (buildOccupancyMap): the profiles are the same, the map has no free space.
 MultiPerception runPerception(const LoadedInput& input, double load_ms,
                               const std::vector<PushPlane>& planes,
                               const std::optional<Vec3>& sensor_origin,
-                              const PerceptionOptions& options);
+                              const PerceptionOptions& options, bool carve_free_space = true);
 
 }  // namespace footholds::perception

@@ -105,6 +105,49 @@ struct CorridorTest {
   }
 };
 
+/// The push planes through one CoM by angle: which of them a point may lie near (within w
+/// of the plane's line), without testing them all. Planes are candidates when their angle is
+/// within asin(w / r) of the point's bearing or of its opposite (r: its distance from the CoM).
+class PlaneFan {
+ public:
+  explicit PlaneFan(const std::vector<PushPlane>& planes) : com_(planes.front().com()) {
+    for (std::size_t i = 0; i < planes.size(); ++i)
+      by_angle_.emplace_back(std::atan2(planes[i].dy(), planes[i].dx()), i);
+    std::sort(by_angle_.begin(), by_angle_.end());
+  }
+
+  /// Calls fn(i) once for each plane i whose line may pass within w of world (x, y).
+  template <class F>
+  void candidates(double x, double y, double w, F&& fn) const {
+    const double rx = x - com_.x, ry = y - com_.y, r = std::hypot(rx, ry);
+    if (r <= 2.0 * w || by_angle_.size() < 8) {
+      for (const auto& p : by_angle_) fn(p.second);
+      return;
+    }
+    const double a = std::asin(w / r) + 1e-9, t = std::atan2(ry, rx);
+    window(t, a, fn);
+    window(t > 0.0 ? t - kPi : t + kPi, a, fn);  // behind the CoM
+  }
+
+ private:
+  static constexpr double kPi = 3.14159265358979323846;
+  template <class F>
+  void window(double centre, double a, F& fn) const {
+    // [centre - a, centre + a], wrapped into [-pi, pi] as one or two intervals (a < pi / 6).
+    visit(centre - a, centre + a, fn);
+    if (centre - a < -kPi) visit(centre - a + 2.0 * kPi, kPi, fn);
+    if (centre + a > kPi) visit(-kPi, centre + a - 2.0 * kPi, fn);
+  }
+  template <class F>
+  void visit(double lo, double hi, F& fn) const {
+    auto it = std::lower_bound(by_angle_.begin(), by_angle_.end(),
+                               std::make_pair(std::max(lo, -kPi), std::size_t{0}));
+    for (; it != by_angle_.end() && it->first <= std::min(hi, kPi); ++it) fn(it->second);
+  }
+  Vec3 com_;
+  std::vector<std::pair<double, std::size_t>> by_angle_;
+};
+
 }  // namespace
 
 void throwComBelow(double surface_z, double com_z) {
@@ -119,15 +162,31 @@ void throwComBelow(double surface_z, double com_z) {
 std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPlane& plane,
                                           const FilterOptions& f,
                                           const std::vector<double>& half_widths) {
+  return countStripPoints(cloud, std::vector<PushPlane>{plane}, f, half_widths).front();
+}
+
+std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
+                                                       const std::vector<PushPlane>& planes,
+                                                       const FilterOptions& f,
+                                                       const std::vector<double>& half_widths) {
   const double widest =
       half_widths.empty() ? 0.0 : *std::max_element(half_widths.begin(), half_widths.end());
-  const CorridorTest box{plane, -f.crop_behind, f.crop_radius, widest, -f.crop_depth, 0.0};
-  std::vector<std::size_t> n(half_widths.size(), 0);
+  std::vector<std::vector<std::size_t>> n(planes.size(),
+                                          std::vector<std::size_t>(half_widths.size(), 0));
+  if (planes.empty()) return n;
+  const PlaneFan fan(planes);
+  const double z_top = planes.front().com().z;
   for (const pcl::PointXYZ& p : *cloud.impl().cloud) {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) || !box.inside(p))
-      continue;
-    const double l = std::fabs(plane.lateral(p.x, p.y));
-    for (std::size_t i = 0; i < half_widths.size(); ++i) n[i] += l <= half_widths[i] ? 1 : 0;
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
+    if (p.z - z_top < -f.crop_depth || p.z - z_top > 0.0) continue;  // as CorridorTest's z
+    fan.candidates(p.x, p.y, widest, [&](std::size_t i) {
+      const PushPlane& plane = planes[i];
+      const double s = plane.s(p.x, p.y);
+      if (s < -f.crop_behind || s > f.crop_radius) return;
+      const double l = std::fabs(plane.lateral(p.x, p.y));
+      if (l > widest) return;
+      for (std::size_t k = 0; k < half_widths.size(); ++k) n[i][k] += l <= half_widths[k] ? 1 : 0;
+    });
   }
   return n;
 }
@@ -157,6 +216,22 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
     throw Error(ErrorKind::kUsage, "filterCloud: a crop region needs one half-width per plane");
   const PushPlane& plane = region.planes.front();
   const bool one = region.planes.size() == 1;
+  const PlaneFan fan(region.planes);
+  const double widest =
+      *std::max_element(region.half_widths.begin(), region.half_widths.end()) + f.crop_margin;
+  // In some corridor of the region (CropRegion::contains, testing only the planes nearby).
+  auto inRegion = [&](const pcl::PointXYZ& p) {
+    const double m = f.crop_margin, dz = p.z - plane.com().z;
+    if (dz < -f.crop_depth - m || dz > m) return false;
+    bool inside = false;
+    fan.candidates(p.x, p.y, widest, [&](std::size_t i) {
+      if (inside) return;
+      const double s = region.planes[i].s(p.x, p.y);
+      if (s < -f.crop_behind - m || s > f.crop_radius + m) return;
+      inside = std::fabs(region.planes[i].lateral(p.x, p.y)) <= region.half_widths[i] + m;
+    });
+    return inside;
+  };
   FilterCounts c;
   const PclCloud& src = *in.impl().cloud;
   c.input = src.size();
@@ -203,7 +278,7 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
       const pcl::PointXYZ& p = src[i];
       if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
       if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) continue;
-      if (f.crop && !(one ? box.inside(p) : region.contains(p.x, p.y, p.z, f))) continue;
+      if (f.crop && !(one ? box.inside(p) : inRegion(p))) continue;
       if (!test.keep(i)) {
         ++c.flying_pixels;
         continue;
@@ -215,7 +290,7 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
     PclCloud::Ptr out(new PclCloud);
     out->reserve(cur->size() / 2);
     for (const pcl::PointXYZ& p : *cur)
-      if (region.contains(p.x, p.y, p.z, f)) out->push_back(p);
+      if (inRegion(p)) out->push_back(p);
     cur = out;
   } else if (f.crop) {
     // The corridor reaches crop_margin beyond the slice range on every side, so that no
@@ -297,14 +372,16 @@ double entryParameter(const double a[3], const double b[3], const Corridor& c) {
 
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
                                const OctomapOptions& opt, bool* ray_cast_used,
-                               const RayClip* clip) {
+                               const RayClip* clip, bool carve) {
   auto tree = std::make_unique<octomap::OcTree>(opt.resolution);
   tree->setProbHit(opt.prob_hit);
   tree->setProbMiss(opt.prob_miss);
   tree->setClampingThresMin(opt.clamping_min);
   tree->setClampingThresMax(opt.clamping_max);
   const PclCloud& pts = *cloud.impl().cloud;
-  const bool ray = opt.ray_casting && sensor_origin.has_value();
+  const bool ray = opt.ray_casting && sensor_origin.has_value() && carve;
+  const bool in_range_only =
+      opt.ray_casting && sensor_origin.has_value() && !carve && opt.max_range > 0.0;
   const octomap::point3d origin(ray ? static_cast<float>(sensor_origin->x) : 0.f,
                                 ray ? static_cast<float>(sensor_origin->y) : 0.f,
                                 ray ? static_cast<float>(sensor_origin->z) : 0.f);
@@ -358,6 +435,20 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
     }
     for (const octomap::OcTreeKey& k : free_cells)
       if (!occupied_cells.count(k)) tree->updateNode(k, false, /*lazy_eval=*/true);
+    for (const octomap::OcTreeKey& k : occupied_cells) tree->updateNode(k, true, true);
+    tree->updateInnerOccupancy();
+  } else if (in_range_only) {
+    // The voxels ray casting would make occupied: the endpoints within max_range, once each.
+    const octomap::point3d o(static_cast<float>(sensor_origin->x),
+                             static_cast<float>(sensor_origin->y),
+                             static_cast<float>(sensor_origin->z));
+    octomap::KeySet occupied_cells;
+    for (const pcl::PointXYZ& p : pts) {
+      const octomap::point3d end(p.x, p.y, p.z);
+      octomap::OcTreeKey k;
+      if ((end - o).norm() <= opt.max_range && tree->coordToKeyChecked(end, k))
+        occupied_cells.insert(k);
+    }
     for (const octomap::OcTreeKey& k : occupied_cells) tree->updateNode(k, true, true);
     tree->updateInnerOccupancy();
   } else {

@@ -68,6 +68,12 @@ std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPla
                                           const FilterOptions& f,
                                           const std::vector<double>& half_widths);
 
+/// The same for several planes through one CoM, in one pass: [plane][half-width].
+std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
+                                                       const std::vector<PushPlane>& planes,
+                                                       const FilterOptions& f,
+                                                       const std::vector<double>& half_widths);
+
 /// Limits ray casting to the corridor that filterCloud crops to (see buildOccupancyMap).
 struct RayClip {
   const PushPlane* plane;
@@ -83,9 +89,12 @@ struct RayClip {
 /// known. `ray_cast_used` tells which happened. With `clip`, each ray is cast only from where
 /// it enters the cropped corridor: the occupied voxels are the same (within one scan OctoMap
 /// lets the endpoints win over free space), free space is carved only where it can matter.
+/// With `carve` false and ray casting on, no ray is cast: the occupied voxels are the same
+/// (the points within max_range of the origin), without the free space (which nothing of a
+/// slice reads: only a saved map shows it); `ray_cast_used` is then false.
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
                                const OctomapOptions& opt, bool* ray_cast_used = nullptr,
-                               const RayClip* clip = nullptr);
+                               const RayClip* clip = nullptr, bool carve = true);
 
 /// The height profile of the push plane: for every step along the plane, the top of the
 /// highest occupied voxel below the CoM inside the strip (|lateral| <= half_width), its height

@@ -24,6 +24,13 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
 endif()
 
 if(FOOTHOLDS_BUILD_BENCHMARKS)
+  add_executable(atlas_benchmark atlas_benchmark.cpp)
+  target_link_libraries(atlas_benchmark PRIVATE footholds::pipeline footholds_scenes)
+  target_compile_definitions(atlas_benchmark PRIVATE
+    FOOTHOLDS_REAL_DATA="${PROJECT_SOURCE_DIR}/datasets/real")
+  if(BUILD_TESTING)
+    add_test(NAME benchmark.atlas_smoke COMMAND atlas_benchmark --quick)
+  endif()
   add_executable(batch_benchmark batch_benchmark.cpp)
   target_link_libraries(batch_benchmark PRIVATE footholds::pipeline footholds_scenes)
   if(BUILD_TESTING)

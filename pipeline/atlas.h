@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "capture/enumerate.h"
-#include "capture/terrain_index.h"
 #include "perception/perception.h"
 #include "pipeline/capture_io.h"
 #include "pipeline/config.h"
@@ -46,6 +45,9 @@ struct AtlasRequest {
   std::optional<perception::Vec3> sensor_origin;
   std::optional<perception::BagQuery> bag;
   Config config;  ///< atlas.raster_resolution: the raster's cell size
+  /// Carve free space by ray casting (for a saved map, --save-octomap). Off, the occupied
+  /// voxels and so every push are the same, and fusing costs far less.
+  bool carve_free_space = false;
 };
 
 /// One direction: its push plane, slice and terrain.
@@ -109,8 +111,7 @@ struct AtlasQuery {
   std::vector<AtlasFoothold> footholds;
 };
 
-class Atlas {
- public:
+struct Atlas {
   perception::PerceptionResult perception;  ///< the shared stages (load, frame, filter, fuse)
   perception::PerceptionOptions perception_options;
   std::vector<AtlasDirection> directions;
@@ -134,10 +135,6 @@ class Atlas {
   /// solved exactly on the stored terrain of the computed direction(s) (see AtlasQuery).
   /// @throws Error (usage) for a zero or non-finite velocity.
   [[nodiscard]] AtlasQuery feasibleFootholds(double vx, double vy) const;
-
- private:
-  friend Atlas buildAtlas(const perception::LoadedInput&, double, const AtlasRequest&, bool);
-  std::vector<capture::TerrainIndex> indices_;  ///< per direction
 };
 
 /// Builds the atlas in memory from an input already loaded (a cloud, or an occupancy map a

@@ -104,7 +104,7 @@ std::vector<unsigned char> writePng(int width, int height, int bit_depth, int co
   std::vector<unsigned char> out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
-  bool ok = png && info;
+  volatile bool ok = png && info;  // volatile: set again after setjmp returns
   if (ok && setjmp(png_jmpbuf(png)) == 0) {  // libpng reports errors by longjmp here
     png_set_write_fn(png, &out, appendPng, nullptr);
     png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),

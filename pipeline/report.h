@@ -13,7 +13,7 @@
 
 namespace footholds::pipeline {
 
-class Atlas;
+struct Atlas;
 
 /// Colours (B, G, R) of the footholds in both images, exact in the PNG.
 inline constexpr unsigned char kFeasibleBgr[3] = {0, 0, 255};

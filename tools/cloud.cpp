@@ -192,6 +192,7 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
   req.sensor_origin = args.origin();
   req.bag = args.bag();
   req.config = args.loadConfig();
+  req.carve_free_space = !args.save_octomap.empty();
   if (at.raster_resolution) {
     req.config.atlas.raster_resolution = *at.raster_resolution;
     if (!std::isfinite(*at.raster_resolution) || *at.raster_resolution < 0.001 ||

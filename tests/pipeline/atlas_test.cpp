@@ -105,7 +105,10 @@ TEST(Atlas, FlatGroundMatchesTheClosedFormOfEveryPush) {
   // point of some direction inside the cell, from the closed form alone.
   const AtlasRaster& r = a.raster;
   std::vector<float> expect(r.max_speed.size(), std::nanf(""));
-  std::vector<int> dirs(r.max_speed.size(), 0), last(r.max_speed.size(), -1);
+  struct Count {
+    int directions = 0, last = -1;
+  };
+  std::vector<Count> dirs(r.max_speed.size());
   for (std::size_t i = 0; i < a.directions.size(); ++i) {
     const auto& d = a.directions[i].plane;
     for (long k = 1; k * res < 2.0; ++k) {
@@ -117,7 +120,8 @@ TEST(Atlas, FlatGroundMatchesTheClosedFormOfEveryPush) {
         if (!(s > dist(v, hi) && s < dist(v, lo))) continue;
         expect[cell] = std::isnan(expect[cell]) ? static_cast<float>(v)
                                                 : std::max(expect[cell], static_cast<float>(v));
-        if (last[cell] != static_cast<int>(i)) ++dirs[cell], last[cell] = static_cast<int>(i);
+        if (dirs[cell].last != static_cast<int>(i))
+          ++dirs[cell].directions, dirs[cell].last = static_cast<int>(i);
       }
     }
   }
@@ -127,7 +131,7 @@ TEST(Atlas, FlatGroundMatchesTheClosedFormOfEveryPush) {
     if (std::isnan(expect[i])) continue;
     ++cells;
     EXPECT_EQ(expect[i], r.max_speed[i]);
-    EXPECT_EQ(dirs[i], r.directions[i]);
+    EXPECT_EQ(dirs[i].directions, r.directions[i]);
     EXPECT_NEAR(r.elevation[i], 0.0, 1e-6);
   }
   EXPECT_GT(cells, 50);
@@ -248,6 +252,7 @@ void expectEqualToRuns(const perception::LoadedInput& in, const AtlasRequest& re
       const auto d = req.directions[i];
       const double v = a.speeds[k];
       rr.com = req.com;
+      rr.sensor_origin = req.sensor_origin;
       rr.vel = {v * d.first, v * d.second, req.vz};
       rr.direction = d;
       rr.config = req.config;
@@ -266,8 +271,12 @@ TEST(Atlas, EveryPushIsTheRunOfThatVelocity) {
   Config c;
   c.perception.filter.outlier_neighbors = 0;
   const perception::LoadedInput in = gridCloud(structured);
-  const AtlasRequest req = request(8, {0.7, 1.2}, c);
+  AtlasRequest req = request(8, {0.7, 1.2}, c);
+  // The runs carve free space from the sensor; the atlas does not (no saved map): the same
+  // occupied voxels.
+  req.sensor_origin = perception::Vec3{0.3, -0.2, 1.6};
   const Atlas a = buildAtlas(in, 0.0, req, false);
+  EXPECT_FALSE(a.perception.ray_casting);
   expectEqualToRuns(in, req, a);
   EXPECT_GT(a.feasibleCount(), 20);
 }

@@ -1,0 +1,120 @@
+// Benchmark of `footholds atlas` (the pipeline library, as the CLI calls it): an atlas of
+// 36 directions x 10 speeds as a ratio to one `run` on the same cloud, images off in both,
+// both measured in this run (median of the repetitions); then the atlas's stages, each as a
+// ratio to that run, and writing its files (atlas.json, raster, PLY) likewise.
+//   atlas_benchmark [--reps N] [--quick]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "datasets/scenes.h"
+#include "perception/point_cloud.h"
+#include "pipeline/atlas.h"
+#include "pipeline/run.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace footholds;
+  int reps = 5;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) {
+      reps = std::max(1, std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--quick")) {
+      quick = true, reps = 1;
+    } else {
+      std::fprintf(stderr, "usage: atlas_benchmark [--reps N] [--quick]\n");
+      return 2;
+    }
+  }
+  struct Case {
+    std::string name, cloud;
+    perception::Vec3 com;
+    std::optional<perception::Vec3> origin;
+  };
+  std::vector<Case> cases = {{"ori_stairs", std::string(FOOTHOLDS_REAL_DATA) +
+                                                "/ori_entrance_stairs_06.pcd",
+                              {1.6, 0.85, 1.5}, perception::Vec3{-0.029, -0.006, 0.988}}};
+  if (!quick) {
+    // The 300k-point frame of run_benchmark: stairs seen by a depth camera.
+    datasets::DepthCamera cam;
+    cam.width = 704, cam.height = 528;
+    const datasets::Placement place{30.0, 0.0, 0.0};
+    const auto pts = datasets::renderDepth(datasets::makeScene("stairs_up"), cam, place);
+    const std::string path = "/tmp/footholds_atlas_benchmark_synthetic.pcd";
+    perception::savePcd(perception::PointCloud(pts), path);
+    cases.push_back({"synthetic", path, {0, 0, 1.0}, place.toWorld(cam.x, cam.y, cam.z)});
+  }
+  const int ndir = quick ? 8 : 36, nspeed = quick ? 3 : 10;
+  std::printf("atlas of %d directions x %d speeds vs one run (images off), median of %d\n\n", ndir,
+              nspeed, reps);
+  std::printf("%-11s %8s %9s %9s %7s | %6s %6s %7s %6s %6s %8s %7s %6s | %6s\n", "cloud",
+              "points", "run[ms]", "atlas[ms]", "ratio", "load", "frame", "filter", "octo",
+              "slice", "simplify", "capture", "raster", "write");
+  for (const Case& c : cases) {
+    pipeline::AtlasRequest areq;
+    areq.cloud = c.cloud;
+    areq.com = c.com;
+    areq.sensor_origin = c.origin;
+    areq.directions = pipeline::evenDirections(ndir);
+    for (int i = 0; i < nspeed; ++i) areq.speeds.push_back(0.4 + 0.2 * i);
+    areq.config.report.images = false;
+    pipeline::RunRequest rreq;
+    rreq.cloud = c.cloud;
+    rreq.com = c.com;
+    rreq.sensor_origin = c.origin;
+    rreq.vel = {areq.speeds[static_cast<std::size_t>(nspeed / 2)], 0.0, 0.0};
+    rreq.config.report.images = false;
+    std::vector<double> run, atlas, st[9], write;
+    std::size_t points = 0;
+    for (int i = 0; i < reps; ++i) {
+      auto t0 = Clock::now();
+      const pipeline::RunResult r = pipeline::runPipeline(rreq);
+      run.push_back(msSince(t0));
+      t0 = Clock::now();
+      const pipeline::Atlas a = pipeline::buildAtlas(areq);
+      atlas.push_back(msSince(t0));
+      points = a.perception.points;
+      double slice = 0.0;
+      for (const pipeline::AtlasDirection& d : a.directions) slice += d.slice.slice_ms;
+      const auto& p = a.perception.timings;
+      const double v[9] = {p.load_ms, p.frame_ms, p.filter_ms, p.octomap_ms, slice,
+                           a.simplify_ms, a.capture_ms, a.raster_ms, 0.0};
+      for (int k = 0; k < 9; ++k) st[k].push_back(v[k]);
+      t0 = Clock::now();
+      const std::string j = pipeline::atlasJson(areq, a), h = pipeline::rasterJson(a),
+                        ply = pipeline::atlasPly(a);
+      write.push_back(msSince(t0));
+      if (j.empty() || h.empty() || ply.empty()) return 1;
+    }
+    const double base = median(run);
+    std::printf("%-11s %8zu %9.1f %9.1f %6.2fx | %6.2f %6.2f %7.2f %6.2f %6.2f %8.2f %7.2f %6.2f | %6.2f\n",
+                c.name.c_str(), points, base, median(atlas), median(atlas) / base,
+                median(st[0]) / base, median(st[1]) / base, median(st[2]) / base,
+                median(st[3]) / base, median(st[4]) / base, median(st[5]) / base,
+                median(st[6]) / base, median(st[7]) / base, median(write) / base);
+  }
+  std::printf(
+      "\nratio: atlas / run (target <= 3x). Stage columns: the atlas's stage / one run; write: "
+      "atlas.json + raster.json + atlas.ply, in memory (PNG layers not included) / one run.\n");
+  return 0;
+}
