@@ -90,8 +90,7 @@ Quantized quantizeSpeed(const std::vector<float>& v) {
   q.cells.resize(v.size(), 0);
   for (std::size_t i = 0; i < v.size(); ++i)
     if (std::isfinite(v[i]))
-      q.cells[i] =
-          static_cast<std::uint16_t>(std::clamp(std::lround(v[i] / q.scale), 1L, 65535L));
+      q.cells[i] = static_cast<std::uint16_t>(std::clamp(std::lround(v[i] / q.scale), 1L, 65535L));
   return q;
 }
 
@@ -164,13 +163,11 @@ void rasterize(Atlas& a) {
         const capture::Point2 p = line[k], q = line[k + 1];
         const bool riser = q.x == p.x;
         const int steps =
-            riser ? 0
-                  : static_cast<int>(std::ceil(std::fabs(q.x - p.x) / (0.25 * r.resolution)));
+            riser ? 0 : static_cast<int>(std::ceil(std::fabs(q.x - p.x) / (0.25 * r.resolution)));
         for (int j = 0; j <= steps; ++j) {
           const double t = steps ? static_cast<double>(j) / steps : 0.0;
-          const perception::Vec3 w =
-              d.plane.toWorld(p.x + t * (q.x - p.x), riser ? std::max(p.z, q.z)
-                                                           : p.z + t * (q.z - p.z));
+          const perception::Vec3 w = d.plane.toWorld(
+              p.x + t * (q.x - p.x), riser ? std::max(p.z, q.z) : p.z + t * (q.z - p.z));
           int col = 0, row = 0;
           if (!r.cellOf(w.x, w.y, &col, &row)) continue;
           float& e = r.elevation[r.index(col, row)];
@@ -289,8 +286,8 @@ std::vector<std::pair<double, double>> parseDirectionList(const std::string& tex
     const std::optional<double> x = xy.size() == 2 ? number(xy[0]) : std::nullopt;
     const std::optional<double> y = xy.size() == 2 ? number(xy[1]) : std::nullopt;
     if (!x || !y)
-      throw Error(ErrorKind::kUsage, "--direction-list takes DX,DY;DX,DY;... (got '" + item +
-                                         "' in '" + text + "')");
+      throw Error(ErrorKind::kUsage,
+                  "--direction-list takes DX,DY;DX,DY;... (got '" + item + "' in '" + text + "')");
     const double n = std::hypot(*x, *y);
     if (!(n > 0.0) || !std::isfinite(n))
       throw Error(ErrorKind::kUsage, "--direction-list: direction '" + item + "' is zero");
@@ -380,12 +377,11 @@ Atlas buildAtlas(const perception::LoadedInput& input, double load_ms, const Atl
   std::vector<perception::PushPlane> planes;
   for (const auto& d : req.directions) {
     const double v = req.speeds.front();
-    planes.push_back(perception::PushPlane::make(
-        req.com, {v * d.first, v * d.second, req.vz}, std::make_optional(d)));
+    planes.push_back(perception::PushPlane::make(req.com, {v * d.first, v * d.second, req.vz},
+                                                 std::make_optional(d)));
   }
-  perception::MultiPerception mp =
-      perception::runPerception(input, load_ms, planes, req.sensor_origin, req.config.perception,
-                                req.carve_free_space);
+  perception::MultiPerception mp = perception::runPerception(
+      input, load_ms, planes, req.sensor_origin, req.config.perception, req.carve_free_space);
   a.perception = std::move(mp.shared);
   checkComAboveMap(a.perception, planes.front(), req.config.perception.filter.crop_depth);
   a.warnings = a.perception.warnings;
@@ -403,8 +399,7 @@ Atlas buildAtlas(const perception::LoadedInput& input, double load_ms, const Atl
       a.warnings.push_back("direction " + std::to_string(i) + " (" + show(d.plane.dx()) + ", " +
                            show(d.plane.dy()) + "): " + w);
     const auto t0 = Clock::now();
-    d.terrain =
-        terrain2d::simplifyProfile(d.slice.profile, so, &d.simplify, &d.vertex_uncertainty);
+    d.terrain = terrain2d::simplifyProfile(d.slice.profile, so, &d.simplify, &d.vertex_uncertainty);
     d.simplify_ms = msSince(t0);
     a.simplify_ms += d.simplify_ms;
     a.directions.push_back(std::move(d));
@@ -435,17 +430,13 @@ Atlas buildAtlas(const AtlasRequest& req) {
 std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
   nlohmann::json doc;
   doc["schema"] = "footholds.atlas/1";
-  doc["input"] = inputJson(a.perception, req.cloud);
-  if (req.bag) doc["input"]["bag"]["topic"] = req.bag->topic;
-  if (req.sensor_origin)
-    doc["input"]["sensor_origin"] = {req.sensor_origin->x, req.sensor_origin->y,
-                                     req.sensor_origin->z};
+  doc["input"] = inputJson(a.perception, req.cloud, req.bag, req.sensor_origin);
   doc["com"] = {req.com.x, req.com.y, req.com.z};
   doc["vz"] = req.vz;
   doc["speeds"] = a.speeds;
   // The solver settings, once (each push has the state and the candidates).
-  nlohmann::json settings =
-      captureResultObject(a.problem(0, a.speeds.front()), CaptureRequest{}, CaptureReport{}, nullptr);
+  nlohmann::json settings = captureResultObject(a.problem(0, a.speeds.front()), CaptureRequest{},
+                                                CaptureReport{}, nullptr);
   nlohmann::json cap = nlohmann::json::object();
   for (const char* k : {"method", "gravity", "resolution", "limits", "shooting"})
     if (settings.contains(k)) cap[k] = settings[k];
@@ -453,26 +444,14 @@ std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
   nlohmann::json dirs = nlohmann::json::array();
   for (std::size_t i = 0; i < a.directions.size(); ++i) {
     const AtlasDirection& d = a.directions[i];
-    nlohmann::json terrain = nlohmann::json::array();
-    for (const capture::Polyline& line : d.terrain) {
-      nlohmann::json l = nlohmann::json::array();
-      for (const capture::Point2& p : line) l.push_back({p.x, p.z});
-      terrain.push_back(std::move(l));
-    }
     dirs.push_back({{"index", i},
                     {"direction", {d.plane.dx(), d.plane.dy()}},
                     {"push_plane", pushPlaneJson(d.plane)},
                     {"half_width", d.slice.half_width},
                     {"strip_points", d.slice.strip_points},
-                    {"terrain", std::move(terrain)},
+                    {"terrain", polylinesJson(d.terrain)},
                     {"vertex_uncertainty", d.vertex_uncertainty},
-                    {"terrain_stats",
-                     {{"tolerance", req.config.terrain_tolerance},
-                      {"steps", d.simplify.steps},
-                      {"samples", d.simplify.samples},
-                      {"vertices", d.simplify.vertices},
-                      {"max_deviation", d.simplify.max_deviation},
-                      {"risers_snapped", d.simplify.risers_snapped}}},
+                    {"terrain_stats", terrainStatsJson(req.config.terrain_tolerance, d.simplify)},
                     {"warnings", d.slice.warnings}});
   }
   doc["directions"] = std::move(dirs);
@@ -510,11 +489,10 @@ std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
   double slice = 0.0;
   for (const AtlasDirection& d : a.directions) slice += d.slice.slice_ms;
   const perception::PerceptionTimings& t = a.perception.timings;
-  doc["timings_ms"] = {{"load", t.load_ms},       {"frame", t.frame_ms},
-                       {"filter", t.filter_ms},   {"octomap", t.octomap_ms},
-                       {"slice", slice},          {"simplify", a.simplify_ms},
-                       {"capture", a.capture_ms}, {"raster", a.raster_ms},
-                       {"report", a.report_ms}};
+  doc["timings_ms"] = {
+      {"load", t.load_ms},       {"frame", t.frame_ms},   {"filter", t.filter_ms},
+      {"octomap", t.octomap_ms}, {"slice", slice},        {"simplify", a.simplify_ms},
+      {"capture", a.capture_ms}, {"raster", a.raster_ms}, {"report", a.report_ms}};
   if (!a.atlas_image.png.empty()) {
     doc["report"] = {{"images", true},
                      {"atlas_view",
@@ -541,8 +519,8 @@ std::string rasterJson(const Atlas& a) {
   const AtlasRaster& r = a.raster;
   const Layers l = quantizeLayers(r);
   auto layer = [](const char* file, const char* unit, const Quantized& q, const char* what) {
-    return nlohmann::json{{"file", file},   {"unit", unit},          {"scale", q.scale},
-                          {"offset", q.offset}, {"nodata", 0},       {"meaning", what}};
+    return nlohmann::json{{"file", file},       {"unit", unit}, {"scale", q.scale},
+                          {"offset", q.offset}, {"nodata", 0},  {"meaning", what}};
   };
   nlohmann::json doc = {
       {"schema", "footholds.raster/1"},

@@ -63,8 +63,8 @@ struct AtlasDirection {
 
 /// One (direction, speed): the capture problem's result, as footholds.map/1 has it.
 struct AtlasPush {
-  int direction = 0;  ///< index into Atlas::directions
-  int speed = 0;      ///< index into Atlas::speeds
+  int direction = 0;                           ///< index into Atlas::directions
+  int speed = 0;                               ///< index into Atlas::speeds
   std::vector<capture::Candidate> candidates;  ///< plane coordinates (s, z)
   std::optional<capture::TerrainCapture> straight_path;
   int feasible = 0;

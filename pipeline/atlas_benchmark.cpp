@@ -51,9 +51,10 @@ int main(int argc, char** argv) {
     perception::Vec3 com;
     std::optional<perception::Vec3> origin;
   };
-  std::vector<Case> cases = {{"ori_stairs", std::string(FOOTHOLDS_REAL_DATA) +
-                                                "/ori_entrance_stairs_06.pcd",
-                              {1.6, 0.85, 1.5}, perception::Vec3{-0.029, -0.006, 0.988}}};
+  std::vector<Case> cases = {{"ori_stairs",
+                              std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd",
+                              {1.6, 0.85, 1.5},
+                              perception::Vec3{-0.029, -0.006, 0.988}}};
   if (!quick) {
     // The 300k-point frame of run_benchmark: stairs seen by a depth camera.
     datasets::DepthCamera cam;
@@ -67,9 +68,9 @@ int main(int argc, char** argv) {
   const int ndir = quick ? 8 : 36, nspeed = quick ? 3 : 10;
   std::printf("atlas of %d directions x %d speeds vs one run (images off), median of %d\n\n", ndir,
               nspeed, reps);
-  std::printf("%-11s %8s %9s %9s %7s | %6s %6s %7s %6s %6s %8s %7s %6s | %6s\n", "cloud",
-              "points", "run[ms]", "atlas[ms]", "ratio", "load", "frame", "filter", "octo",
-              "slice", "simplify", "capture", "raster", "write");
+  std::printf("%-11s %8s %9s %9s %7s | %6s %6s %7s %6s %6s %8s %7s %6s | %6s\n", "cloud", "points",
+              "run[ms]", "atlas[ms]", "ratio", "load", "frame", "filter", "octo", "slice",
+              "simplify", "capture", "raster", "write");
   for (const Case& c : cases) {
     pipeline::AtlasRequest areq;
     areq.cloud = c.cloud;
@@ -97,7 +98,7 @@ int main(int argc, char** argv) {
       double slice = 0.0;
       for (const pipeline::AtlasDirection& d : a.directions) slice += d.slice.slice_ms;
       const auto& p = a.perception.timings;
-      const double v[9] = {p.load_ms, p.frame_ms, p.filter_ms, p.octomap_ms, slice,
+      const double v[9] = {p.load_ms,     p.frame_ms,   p.filter_ms, p.octomap_ms, slice,
                            a.simplify_ms, a.capture_ms, a.raster_ms, 0.0};
       for (int k = 0; k < 9; ++k) st[k].push_back(v[k]);
       t0 = Clock::now();
@@ -107,11 +108,11 @@ int main(int argc, char** argv) {
       if (j.empty() || h.empty() || ply.empty()) return 1;
     }
     const double base = median(run);
-    std::printf("%-11s %8zu %9.1f %9.1f %6.2fx | %6.2f %6.2f %7.2f %6.2f %6.2f %8.2f %7.2f %6.2f | %6.2f\n",
-                c.name.c_str(), points, base, median(atlas), median(atlas) / base,
-                median(st[0]) / base, median(st[1]) / base, median(st[2]) / base,
-                median(st[3]) / base, median(st[4]) / base, median(st[5]) / base,
-                median(st[6]) / base, median(st[7]) / base, median(write) / base);
+    std::printf(
+        "%-11s %8zu %9.1f %9.1f %6.2fx | %6.2f %6.2f %7.2f %6.2f %6.2f %8.2f %7.2f %6.2f | %6.2f\n",
+        c.name.c_str(), points, base, median(atlas), median(atlas) / base, median(st[0]) / base,
+        median(st[1]) / base, median(st[2]) / base, median(st[3]) / base, median(st[4]) / base,
+        median(st[5]) / base, median(st[6]) / base, median(st[7]) / base, median(write) / base);
   }
   std::printf(
       "\nratio: atlas / run (target <= 3x). Stage columns: the atlas's stage / one run; write: "

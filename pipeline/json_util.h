@@ -2,10 +2,13 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
+#include "capture/types.h"
 #include "perception/perception.h"
 #include "perception/push_plane.h"
+#include "terrain2d/simplify.h"
 
 namespace footholds::pipeline {
 
@@ -17,5 +20,16 @@ nlohmann::json pushPlaneJson(const perception::PushPlane& plane);
 
 /// {"cloud", "format", "points", "points_used", "filter": {...}, "ray_casting", "map_leaves"}
 nlohmann::json inputJson(const perception::PerceptionResult& r, const std::string& cloud);
+
+/// inputJson with the request's bag topic and sensor origin, as a run or an atlas records them.
+nlohmann::json inputJson(const perception::PerceptionResult& r, const std::string& cloud,
+                         const std::optional<perception::BagQuery>& bag,
+                         const std::optional<perception::Vec3>& sensor_origin);
+
+/// [[[x, z], ...], ...]: the terrain's polylines.
+nlohmann::json polylinesJson(const capture::Terrain& terrain);
+
+/// {"tolerance", "steps", "samples", "vertices", "max_deviation", "risers_snapped"}
+nlohmann::json terrainStatsJson(double tolerance, const terrain2d::SimplifyStats& s);
 
 }  // namespace footholds::pipeline

@@ -133,27 +133,12 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
 std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
   nlohmann::json doc;
   doc["schema"] = "footholds.map/1";
-  doc["input"] = inputJson(r.perception, req.cloud);
-  if (req.bag) doc["input"]["bag"]["topic"] = req.bag->topic;
-  if (req.sensor_origin)
-    doc["input"]["sensor_origin"] = {req.sensor_origin->x, req.sensor_origin->y,
-                                     req.sensor_origin->z};
+  doc["input"] = inputJson(r.perception, req.cloud, req.bag, req.sensor_origin);
   doc["push_plane"] = pushPlaneJson(r.plane);
-  nlohmann::json terrain = nlohmann::json::array();
-  for (const capture::Polyline& line : r.problem.terrain) {
-    nlohmann::json l = nlohmann::json::array();
-    for (const capture::Point2& p : line) l.push_back({p.x, p.z});
-    terrain.push_back(std::move(l));
-  }
-  doc["terrain"] = std::move(terrain);
+  doc["terrain"] = polylinesJson(r.problem.terrain);
   doc["vertex_uncertainty"] = r.problem.vertex_uncertainty;
   doc["warnings"] = r.warnings;
-  doc["terrain_stats"] = {{"tolerance", req.config.terrain_tolerance},
-                          {"steps", r.simplify.steps},
-                          {"samples", r.simplify.samples},
-                          {"vertices", r.simplify.vertices},
-                          {"max_deviation", r.simplify.max_deviation},
-                          {"risers_snapped", r.simplify.risers_snapped}};
+  doc["terrain_stats"] = terrainStatsJson(req.config.terrain_tolerance, r.simplify);
   const perception::PushPlane plane = r.plane;
   const WorldMap world = [plane](double s, double z) {
     const perception::Vec3 w = plane.toWorld(s, z);

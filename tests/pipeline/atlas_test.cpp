@@ -2,6 +2,8 @@
 // flat ground against the closed form of the capture distance, a mirrored and a quarter-turned
 // scene against the original, every push against `footholds run`'s pipeline with that
 // velocity, and the query API.
+#include "pipeline/atlas.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "common/error.h"
-#include "pipeline/atlas.h"
 #include "pipeline/run.h"
 
 namespace footholds::pipeline {
@@ -21,10 +22,9 @@ constexpr double kH = 1.0;  // CoM height above the ground
 
 /// Points on a grid of cell centres ((i + 0.5) h, (j + 0.5) h) within `radius` of the origin
 /// (a mirror or a quarter turn maps the grid onto itself), on the height field z(x, y).
-perception::LoadedInput gridCloud(const std::function<double(double, double)>& z,
-                                  double radius = 2.5, double h = 0.02,
-                                  const std::function<std::pair<double, double>(
-                                      double, double)>& place = nullptr) {
+perception::LoadedInput gridCloud(
+    const std::function<double(double, double)>& z, double radius = 2.5, double h = 0.02,
+    const std::function<std::pair<double, double>(double, double)>& place = nullptr) {
   std::vector<perception::Point3f> pts;
   const int n = static_cast<int>(radius / h);
   for (int i = -n; i < n; ++i)
@@ -32,8 +32,7 @@ perception::LoadedInput gridCloud(const std::function<double(double, double)>& z
       const double x = (i + 0.5) * h, y = (j + 0.5) * h;
       if (x * x + y * y > radius * radius) continue;
       auto [wx, wy] = place ? place(x, y) : std::make_pair(x, y);
-      pts.push_back({static_cast<float>(wx), static_cast<float>(wy),
-                     static_cast<float>(z(x, y))});
+      pts.push_back({static_cast<float>(wx), static_cast<float>(wy), static_cast<float>(z(x, y))});
     }
   perception::LoadedInput in;
   in.format = "pcd";
@@ -184,10 +183,10 @@ void expectSameTerrain(const capture::Terrain& a, const capture::Terrain& b, dou
 TEST(Atlas, MirroredSceneGivesTheMirroredAtlas) {
   const AtlasRequest req = request(8, {0.6, 1.0, 1.4});
   const Atlas a = buildAtlas(gridCloud(structured), 0.0, req, false);
-  const Atlas m = buildAtlas(
-      gridCloud([](double x, double y) { return structured(x, y); }, 2.5, 0.02,
-                [](double x, double y) { return std::make_pair(x, -y); }),
-      0.0, req, false);
+  const Atlas m =
+      buildAtlas(gridCloud([](double x, double y) { return structured(x, y); }, 2.5, 0.02,
+                           [](double x, double y) { return std::make_pair(x, -y); }),
+                 0.0, req, false);
   int feasible = 0;
   for (std::size_t i = 0; i < 8; ++i) {
     const std::size_t j = (8 - i) % 8;  // direction i mirrored: (dx, -dy)
@@ -216,9 +215,9 @@ TEST(Atlas, MirroredSceneGivesTheMirroredAtlas) {
 TEST(Atlas, QuarterTurnedSceneGivesTheTurnedAtlas) {
   const AtlasRequest req = request(8, {0.6, 1.0, 1.4});
   const Atlas a = buildAtlas(gridCloud(structured), 0.0, req, false);
-  const Atlas t = buildAtlas(gridCloud(structured, 2.5, 0.02,
-                                       [](double x, double y) { return std::make_pair(-y, x); }),
-                             0.0, req, false);
+  const Atlas t = buildAtlas(
+      gridCloud(structured, 2.5, 0.02, [](double x, double y) { return std::make_pair(-y, x); }),
+      0.0, req, false);
   for (std::size_t i = 0; i < 8; ++i) {
     const std::size_t j = (i + 2) % 8;  // a quarter turn: two of the eight directions on
     EXPECT_EQ(-a.directions[i].plane.dy(), t.directions[j].plane.dx());
@@ -244,8 +243,7 @@ TEST(Atlas, QuarterTurnedSceneGivesTheTurnedAtlas) {
 }
 
 /// Each push of the atlas against runPipeline with that velocity and direction.
-void expectEqualToRuns(const perception::LoadedInput& in, const AtlasRequest& req,
-                       const Atlas& a) {
+void expectEqualToRuns(const perception::LoadedInput& in, const AtlasRequest& req, const Atlas& a) {
   for (std::size_t i = 0; i < a.directions.size(); ++i)
     for (std::size_t k = 0; k < a.speeds.size(); ++k) {
       RunRequest rr;
@@ -297,8 +295,8 @@ TEST(Atlas, QueriesAreExactOnComputedDirectionsAndFlaggedBetween) {
   const Atlas a = buildAtlas(in, 0.0, req, false);
   // A computed direction at a speed between the atlas's: exactly the run of that velocity.
   const double v = 0.95;
-  const AtlasQuery q = a.feasibleFootholds(v * a.directions[1].plane.dx(),
-                                           v * a.directions[1].plane.dy());
+  const AtlasQuery q =
+      a.feasibleFootholds(v * a.directions[1].plane.dx(), v * a.directions[1].plane.dy());
   EXPECT_TRUE(q.exact);
   RunRequest rr;
   rr.com = req.com;
@@ -324,7 +322,8 @@ TEST(Atlas, QueriesAreExactOnComputedDirectionsAndFlaggedBetween) {
   EXPECT_FALSE(between.exact);
   EXPECT_NEAR(between.angle_offset, t, 1e-12);
   bool zero = false, one = false;
-  for (const AtlasFoothold& f : between.footholds) zero |= f.direction == 0, one |= f.direction == 1;
+  for (const AtlasFoothold& f : between.footholds)
+    zero |= f.direction == 0, one |= f.direction == 1;
   EXPECT_TRUE(zero && one);
   EXPECT_THROW((void)a.feasibleFootholds(0.0, 0.0), Error);
 }

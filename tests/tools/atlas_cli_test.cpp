@@ -5,12 +5,12 @@
 
 #include <cmath>
 #include <map>
-#include <set>
-#include <vector>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "perception/point_cloud.h"
 #include "test_support.h"
@@ -38,8 +38,8 @@ class AtlasCli : public ::testing::Test {
 
 TEST_F(AtlasCli, RealStairsEveryOutputAgrees) {
   const std::string out = dir_ + "/atlas";
-  const auto r = cli("atlas " + kStairs + kPose + " --directions 12 --speeds 0.6:1.8:0.4 --out " +
-                     out);
+  const auto r =
+      cli("atlas " + kStairs + kPose + " --directions 12 --speeds 0.6:1.8:0.4 --out " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.rfind("footholds: atlas: ", 0), 0u) << r.err;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one summary line: " << r.err;
@@ -51,11 +51,11 @@ TEST_F(AtlasCli, RealStairsEveryOutputAgrees) {
   EXPECT_EQ(a["directions"][3]["direction"], json::array({0.0, 1.0}));  // a quarter turn, exact
 
   // Direction 0 and 3 at 1.0 m/s are the runs of those velocities, candidate for candidate.
-  for (const auto& [index, vel] : {std::make_pair(0, std::string("1.0,0,0")),
-                                   std::make_pair(3, std::string("0,1.0,0"))}) {
+  for (const auto& [index, vel] :
+       {std::make_pair(0, std::string("1.0,0,0")), std::make_pair(3, std::string("0,1.0,0"))}) {
     const std::string run_out = dir_ + "/run" + std::to_string(index);
-    const auto rr = cli("run " + kStairs + kPose + " --vel " + vel + " --no-images -q --out " +
-                        run_out);
+    const auto rr =
+        cli("run " + kStairs + kPose + " --vel " + vel + " --no-images -q --out " + run_out);
     ASSERT_EQ(rr.code, 0) << rr.err;
     const json m = json::parse(slurp(run_out + "/footholds.json"));
     const json& push = a["pushes"][static_cast<std::size_t>(index * 4 + 1)];
@@ -75,8 +75,8 @@ TEST_F(AtlasCli, RealStairsEveryOutputAgrees) {
   EXPECT_EQ(w, ht);
   EXPECT_NEAR(ox + 0.5 * w * res, 1.6, 1e-9);  // the CoM at the centre of the middle cell
   auto layer = [&](const char* name) {
-    const cv::Mat m = cv::imread(out + "/" + std::string(h["layers"][name]["file"]),
-                                 cv::IMREAD_UNCHANGED);
+    const cv::Mat m =
+        cv::imread(out + "/" + std::string(h["layers"][name]["file"]), cv::IMREAD_UNCHANGED);
     EXPECT_EQ(m.type(), CV_16UC1) << name;
     EXPECT_EQ(m.cols, w);
     EXPECT_EQ(m.rows, ht);
@@ -116,7 +116,8 @@ TEST_F(AtlasCli, RealStairsEveryOutputAgrees) {
   EXPECT_GT(cells, 30);
 
   // The PLY point set: every feasible foothold, read by the project's own loader.
-  const footholds::perception::LoadedInput ply = footholds::perception::loadInput(out + "/atlas.ply");
+  const footholds::perception::LoadedInput ply =
+      footholds::perception::loadInput(out + "/atlas.ply");
   EXPECT_EQ(ply.points, static_cast<std::size_t>(feasible));
   EXPECT_EQ(a["point_set"]["points"], feasible);
 
