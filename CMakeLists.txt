@@ -4,6 +4,9 @@ project(footholds VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Capture-point footholds from recorded point clouds")
 
 include(CTest)  # BUILD_TESTING, default ON
+# C++17 for every target, whatever the compiler's default (clang 14's is C++14).
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
 option(FOOTHOLDS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FOOTHOLDS_CAPTURE_ONLY "Build only the dependency-free capture core (and its tests)" OFF)
 option(FOOTHOLDS_BUILD_FUZZERS "Build the libFuzzer harnesses (clang; see tools/fuzz.sh)" OFF)

@@ -128,6 +128,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
       -DSTAIRS=${PROJECT_SOURCE_DIR}/datasets/real/ori_entrance_stairs_06.pcd
       "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
       "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+      -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+      -DC_COMPILER=${CMAKE_C_COMPILER}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(install.find_package_footholds PROPERTIES TIMEOUT 300)
 endif()

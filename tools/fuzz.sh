@@ -1,23 +1,19 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses (clang, ASan + UBSan) and runs each for SECONDS (default 60)
+# Builds the libFuzzer harnesses (clang, ASan + UBSan, in build-asan/, the build of
+# tools/sanitize.sh: tools/asan_build.sh) and runs each for SECONDS (default 60)
 # on a copy of its seed corpus (tests/fuzz/corpus/<harness>), two at a time. Any crash, hang
 # (over 10 s for one input), leak or sanitizer report fails; the input is kept in
-# build-fuzz/artifacts/ and should be added to the corpus once fixed.
+# build-asan/artifacts/ and should be added to the corpus once fixed.
 #   tools/fuzz.sh [SECONDS]
 set -euo pipefail
 secs="${1:-60}"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${FOOTHOLDS_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-# (EIGEN_MALLOC_ALREADY_ALIGNED: as in tools/sanitize.sh, agree with the uninstrumented PCL.)
-flags="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DBUILD_TESTING=OFF -DFOOTHOLDS_BUILD_BENCHMARKS=OFF -DFOOTHOLDS_BUILD_FUZZERS=ON \
-  -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" >/dev/null
+build="${FOOTHOLDS_FUZZ_BUILD_DIR:-${FOOTHOLDS_ASAN_BUILD_DIR:-$root/build-asan}}"
+source "$root/tools/asan_build.sh"
+asan_configure "$root" "$build"
 harnesses=(${FOOTHOLDS_FUZZ_HARNESSES:-capture_problem config pcd ply solver edges})
 cmake --build "$build" -j "$(nproc)" --target "${harnesses[@]/#/fuzz_}"
 
-export ASAN_OPTIONS="detect_leaks=1:detect_odr_violation=0:abort_on_error=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"
 mkdir -p "$build/artifacts" "$build/logs"
 fuzz_one() {

@@ -2,8 +2,8 @@
 # WORK_DIR/prefix, then builds and runs the consumer project (tests/install/consumer) twice:
 # against the install prefix and against the build tree. Also: only public headers are
 # installed and each compiles on its own; an unknown component fails find_package. Fails on
-# any step. The consumer gets the build's own compiler and linker flags (a sanitizer build
-# needs them).
+# any step. The consumer gets the build's own compilers, compiler and linker flags (a
+# sanitizer build needs them).
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE rc OUTPUT_QUIET)
@@ -36,6 +36,7 @@ file(WRITE ${WORK_DIR}/all_headers.cpp "${all}")
 function(consumer name)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/${name} -G ${GENERATOR}
                           -DCMAKE_BUILD_TYPE=Release
+                          -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_C_COMPILER=${C_COMPILER}
                           "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINKER_FLAGS}"
                           -DCONSUMER_STAIRS=${STAIRS} -DCONSUMER_ALL_HEADERS=${WORK_DIR}/all_headers.cpp
                           ${ARGN}
