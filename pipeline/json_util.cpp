@@ -24,15 +24,6 @@ json pushPlaneJson(const perception::PushPlane& p) {
           {"direction", {p.dx(), p.dy(), 0.0}}};
 }
 
-json inputJson(const perception::PerceptionResult& r, const std::string& cloud,
-               const std::optional<perception::BagQuery>& bag,
-               const std::optional<perception::Vec3>& sensor_origin) {
-  json j = inputJson(r, cloud);
-  if (bag) j["bag"]["topic"] = bag->topic;
-  if (sensor_origin) j["sensor_origin"] = {sensor_origin->x, sensor_origin->y, sensor_origin->z};
-  return j;
-}
-
 json polylinesJson(const capture::Terrain& terrain) {
   json t = json::array();
   for (const capture::Polyline& line : terrain) {

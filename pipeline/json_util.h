@@ -21,7 +21,8 @@ nlohmann::json pushPlaneJson(const perception::PushPlane& plane);
 /// {"cloud", "format", "points", "points_used", "filter": {...}, "ray_casting", "map_leaves"}
 nlohmann::json inputJson(const perception::PerceptionResult& r, const std::string& cloud);
 
-/// inputJson with the request's bag topic and sensor origin, as a run or an atlas records them.
+/// inputJson with the request's bag topic and sensor origin, as a run or an atlas records them
+/// (in perception_json.cpp, as the other: the footholds binary links json_util without it).
 nlohmann::json inputJson(const perception::PerceptionResult& r, const std::string& cloud,
                          const std::optional<perception::BagQuery>& bag,
                          const std::optional<perception::Vec3>& sensor_origin);

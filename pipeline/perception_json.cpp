@@ -75,4 +75,13 @@ std::string profileJson(const perception::PushPlane& plane, const perception::Pe
   return doc.dump(2) + "\n";
 }
 
+json inputJson(const perception::PerceptionResult& r, const std::string& cloud,
+               const std::optional<perception::BagQuery>& bag,
+               const std::optional<perception::Vec3>& sensor_origin) {
+  json j = inputJson(r, cloud);
+  if (bag) j["bag"]["topic"] = bag->topic;
+  if (sensor_origin) j["sensor_origin"] = {sensor_origin->x, sensor_origin->y, sensor_origin->z};
+  return j;
+}
+
 }  // namespace footholds::pipeline
