@@ -131,14 +131,28 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     r.map = in.map;
   }
   r.map_leaves = r.map->leafCount();
+  // Several planes: the map's occupied leaves listed once, each plane's strip points picked in
+  // one pass (the same voxels and points, in the same order, as one plane's slice reads).
+  t0 = std::chrono::steady_clock::now();
+  const bool many = planes.size() > 1;
+  OccupiedLeaves leaves;
+  std::vector<PointCloud> strips;
+  if (many) {
+    leaves = occupiedLeaves(*r.map);
+    std::vector<double> widths;
+    for (const SliceOptions& s : slices) widths.push_back(s.half_width);
+    if (r.cropped) strips = planeStrips(*r.cropped, planes, widths);
+  }
+  const double shared_ms = msSince(t0) / static_cast<double>(planes.size());
   for (std::size_t i = 0; i < planes.size(); ++i) {
     PlaneSlice& ps = out.planes[i];
     const SliceOptions& slice = slices[i];
     ps.half_width = slice.half_width;
     t0 = std::chrono::steady_clock::now();
-    ps.profile =
-        sliceProfile(*r.map, r.cropped ? &*r.cropped : nullptr, planes[i], options.filter, slice);
-    ps.slice_ms = msSince(t0);
+    const PointCloud* points = !r.cropped ? nullptr : many ? &strips[i] : &*r.cropped;
+    ps.profile = sliceProfile(*r.map, points, planes[i], options.filter, slice,
+                              many ? &leaves : nullptr);
+    ps.slice_ms = msSince(t0) + shared_ms;
     if (ps.profile.sampleCount() < 2 && in.cloud) {
       char b[320];
       std::snprintf(b, sizeof b,

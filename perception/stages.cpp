@@ -119,12 +119,13 @@ class PlaneFan {
   /// Calls fn(i) once for each plane i whose line may pass within w of world (x, y).
   template <class F>
   void candidates(double x, double y, double w, F&& fn) const {
-    const double rx = x - com_.x, ry = y - com_.y, r = std::hypot(rx, ry);
-    if (r <= 2.0 * w || by_angle_.size() < 8) {
+    const double rx = x - com_.x, ry = y - com_.y, r2 = rx * rx + ry * ry;
+    if (r2 <= 4.0 * w * w || by_angle_.size() < 8) {
       for (const auto& p : by_angle_) fn(p.second);
       return;
     }
-    const double a = std::asin(w / r) + 1e-9, t = std::atan2(ry, rx);
+    // asin(w / r) <= (pi / 2) (w / r) for w / r <= 1/2: a window at least as wide.
+    const double a = 1.5707963267948966 * w / std::sqrt(r2) + 1e-9, t = std::atan2(ry, rx);
     window(t, a, fn);
     window(t > 0.0 ? t - kPi : t + kPi, a, fn);  // behind the CoM
   }
@@ -133,7 +134,7 @@ class PlaneFan {
   static constexpr double kPi = 3.14159265358979323846;
   template <class F>
   void window(double centre, double a, F& fn) const {
-    // [centre - a, centre + a], wrapped into [-pi, pi] as one or two intervals (a < pi / 6).
+    // [centre - a, centre + a], wrapped into [-pi, pi] as one or two intervals (a < pi / 4).
     visit(centre - a, centre + a, fn);
     if (centre - a < -kPi) visit(centre - a + 2.0 * kPi, kPi, fn);
     if (centre + a > kPi) visit(-kPi, centre + a - 2.0 * kPi, fn);
@@ -459,9 +460,40 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
   return wrap(std::move(tree));
 }
 
+OccupiedLeaves occupiedLeaves(const OccupancyMap& map) {
+  const octomap::OcTree& tree = *map.impl().tree;
+  OccupiedLeaves out;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const octomap::point3d c = it.getCoordinate();
+    out.leaves.push_back({c.x(), c.y(), c.z(), it.getSize()});
+  }
+  return out;
+}
+
+std::vector<PointCloud> planeStrips(const PointCloud& cloud, const std::vector<PushPlane>& planes,
+                                    const std::vector<double>& half_widths) {
+  std::vector<PclCloud::Ptr> strips;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    strips.emplace_back(new PclCloud);
+    strips.back()->reserve(cloud.size() / planes.size() + 16);
+  }
+  if (!planes.empty()) {
+    const PlaneFan fan(planes);
+    const double widest = *std::max_element(half_widths.begin(), half_widths.end());
+    for (const pcl::PointXYZ& p : *cloud.impl().cloud)
+      fan.candidates(p.x, p.y, widest, [&](std::size_t i) {
+        if (std::fabs(planes[i].lateral(p.x, p.y)) <= half_widths[i]) strips[i]->push_back(p);
+      });
+  }
+  std::vector<PointCloud> out;
+  for (PclCloud::Ptr& c : strips) out.push_back(wrap(c));
+  return out;
+}
+
 terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud* points,
                                       const PushPlane& plane, const FilterOptions& f,
-                                      const SliceOptions& slice) {
+                                      const SliceOptions& slice, const OccupiedLeaves* leaves) {
   const octomap::OcTree& tree = *map.impl().tree;
   const double res = tree.getResolution();
   const double step = slice.step;
@@ -506,13 +538,10 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
     const long k1 = std::min(kmax, static_cast<long>(std::floor((s + r) / step)));
     for (long k = k0; k <= k1; ++k) voxels.push_back({k, cx, cy, cz});
   };
-  for (auto it = tree.begin_leafs_bbx(bmin, bmax), end = tree.end_leafs_bbx(); it != end; ++it) {
-    if (!tree.isNodeOccupied(*it)) continue;
-    const double size = it.getSize();
-    const octomap::point3d c = it.getCoordinate();
+  auto leaf = [&](const octomap::point3d& c, double size) {
     if (size < 1.5 * res) {
       visit(c.x(), c.y(), c.z());
-      continue;
+      return;
     }
     // A pruned leaf: visit its voxels of the map resolution.
     const int n = static_cast<int>(std::lround(size / res));
@@ -521,6 +550,15 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
       for (int j = 0; j < n; ++j)
         for (int m = 0; m < n; ++m)
           visit(c.x() + o + i * res, c.y() + o + j * res, c.z() + o + m * res);
+  };
+  if (leaves) {
+    // The same voxels in the same order: every voxel visit() keeps lies inside the box.
+    for (const OccupiedLeaves::Leaf& l : leaves->leaves)
+      leaf(octomap::point3d(l.x, l.y, l.z), l.size);
+  } else {
+    for (auto it = tree.begin_leafs_bbx(bmin, bmax), end = tree.end_leafs_bbx(); it != end;
+         ++it)
+      if (tree.isNodeOccupied(*it)) leaf(it.getCoordinate(), it.getSize());
   }
   // The top of each bin: its highest voxel, unless that voxel is a speckle (no occupied
   // neighbour among its 26) floating above other occupied voxels of the bin, such as a

@@ -102,8 +102,27 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
 /// where nothing occupied was seen for longer than max_gap.
 /// With slice.edges and points, every step and surface end is then placed from the points
 /// (perception/edges.h).
+/// The occupied leaves of a map, in the order of a depth-first walk of the tree (the order
+/// sliceProfile visits them in): slicing many planes of one map walks it once.
+struct OccupiedLeaves {
+  struct Leaf {
+    float x, y, z;  ///< centre
+    double size;    ///< edge (the map resolution, or more for a pruned leaf)
+  };
+  std::vector<Leaf> leaves;
+};
+OccupiedLeaves occupiedLeaves(const OccupancyMap& map);
+
+/// For each plane, the points of `cloud` within its half-width of it (|lateral| <= it), in the
+/// cloud's order: each plane's strip points, as sliceProfile selects them, in one pass.
+std::vector<PointCloud> planeStrips(const PointCloud& cloud, const std::vector<PushPlane>& planes,
+                                    const std::vector<double>& half_widths);
+
+/// With `leaves` (occupiedLeaves of `map`), the profile is the same, read from the list
+/// instead of a walk of the tree.
 terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud* points,
                                       const PushPlane& plane, const FilterOptions& f,
-                                      const SliceOptions& slice);
+                                      const SliceOptions& slice,
+                                      const OccupiedLeaves* leaves = nullptr);
 
 }  // namespace footholds::perception

@@ -216,17 +216,21 @@ void validateRequest(const AtlasRequest& req) {
                                          "] m/s (got " + std::to_string(v) + ")");
   if (!std::isfinite(req.vz) || std::fabs(req.vz) > capture::kMaxSpeed)
     throw Error(ErrorKind::kUsage, "--vz must be a finite speed");
+  // A repeated direction (within 1e-9 rad): neighbours by angle, the last one and the first
+  // across +-pi too.
+  std::vector<std::pair<double, std::size_t>> angles;
   for (std::size_t i = 0; i < req.directions.size(); ++i)
-    for (std::size_t k = 0; k < i; ++k) {
-      const auto& a = req.directions[i];
-      const auto& b = req.directions[k];
-      const double ca = std::atan2(a.second, a.first), cb = std::atan2(b.second, b.first);
-      double d = std::fabs(ca - cb);
-      d = std::min(d, 2.0 * kPi - d);
-      if (d < 1e-9)
-        throw Error(ErrorKind::kUsage, "push direction " + std::to_string(i + 1) +
-                                           " repeats direction " + std::to_string(k + 1));
-    }
+    angles.emplace_back(std::atan2(req.directions[i].second, req.directions[i].first), i);
+  std::sort(angles.begin(), angles.end());
+  for (std::size_t k = 0; k < angles.size() && angles.size() > 1; ++k) {
+    const auto& a = angles[k];
+    const auto& b = angles[(k + 1) % angles.size()];
+    const double d = k + 1 < angles.size() ? b.first - a.first : b.first + 2.0 * kPi - a.first;
+    if (d < 1e-9)
+      throw Error(ErrorKind::kUsage,
+                  "push direction " + std::to_string(std::max(a.second, b.second) + 1) +
+                      " repeats direction " + std::to_string(std::min(a.second, b.second) + 1));
+  }
 }
 
 }  // namespace
