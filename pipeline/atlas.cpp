@@ -498,21 +498,12 @@ std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
       {"octomap", t.octomap_ms}, {"slice", slice},        {"simplify", a.simplify_ms},
       {"capture", a.capture_ms}, {"raster", a.raster_ms}, {"report", a.report_ms}};
   if (!a.atlas_image.png.empty()) {
-    doc["report"] = {{"images", true},
-                     {"atlas_view",
-                      {{"file", "atlas.png"},
-                       {"width", a.atlas_image.width},
-                       {"height", a.atlas_image.height},
-                       {"frame", "world: u = u0 + k x, v = v0 - k y"},
-                       {"px_per_m", a.atlas_image.px_per_m},
-                       {"origin_px", {a.atlas_image.u0, a.atlas_image.v0}}}},
-                     {"polar_view",
-                      {{"file", "polar.png"},
-                       {"width", a.polar_image.width},
-                       {"height", a.polar_image.height},
-                       {"frame", "speed: u = u0 + k v cos(angle), v = v0 - k v sin(angle)"},
-                       {"px_per_m", a.polar_image.px_per_m},
-                       {"origin_px", {a.polar_image.u0, a.polar_image.v0}}}}};
+    doc["report"] = {
+        {"images", true},
+        {"atlas_view", imageJson(a.atlas_image, "atlas.png", "world: u = u0 + k x, v = v0 - k y")},
+        {"polar_view",
+         imageJson(a.polar_image, "polar.png",
+                   "speed: u = u0 + k v cos(angle), v = v0 - k v sin(angle)")}};
   } else {
     doc["report"] = {{"images", false}};
   }
@@ -586,12 +577,7 @@ std::string atlasPly(const Atlas& a) {
 }
 
 void writeAtlasOutputs(const std::string& dir, const AtlasRequest& req, const Atlas& a) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw Error(ErrorKind::kInput, "cannot use '" + dir + "' as the output directory" +
-                                       (ec ? ": " + ec.message() : ""));
-  }
+  makeOutputDirectory(dir);
   const std::string json = atlasJson(req, a);  // before any file: nothing half-written
   const Layers l = quantizeLayers(a.raster);
   auto png = [&](const char* name, const Quantized& q) {

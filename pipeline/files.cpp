@@ -1,5 +1,8 @@
 #include "pipeline/files.h"
 
+#include <filesystem>
+#include <system_error>
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -38,6 +41,15 @@ void writeFileAtomically(const std::string& path, const std::string& content) {
     out.flush();
     return static_cast<bool>(out);
   });
+}
+
+void makeOutputDirectory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw Error(ErrorKind::kInput, "cannot use '" + dir + "' as the output directory" +
+                                       (ec ? ": " + ec.message() : ""));
+  }
 }
 
 }  // namespace footholds::pipeline

@@ -14,4 +14,8 @@ std::string readFile(const std::string& path);
 /// then renamed over `path`. On failure nothing is left behind. @throws Error (input).
 void writeFileAtomically(const std::string& path, const std::string& content);
 
+/// Creates the output directory `dir` (and its parents) if missing. @throws Error (input)
+/// when it cannot be made or is not a directory.
+void makeOutputDirectory(const std::string& dir);
+
 }  // namespace footholds::pipeline

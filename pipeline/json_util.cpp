@@ -24,6 +24,13 @@ json pushPlaneJson(const perception::PushPlane& p) {
           {"direction", {p.dx(), p.dy(), 0.0}}};
 }
 
+json imageJson(const Image& im, const char* file, const char* frame) {
+  json j = {{"file", file},   {"width", im.width},       {"height", im.height},
+            {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
+  if (!im.title.empty()) j["title"] = im.title;
+  return j;
+}
+
 json polylinesJson(const capture::Terrain& terrain) {
   json t = json::array();
   for (const capture::Polyline& line : terrain) {

@@ -8,6 +8,7 @@
 #include "capture/types.h"
 #include "perception/perception.h"
 #include "perception/push_plane.h"
+#include "pipeline/run.h"
 #include "terrain2d/simplify.h"
 
 namespace footholds::pipeline {
@@ -26,6 +27,9 @@ nlohmann::json inputJson(const perception::PerceptionResult& r, const std::strin
 nlohmann::json inputJson(const perception::PerceptionResult& r, const std::string& cloud,
                          const std::optional<perception::BagQuery>& bag,
                          const std::optional<perception::Vec3>& sensor_origin);
+
+/// An image's record: {"file", "width", "height", "frame", "px_per_m", "origin_px"[, "title"]}.
+nlohmann::json imageJson(const Image& im, const char* file, const char* frame);
 
 /// [[[x, z], ...], ...]: the terrain's polylines.
 nlohmann::json polylinesJson(const capture::Terrain& terrain);

@@ -29,13 +29,6 @@ std::string show(double v) {
   return b;
 }
 
-nlohmann::json imageJson(const Image& im, const char* file, const char* frame) {
-  nlohmann::json j = {{"file", file},   {"width", im.width},       {"height", im.height},
-                      {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
-  if (!im.title.empty()) j["title"] = im.title;
-  return j;
-}
-
 }  // namespace
 
 void checkComAboveMap(const perception::PerceptionResult& p, const perception::PushPlane& plane,
@@ -162,12 +155,7 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
 }
 
 void writeRunOutputs(const std::string& dir, const RunRequest& req, const RunResult& r) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw Error(ErrorKind::kInput, "cannot use '" + dir + "' as the output directory" +
-                                       (ec ? ": " + ec.message() : ""));
-  }
+  makeOutputDirectory(dir);
   const std::string json = footholdsMapJson(req, r);
   if (req.config.report.images) {
     writeFileAtomically(dir + "/report.png", std::string(r.side.png.begin(), r.side.png.end()));

@@ -17,12 +17,7 @@
 
 namespace {
 
-using footholds::testing::absentOrEmpty;
-using footholds::testing::exists;
-using footholds::testing::makeTempDir;
-using footholds::testing::removeTree;
-using footholds::testing::runFootholds;
-using footholds::testing::slurp;
+using namespace footholds::testing;  // NOLINT: the test helpers
 using nlohmann::json;
 
 const std::string kStairs = std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd";
