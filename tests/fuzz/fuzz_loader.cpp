@@ -47,8 +47,8 @@ void compareWithPcl(const std::string& path, const footholds::perception::Loaded
     if (data_offset < 0 || data_offset > static_cast<long>(size)) return;
     const std::string first(reinterpret_cast<const char*>(data) + data_offset,
                             std::min<size_t>(16, size - static_cast<size_t>(data_offset)));
-    for (const char* key : {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
-                            "VIEWPOINT", "POINTS", "DATA", "#"})
+    for (const char* key : {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH",
+                            "HEIGHT", "VIEWPOINT", "POINTS", "DATA", "#"})
       if (first.rfind(key, 0) == 0) return;
     if (first.empty() || first[0] == '\n' || first[0] == '\r') return;
     pcl::PCLPointCloud2 header;
