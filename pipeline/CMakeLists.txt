@@ -27,7 +27,9 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
   add_executable(atlas_benchmark atlas_benchmark.cpp)
   target_link_libraries(atlas_benchmark PRIVATE footholds::pipeline footholds_scenes)
   target_compile_definitions(atlas_benchmark PRIVATE
-    FOOTHOLDS_REAL_DATA="${PROJECT_SOURCE_DIR}/datasets/real")
+    FOOTHOLDS_REAL_DATA="${PROJECT_SOURCE_DIR}/datasets/real"
+    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>")
+  add_dependencies(atlas_benchmark footholds)
   if(BUILD_TESTING)
     add_test(NAME benchmark.atlas_smoke COMMAND atlas_benchmark --quick)
   endif()

@@ -1,7 +1,9 @@
 // Benchmark of `footholds atlas` (the pipeline library, as the CLI calls it): an atlas of
 // 36 directions x 10 speeds as a ratio to one `run` on the same cloud, images off in both,
 // both measured in this run (median of the repetitions); then the atlas's stages, each as a
-// ratio to that run, and writing its files (atlas.json, raster, PLY) likewise.
+// ratio to that run, and writing its files (atlas.json, raster, PLY) likewise. Then the same
+// as commands, as a user runs them: `footholds atlas ... --no-images` against `footholds run
+// ... --no-images`, wall time of each process (start-up, loading and writing included).
 //   atlas_benchmark [--reps N] [--quick]
 #include <algorithm>
 #include <chrono>
@@ -117,5 +119,33 @@ int main(int argc, char** argv) {
   std::printf(
       "\nratio: atlas / run (target <= 3x). Stage columns: the atlas's stage / one run; write: "
       "atlas.json + raster.json + atlas.ply, in memory (PNG layers not included) / one run.\n");
+  if (quick) return 0;
+  // The commands, each process timed whole.
+  std::printf("\nas commands (wall time of each process, median of %d):\n", reps);
+  std::printf("%-11s %9s %9s %7s\n", "cloud", "run[ms]", "atlas[ms]", "ratio");
+  for (const Case& c : cases) {
+    char com[96], origin[112] = "";
+    std::snprintf(com, sizeof com, " --com %.17g,%.17g,%.17g", c.com.x, c.com.y, c.com.z);
+    if (c.origin)
+      std::snprintf(origin, sizeof origin, " --sensor-origin %.17g,%.17g,%.17g", c.origin->x,
+                    c.origin->y, c.origin->z);
+    const std::string cli = std::string(FOOTHOLDS_CLI) + " ";
+    const std::string tail = com + std::string(origin) + " --no-images -q --out " +
+                             "/tmp/footholds_atlas_benchmark_out >/dev/null 2>&1";
+    const std::string run = cli + "run " + c.cloud + " --vel 1.2,0,0" + tail;
+    const std::string atlas = cli + "atlas " + c.cloud + " --directions 36 --speeds 0.4:2.2:0.2" +
+                              tail;
+    std::vector<double> tr, ta;
+    for (int i = 0; i < reps; ++i) {
+      auto t0 = Clock::now();
+      if (std::system(run.c_str()) != 0) return 1;
+      tr.push_back(msSince(t0));
+      t0 = Clock::now();
+      if (std::system(atlas.c_str()) != 0) return 1;
+      ta.push_back(msSince(t0));
+    }
+    std::printf("%-11s %9.1f %9.1f %6.2fx\n", c.name.c_str(), median(tr), median(ta),
+                median(ta) / median(tr));
+  }
   return 0;
 }
