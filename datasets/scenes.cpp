@@ -281,4 +281,13 @@ std::vector<std::pair<double, double>> exactProfile(const Scene& scene, double s
   return p;
 }
 
+BenchmarkFrame writeBenchmarkFrame(const std::string& path) {
+  DepthCamera cam;
+  cam.width = 704, cam.height = 528;  // about 300k returns
+  const Placement place{30.0, 0.0, 0.0};
+  perception::savePcd(perception::PointCloud(renderDepth(makeScene("stairs_up"), cam, place)),
+                      path);
+  return {path, place.toWorld(cam.x, cam.y, cam.z), place.direction()};
+}
+
 }  // namespace footholds::datasets

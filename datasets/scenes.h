@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "perception/point_cloud.h"
@@ -96,5 +97,14 @@ std::vector<perception::Point3f> renderLidar(const Scene& scene, const SpinningL
 /// no ground).
 std::vector<std::pair<double, double>> exactProfile(const Scene& scene, double s0, double s1,
                                                     double step);
+
+/// The benchmarks' 300k-point frame: stairs_up seen by a 704x528 depth camera, the scene at
+/// yaw 30 deg, written to `path` as a PCD. The CoM stands at (0, 0, 1).
+struct BenchmarkFrame {
+  std::string path;
+  perception::Vec3 sensor_origin;     ///< the camera's position in the world
+  std::pair<double, double> direction;  ///< the push direction of the scene (local +x)
+};
+BenchmarkFrame writeBenchmarkFrame(const std::string& path);
 
 }  // namespace footholds::datasets

@@ -206,18 +206,10 @@ int main(int argc, char** argv) {
     cases = {cases[0], cases[3]};
   } else {
     // A 300k-point synthetic cloud: stairs seen by a 640x480 depth camera, yaw 30 deg.
-    datasets::DepthCamera cam;
-    cam.width = 704, cam.height = 528;
-    const datasets::Placement place{30.0, 0.0, 0.0};
-    const auto pts = datasets::renderDepth(datasets::makeScene("stairs_up"), cam, place);
-    const std::string path = "/tmp/footholds_bench_synthetic_300k.pcd";
-    perception::savePcd(perception::PointCloud(pts), path);
-    const auto d = place.direction();
-    cases.push_back({"synthetic",
-                     path,
-                     {0, 0, 1.0},
-                     {d.first, d.second, 0},
-                     place.toWorld(cam.x, cam.y, cam.z)});
+    const datasets::BenchmarkFrame b =
+        datasets::writeBenchmarkFrame("/tmp/footholds_bench_synthetic_300k.pcd");
+    const auto d = b.direction;
+    cases.push_back({"synthetic", b.path, {0, 0, 1.0}, {d.first, d.second, 0}, b.sensor_origin});
   }
 
   std::printf("%-12s %8s %9s | %8s %8s %8s | %9s %9s %8s %8s\n", "cloud", "points", "load[ms]",

@@ -192,19 +192,6 @@ std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
   return n;
 }
 
-bool CropRegion::contains(double x, double y, double z, const FilterOptions& f) const {
-  if (planes.empty()) return false;
-  const Vec3& com = planes.front().com();
-  const double m = f.crop_margin, dz = z - com.z;
-  if (dz < -f.crop_depth - m || dz > m) return false;
-  for (std::size_t i = 0; i < planes.size(); ++i) {
-    const double s = planes[i].s(x, y);
-    if (s < -f.crop_behind - m || s > f.crop_radius + m) continue;
-    if (std::fabs(planes[i].lateral(x, y)) <= half_widths[i] + m) return true;
-  }
-  return false;
-}
-
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts, const Vec3& view_origin,
                        PointCloud* cropped) {
@@ -220,7 +207,8 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
   const PlaneFan fan(region.planes);
   const double widest =
       *std::max_element(region.half_widths.begin(), region.half_widths.end()) + f.crop_margin;
-  // In some corridor of the region (CropRegion::contains, testing only the planes nearby).
+  // Whether a point lies in some corridor of the region (crop_margin included), testing only
+  // the planes near it.
   auto inRegion = [&](const pcl::PointXYZ& p) {
     const double m = f.crop_margin, dz = p.z - plane.com().z;
     if (dz < -f.crop_depth - m || dz > m) return false;

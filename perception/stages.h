@@ -44,8 +44,6 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
 struct CropRegion {
   std::vector<PushPlane> planes;    ///< all through the same CoM
   std::vector<double> half_widths;  ///< the strip half-width of each plane [m]
-  /// Whether a world point lies in some plane's corridor (crop_margin included).
-  [[nodiscard]] bool contains(double x, double y, double z, const FilterOptions& f) const;
 };
 
 /// filterCloud over the union of the region's corridors: each step runs once, on all of it.

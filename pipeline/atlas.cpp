@@ -62,35 +62,23 @@ struct Quantized {
   std::vector<std::uint16_t> cells;
 };
 
-Quantized quantize(const std::vector<float>& v, double unit_scale) {
-  Quantized q;
+/// Steps of at least `unit`, fewer than 65000 of them over the layer's range; the offset is
+/// `from` when given (speeds count from 0), else one step below the smallest value.
+Quantized quantize(const std::vector<float>& v, double unit, std::optional<double> from) {
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
   for (float x : v)
     if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
-  q.scale = unit_scale;
+  Quantized q;
+  q.scale = unit;
   if (std::isfinite(lo)) {
-    q.offset = unit_scale * (std::floor(lo / unit_scale) - 1.0);  // pixel >= 1
-    q.scale = std::max(unit_scale, (hi - q.offset) / 65000.0);
+    q.offset = from ? *from : unit * (std::floor(lo / unit) - 1.0);  // pixel >= 1
+    q.scale = std::max(unit, (hi - q.offset) / 65000.0);
   }
   q.cells.resize(v.size(), 0);
   for (std::size_t i = 0; i < v.size(); ++i)
     if (std::isfinite(v[i]))
       q.cells[i] = static_cast<std::uint16_t>(
           std::clamp(std::lround((v[i] - q.offset) / q.scale), 1L, 65535L));
-  return q;
-}
-
-Quantized quantizeSpeed(const std::vector<float>& v) {
-  // Speeds from 0: value = scale x pixel (offset 0), 1 mm/s steps up to 65 m/s.
-  Quantized q;
-  float hi = 0.f;
-  for (float x : v)
-    if (std::isfinite(x)) hi = std::max(hi, x);
-  q.scale = std::max(0.001, hi / 65000.0);
-  q.cells.resize(v.size(), 0);
-  for (std::size_t i = 0; i < v.size(); ++i)
-    if (std::isfinite(v[i]))
-      q.cells[i] = static_cast<std::uint16_t>(std::clamp(std::lround(v[i] / q.scale), 1L, 65535L));
   return q;
 }
 
@@ -109,11 +97,11 @@ struct Layers {
 
 Layers quantizeLayers(const AtlasRaster& r) {
   Layers l;
-  l.min_speed = quantizeSpeed(r.min_speed);
-  l.max_speed = quantizeSpeed(r.max_speed);
+  l.min_speed = quantize(r.min_speed, 0.001, 0.0);  // 1 mm/s steps up to 65 m/s
+  l.max_speed = quantize(r.max_speed, 0.001, 0.0);
   l.directions.scale = 1.0;
   l.directions.cells = r.directions;
-  l.elevation = quantize(r.elevation, 0.001);
+  l.elevation = quantize(r.elevation, 0.001, std::nullopt);
   return l;
 }
 
@@ -510,9 +498,9 @@ std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
   return doc.dump() + "\n";
 }
 
-std::string rasterJson(const Atlas& a) {
-  const AtlasRaster& r = a.raster;
-  const Layers l = quantizeLayers(r);
+namespace {
+
+std::string rasterHeader(const AtlasRaster& r, const Layers& l) {
   auto layer = [](const char* file, const char* unit, const Quantized& q, const char* what) {
     return nlohmann::json{{"file", file},       {"unit", unit}, {"scale", q.scale},
                           {"offset", q.offset}, {"nodata", 0},  {"meaning", what}};
@@ -539,6 +527,10 @@ std::string rasterJson(const Atlas& a) {
                             "along its push line; the highest where lines meet)")}}}};
   return doc.dump(2) + "\n";
 }
+
+}  // namespace
+
+std::string rasterJson(const Atlas& a) { return rasterHeader(a.raster, quantizeLayers(a.raster)); }
 
 std::string atlasPly(const Atlas& a) {
   std::string body;
@@ -589,7 +581,7 @@ void writeAtlasOutputs(const std::string& dir, const AtlasRequest& req, const At
   png("raster_max_speed.png", l.max_speed);
   png("raster_directions.png", l.directions);
   png("raster_elevation.png", l.elevation);
-  writeFileAtomically(dir + "/raster.json", rasterJson(a));
+  writeFileAtomically(dir + "/raster.json", rasterHeader(a.raster, l));
   writeFileAtomically(dir + "/atlas.ply", atlasPly(a));
   if (!a.atlas_image.png.empty()) {
     writeFileAtomically(dir + "/atlas.png",

@@ -59,13 +59,9 @@ int main(int argc, char** argv) {
                               perception::Vec3{-0.029, -0.006, 0.988}}};
   if (!quick) {
     // The 300k-point frame of run_benchmark: stairs seen by a depth camera.
-    datasets::DepthCamera cam;
-    cam.width = 704, cam.height = 528;
-    const datasets::Placement place{30.0, 0.0, 0.0};
-    const auto pts = datasets::renderDepth(datasets::makeScene("stairs_up"), cam, place);
-    const std::string path = "/tmp/footholds_atlas_benchmark_synthetic.pcd";
-    perception::savePcd(perception::PointCloud(pts), path);
-    cases.push_back({"synthetic", path, {0, 0, 1.0}, place.toWorld(cam.x, cam.y, cam.z)});
+    const datasets::BenchmarkFrame b =
+        datasets::writeBenchmarkFrame("/tmp/footholds_atlas_benchmark_synthetic.pcd");
+    cases.push_back({"synthetic", b.path, {0, 0, 1.0}, b.sensor_origin});
   }
   const int ndir = quick ? 8 : 36, nspeed = quick ? 3 : 10;
   std::printf("atlas of %d directions x %d speeds vs one run (images off), median of %d\n\n", ndir,

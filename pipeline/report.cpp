@@ -493,14 +493,12 @@ Image renderAtlasView(const Atlas& a, const ReportOptions& opt) {
   // The push directions (under the capture region), then the region: each cell with a
   // feasible foothold, by the band of its fastest push.
   const double reach = a.perception_options.filter.crop_radius;
-  cv::Mat layer = img.clone();
+  cv::Mat inside = img(plot);  // drawing on the plot's view clips the rays to it
   for (const AtlasDirection& d : a.directions) {
     const perception::Vec3 tip = d.plane.toWorld(reach, 0.0);
-    cv::line(layer, f.px(com.x, com.y), f.px(tip.x, tip.y), kBlack, 1, cv::LINE_AA);
+    cv::line(inside, f.px(com.x, com.y) - plot.tl(), f.px(tip.x, tip.y) - plot.tl(), kBlack, 1,
+             cv::LINE_AA);
   }
-  cv::Mat clipped = img.clone();
-  layer(plot).copyTo(clipped(plot));
-  img = clipped;
   const SpeedBands bands = speedBands(a.speeds);
   for (int row = 0; row < r.height; ++row)
     for (int col = 0; col < r.width; ++col) {

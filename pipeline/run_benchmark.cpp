@@ -64,15 +64,11 @@ int main(int argc, char** argv) {
   if (quick) {
     cases.resize(1);
   } else {
-    datasets::DepthCamera cam;
-    cam.width = 704, cam.height = 528;  // about 300k returns
-    const datasets::Placement place{30.0, 0.0, 0.0};
-    const auto pts = datasets::renderDepth(datasets::makeScene("stairs_up"), cam, place);
-    const std::string path = "/tmp/footholds_run_benchmark_synthetic.pcd";
-    perception::savePcd(perception::PointCloud(pts), path);
-    const auto d = place.direction();
-    cases.push_back({"synthetic", request(path, {0, 0, 1.0}, {2.0 * d.first, 2.0 * d.second, 0},
-                                          place.toWorld(cam.x, cam.y, cam.z))});
+    const datasets::BenchmarkFrame b =
+        datasets::writeBenchmarkFrame("/tmp/footholds_run_benchmark_synthetic.pcd");
+    const auto d = b.direction;
+    cases.push_back({"synthetic", request(b.path, {0, 0, 1.0}, {2.0 * d.first, 2.0 * d.second, 0},
+                                          b.sensor_origin)});
   }
   std::printf("%-12s %8s %9s | %7s %7s %7s %8s %8s %7s | %9s %6s\n", "cloud", "points", "load[ms]",
               "filter", "octomap", "slice", "simplify", "capture", "report", "total[ms]", "feas.");
