@@ -217,9 +217,11 @@ std::vector<Transition> findTransitions(const std::vector<Point2>& run, const Ed
   return out;
 }
 
-/// Places one step from the points of its window.
-void placeStep(const std::vector<Point2>& run, const Strip& strip, const EdgeParams& p,
-               Transition& t) {
+/// Places one step from the points of its window. A run owns the gaps beside it up to
+/// halfway to the neighbouring runs' bins (`lo`, `hi`): a step whose riser or ends the points
+/// would put beyond that stays unplaced, so runs never overlap.
+void placeStep(const std::vector<Point2>& run, const Strip& strip, const EdgeParams& p, double lo,
+               double hi, Transition& t) {
   const double L = 2.0 * p.step;
   const double sa = run[t.i].x, sb = run[t.j].x;
   const bool up = t.zb > t.za;
@@ -262,6 +264,7 @@ void placeStep(const std::vector<Point2>& run, const Strip& strip, const EdgePar
     t.connected = eb && eb->s - eb->u <= t.s + gap;
   }
   if (t.connected) t.end_a = t.start_b = t.s, t.u_a = t.u_b = t.u;
+  if (t.end_a <= lo || t.start_b >= hi) return;
   // The heights at the edge: the level's points a little clear of it (the riser face's
   // lowest and highest points lie within the level tolerance too).
   const double ztol = std::min(t.tol, 0.01);
@@ -281,8 +284,11 @@ struct OutRun {
 };
 
 /// Refines the first or last end of a run that ends where the points end (not at the crop).
+/// `neighbour` is the nearest sample of the adjacent run on that side (the next run's first,
+/// the previous run's last, already refined): the end stays short of halfway to it, so runs
+/// never overlap.
 void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
-               const std::vector<Point2>& bins, EdgeStats& st) {
+               const std::vector<Point2>& bins, double neighbour, EdgeStats& st) {
   std::vector<Point2>& v = r.samples;
   if (v.size() < 2) return;
   const double L = 2.0 * p.step;
@@ -310,6 +316,7 @@ void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
                                [](const Point2& b, double v) { return b.x < v; });
     if (jt != bins.begin()) far = std::max(far, 0.5 * (e.x + std::prev(jt)->x));
   }
+  far = at_end ? std::min(far, 0.5 * (e.x + neighbour)) : std::max(far, 0.5 * (e.x + neighbour));
   std::optional<Estimate> est = surfaceEnd(strip, z0, tol, s_ref, dir, far, L, inner_end);
   if (!est) return;
   // A face going down from the end (a wall under the edge, seen from across a gap): its own
@@ -357,9 +364,12 @@ terrain2d::HeightProfile refineEdges(const std::vector<Point2>& bins,
   }
   const Strip strip(points);
   std::vector<OutRun> done;
-  for (const std::vector<Point2>& run : runs) {
+  for (std::size_t n = 0; n < runs.size(); ++n) {
+    const std::vector<Point2>& run = runs[n];
+    const double lo = n > 0 ? 0.5 * (runs[n - 1].back().x + run.front().x) : -1e300;
+    const double hi = n + 1 < runs.size() ? 0.5 * (run.back().x + runs[n + 1].front().x) : 1e300;
     std::vector<Transition> ts = findTransitions(run, p);
-    for (Transition& t : ts) placeStep(run, strip, p, t);
+    for (Transition& t : ts) placeStep(run, strip, p, lo, hi, t);
     // Keep the placed steps, each clear of the one before it.
     std::vector<Transition> kept;
     for (const Transition& t : ts)
@@ -427,10 +437,20 @@ terrain2d::HeightProfile refineEdges(const std::vector<Point2>& bins,
         r.u[1] = s.uncertainty;
         --st.steps;
       }
-      if (r.u[0] == 0.0) refineEnd(r, strip, p, false, bins, st);
-      if (r.u[1] == 0.0) refineEnd(r, strip, p, true, bins, st);
       done.push_back(std::move(r));
     }
+  }
+  // The ends seen from the points, in order: each bounded by its neighbours.
+  for (std::size_t i = 0; i < done.size(); ++i) {
+    OutRun& r = done[i];
+    if (r.samples.empty()) continue;
+    const double before = i > 0 && !done[i - 1].samples.empty() ? done[i - 1].samples.back().x
+                                                                 : -1e300;
+    const double after = i + 1 < done.size() && !done[i + 1].samples.empty()
+                             ? done[i + 1].samples.front().x
+                             : 1e300;
+    if (r.u[0] == 0.0) refineEnd(r, strip, p, false, bins, before, st);
+    if (r.u[1] == 0.0) refineEnd(r, strip, p, true, bins, after, st);
   }
   for (OutRun& r : done) {
     if (r.samples.empty()) continue;
