@@ -12,6 +12,20 @@ if(NOT FOOTHOLDS_PCL_IO_PLY)
   message(FATAL_ERROR "libpcl_io_ply not found: install libpcl-dev")
 endif()
 
+# ROS 2 recordings: SQLite3 (.db3), MCAP chunks compressed with zstd or lz4 and checked with
+# zlib's CRC-32, the folder's metadata.yaml (rosbag2.cpp).
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_library(FOOTHOLDS_ZSTD_LIB zstd)
+find_library(FOOTHOLDS_LZ4_LIB lz4)
+find_path(FOOTHOLDS_LZ4_INCLUDE lz4frame.h)
+find_path(FOOTHOLDS_ZSTD_INCLUDE zstd.h)
+if(NOT FOOTHOLDS_ZSTD_LIB OR NOT FOOTHOLDS_LZ4_LIB OR NOT FOOTHOLDS_LZ4_INCLUDE OR
+   NOT FOOTHOLDS_ZSTD_INCLUDE)
+  message(FATAL_ERROR "zstd or lz4 not found: install libzstd-dev liblz4-dev")
+endif()
+
 # ROS 1 bags through Debian's rosbag_storage, sensor_msgs and pcl_conversions (optional).
 option(FOOTHOLDS_WITH_ROSBAG "Read ROS 1 bags (needs Debian's librosbag-storage-dev)" ON)
 set(FOOTHOLDS_BAG_SOURCES no_bag.cpp)
@@ -68,16 +82,17 @@ endif()
 
 footholds_library(perception
   SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp pcd_write.cpp perception.cpp point_cloud.cpp
-          push_plane.cpp
+          push_plane.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
           stages.cpp
           ${FOOTHOLDS_BAG_SOURCES}
-  HEADERS frames.h options.h perception.h point_cloud.h push_plane.h stages.h)
+  HEADERS frames.h options.h perception.h point_cloud.h push_plane.h ros2_msgs.h rosbag2.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
   PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} liblzf::liblzf
-          ${FOOTHOLDS_PCL_IO_PLY})
+          ${FOOTHOLDS_PCL_IO_PLY} SQLite::SQLite3 ZLIB::ZLIB yaml-cpp ${FOOTHOLDS_ZSTD_LIB}
+          ${FOOTHOLDS_LZ4_LIB})
 target_include_directories(footholds_perception SYSTEM PRIVATE
-  ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
+  ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${FOOTHOLDS_LZ4_INCLUDE} ${FOOTHOLDS_ZSTD_INCLUDE})
 # OCTOMAP_NODEBUGOUT: OctoMap's templates instantiated here print their debug lines
 # (fprintf to stderr) unless it is defined.
 target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS} OCTOMAP_NODEBUGOUT

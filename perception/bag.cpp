@@ -65,7 +65,7 @@ void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) 
 
 bool bagSupport() { return true; }
 
-std::vector<BagMessage> listBagMessages(const std::string& path, const std::string& topic) {
+std::vector<BagMessage> detail::listRos1Messages(const std::string& path, const std::string& topic) {
   std::vector<BagMessage> out;
   forEachMessage(path, topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {
     const auto msg = m.instantiate<sensor_msgs::PointCloud2>();

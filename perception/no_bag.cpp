@@ -19,7 +19,7 @@ namespace {
 
 bool bagSupport() { return false; }
 
-std::vector<BagMessage> listBagMessages(const std::string& path, const std::string&) {
+std::vector<BagMessage> detail::listRos1Messages(const std::string& path, const std::string&) {
   noBags(path);
 }
 

@@ -24,6 +24,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/recording.h"
 #include "perception/atomic_file.h"
 #include "perception/detail/impl.h"
 
@@ -92,9 +93,18 @@ PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blo
   }
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (n == 0) bad(path, "the cloud is empty (0 points)");
-  if (blob.data.size() < n * blob.point_step)
+  using Wide = unsigned __int128;  // no overflow for any 32-bit width, height and steps
+  const Wide row = static_cast<Wide>(blob.width) * blob.point_step;
+  if (static_cast<Wide>(blob.data.size()) < row * blob.height)
     bad(path, "truncated: " + std::to_string(blob.data.size()) + " bytes of point data for " +
                   std::to_string(n) + " points");
+  // PCL reads row r from r * row_step: the rows must lie within the data too.
+  if (blob.height > 1 &&
+      (blob.row_step < row ||
+       static_cast<Wide>(blob.row_step) * (blob.height - 1) + row > blob.data.size()))
+    bad(path, "the row step " + std::to_string(blob.row_step) + " does not fit " +
+                  std::to_string(blob.height) + " rows of " + std::to_string(blob.width) +
+                  " points in " + std::to_string(blob.data.size()) + " bytes");
   PclCloud::Ptr c(new PclCloud);
   pcl::fromPCLPointCloud2(blob, *c);
   return wrap(c);
@@ -673,15 +683,17 @@ void OccupancyMap::saveBinary(const std::string& path) const {
   });
 }
 
-// bagSupport, listBagMessages and loadBag: bag.cpp (ROS bag support) or no_bag.cpp.
+// bagSupport, listRos1Messages and loadBag: bag.cpp (ROS 1 bag support) or no_bag.cpp;
+// loadRos2 and listRos2Messages: ros2_bag.cpp.
 
 LoadedInput loadInput(const std::string& path, const BagQuery* bag) {
   quietPcl();
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) bad(path, std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) bad(path, "it is a directory");
+  if (S_ISDIR(st.st_mode) && !isRos2Recording(path))
+    bad(path, "it is a directory (not a rosbag2 folder: no metadata.yaml)");
   if (::access(path.c_str(), R_OK) != 0) bad(path, std::strerror(errno));
-  if (st.st_size == 0) bad(path, "the file is empty (0 bytes)");
+  if (st.st_size == 0 && !S_ISDIR(st.st_mode)) bad(path, "the file is empty (0 bytes)");
   const std::string ext = extension(path);
   if (ext == "pcd") return loadPcd(path);
   if (ext == "ply") return loadPly(path);
@@ -691,7 +703,19 @@ LoadedInput loadInput(const std::string& path, const BagQuery* bag) {
       throw Error(ErrorKind::kUsage, "reading the ROS bag '" + path + "' needs --topic");
     return loadBag(path, *bag);
   }
-  bad(path, "unsupported format '." + ext + "' (expected .pcd, .ply, .bag, .bt or .ot)");
+  if (isRos2Recording(path)) {
+    if (!bag || bag->topic.empty())
+      throw Error(ErrorKind::kUsage, "reading the ROS 2 recording '" + path + "' needs --topic");
+    return detail::loadRos2(path, *bag);
+  }
+  bad(path, "unsupported format '." + ext +
+                "' (expected .pcd, .ply, .bag, .mcap, .db3, a rosbag2 folder, .bt or .ot)");
+}
+
+std::vector<BagMessage> listBagMessages(const std::string& path, const std::string& topic) {
+  if (extension(path) != "bag" && isRos2Recording(path))
+    return detail::listRos2Messages(path, topic);
+  return detail::listRos1Messages(path, topic);
 }
 
 }  // namespace footholds::perception

@@ -62,11 +62,11 @@ class OccupancyMap {
   std::shared_ptr<Impl> impl_;
 };
 
-/// What a recorded file held: a point cloud (.pcd, .ply, one message of a .bag) or an
+/// What a recorded file held: a point cloud (.pcd, .ply, one message of a recording) or an
 /// occupancy map (.bt, .ot).
 struct LoadedInput {
   std::string path;
-  std::string format;      ///< "pcd", "ply", "bag", "bt" or "ot"
+  std::string format;      ///< "pcd", "ply", "bag" (ROS 1), "mcap" or "db3" (ROS 2), "bt", "ot"
   std::size_t points = 0;  ///< points in the file (0 for a map)
   std::optional<PointCloud> cloud;
   std::optional<OccupancyMap> map;
@@ -78,8 +78,8 @@ struct LoadedInput {
   std::optional<std::array<double, 7>> viewpoint;
 };
 
-/// Which message of a ROS 1 bag: on `topic`, the `message`-th, or the one nearest to `time`
-/// (seconds since the start of the bag), or the first.
+/// Which message of a recording (ROS 1 or 2): on `topic`, the `message`-th, or the one nearest
+/// to `time` (seconds since the recording's first message), or the first.
 struct BagQuery {
   std::string topic;
   std::optional<double> time;
@@ -92,13 +92,15 @@ struct BagMessage {
   std::size_t points = 0;
 };
 
-/// Whether this build reads ROS bags (Debian's rosbag_storage).
+/// Whether this build reads ROS 1 bags (Debian's rosbag_storage). ROS 2 recordings are always
+/// read.
 bool bagSupport();
 
-/// The PointCloud2 messages of a topic. @throws Error (input): corrupt bag, no such topic.
+/// The PointCloud2 messages of a topic of a recording (ROS 1 or 2). @throws Error (input):
+/// corrupt recording, no such topic, a topic of another type.
 std::vector<BagMessage> listBagMessages(const std::string& path, const std::string& topic);
 
-/// Loads a cloud or map by its extension; a .bag needs `bag` with a topic. @throws Error
+/// Loads a cloud or map by its extension; a recording needs `bag` with a topic. @throws Error
 /// (input) naming the file and what is wrong: missing, a directory, empty, truncated or
 /// malformed, no x/y/z fields, unsupported, a bag without the topic; (usage) a bag without
 /// a topic.

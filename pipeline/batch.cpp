@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/recording.h"
 #include "pipeline/files.h"
 #include "pipeline/report.h"
 
@@ -223,7 +224,7 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     // A bag row without a time: one run per message of its topic (when the bag can be read;
     // otherwise the row stays one run, whose error is recorded when it runs).
     const std::string& c = r.request.cloud;
-    if (c.size() > 4 && c.substr(c.size() - 4) == ".bag" && r.request.bag && !r.request.bag->time &&
+    if (isRecording(c) && r.request.bag && !r.request.bag->time &&
         !r.request.bag->topic.empty()) {
       std::vector<perception::BagMessage> msgs;
       try {

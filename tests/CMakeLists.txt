@@ -102,6 +102,16 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_dependencies(run_tests footholds footholds-scene)
   gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60)
 
+  # ROS 2 recordings written by independent implementations (datasets/ros2).
+  add_executable(ros2_tests tools/ros2_test.cpp)
+  target_link_libraries(ros2_tests PRIVATE footholds::perception GTest::gtest_main
+                                           nlohmann_json::nlohmann_json)
+  target_compile_definitions(ros2_tests PRIVATE
+    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
+    FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
+  add_dependencies(ros2_tests footholds)
+  gtest_discover_tests(ros2_tests DISCOVERY_TIMEOUT 60)
+
   if(FOOTHOLDS_WITH_ROSBAG)
     # Real ROS bags, written with the rosbag C++ API from the synthetic scenes.
     add_executable(write_test_bag tools/write_test_bag.cpp)

@@ -10,13 +10,6 @@
 
 namespace footholds::tools {
 
-bool isBag(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string e = path.substr(path.size() - 4);
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e == ".bag";
-}
-
 std::string oneLine(std::string s) {
   for (char& c : s)
     if (c == '\n' || c == '\r') c = ' ';

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "common/recording.h"
 #include "perception/push_plane.h"
 
 namespace footholds::tools {

@@ -36,8 +36,8 @@ namespace {
 /// The input flags of the cloud commands (their meaning: tools/cloud.h, docs/INTERFACES.md).
 void addInputFlags(CLI::App* app, CloudArgs& a) {
   app->add_option("cloud", a.cloud,
-                  "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot) or ROS 1 bag (.bag, with "
-                  "--topic)")
+                  "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot), ROS 1 bag (.bag) or ROS 2 "
+                  "recording (.mcap, .db3, rosbag2 folder), the recordings with --topic")
       ->required();
   app->add_option("--com", a.com, "CoM position in the world frame [m]")
       ->type_name("X,Y,Z")
@@ -58,9 +58,9 @@ void addInputFlags(CLI::App* app, CloudArgs& a) {
   app->add_option("--config", a.config, "Configuration YAML (footholds config --defaults)");
   app->add_option("--save-octomap", a.save_octomap,
                   "Also save the fused map: .ot (full OctoMap format) or .bt (binary)");
-  app->add_option("--topic", a.topic, "A ROS bag's sensor_msgs/PointCloud2 topic");
+  app->add_option("--topic", a.topic, "A recording's sensor_msgs/PointCloud2 topic");
   app->add_option("--time", a.time,
-                  "The bag message nearest to this time [s since the bag's start]");
+                  "The recording's message nearest to this time [s since its first message]");
   app->add_flag("--quiet,-q", a.quiet, "No summary line on stderr");
 }
 
@@ -91,7 +91,7 @@ int runCloudCommand(const CloudCommand& command, std::ostream& err) {
   return footholds_cloud_main(command, err);  // FOOTHOLDS_CLOUD_MODULE=OFF: in the binary
 #endif
 #ifdef FOOTHOLDS_BAG_MODULE
-  const bool bags = command.kind == CloudCommand::Kind::kBatch || isBag(command.cloud.cloud);
+  const bool bags = command.kind == CloudCommand::Kind::kBatch || isRos1Bag(command.cloud.cloud);
 #else
   const bool bags = false;
 #endif

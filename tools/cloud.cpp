@@ -34,9 +34,10 @@ std::optional<perception::Vec3> CloudArgs::origin() const {
 }
 std::optional<perception::BagQuery> CloudArgs::bag() const {
   if (topic.empty() && !time) return std::nullopt;
-  if (!isBag(cloud))
+  if (!isRecording(cloud))
     throw Error(ErrorKind::kUsage, std::string(topic.empty() ? "--time" : "--topic") +
-                                       " is for a ROS bag (.bag); '" + cloud + "' is not one");
+                                       " is for a recording (a ROS bag .bag, .mcap, .db3 or a "
+                                       "rosbag2 folder); '" + cloud + "' is not one");
   if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
   return perception::BagQuery{topic, time, std::nullopt};
 }
@@ -100,9 +101,9 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err);
 
 /// A bag without --time: one run per message, into DIR/msg-NNNN.
 int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
-  if (!isBag(args.cloud) || args.time) return runRunOne(args, verbose, err);
+  if (!isRecording(args.cloud) || args.time) return runRunOne(args, verbose, err);
   if (args.topic.empty())
-    throw Error(ErrorKind::kUsage, "reading the ROS bag '" + args.cloud + "' needs --topic");
+    throw Error(ErrorKind::kUsage, "reading the recording '" + args.cloud + "' needs --topic");
   args.plane();  // check the flags before the work
   const std::vector<perception::BagMessage> msgs =
       perception::listBagMessages(args.cloud, args.topic);

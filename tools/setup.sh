@@ -25,7 +25,7 @@ packages=(
   libeigen3-dev libpcl-dev libopenmpi-dev liboctomap-dev libopencv-dev libcgal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
-  libpng-dev liblzf-dev python3
+  libpng-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev
   clang libclang-rt-14-dev
 )

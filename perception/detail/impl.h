@@ -37,4 +37,12 @@ inline OccupancyMap wrap(std::unique_ptr<octomap::OcTree> t) {
 /// Loads one message of a bag (bag.cpp, in builds with ROS bag support).
 LoadedInput loadBag(const std::string& path, const BagQuery& query);
 
+namespace detail {
+/// The PointCloud2 messages of a ROS 1 bag's topic (bag.cpp or no_bag.cpp).
+std::vector<BagMessage> listRos1Messages(const std::string& path, const std::string& topic);
+/// ... of a ROS 2 recording's topic, and one of them loaded (ros2_bag.cpp).
+std::vector<BagMessage> listRos2Messages(const std::string& path, const std::string& topic);
+LoadedInput loadRos2(const std::string& path, const BagQuery& query);
+}  // namespace detail
+
 }  // namespace footholds::perception

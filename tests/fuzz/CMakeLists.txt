@@ -18,3 +18,8 @@ endforeach()
 add_executable(fuzz_edges fuzz_edges.cpp)
 target_link_libraries(fuzz_edges PRIVATE footholds::perception)
 target_link_options(fuzz_edges PRIVATE -fsanitize=fuzzer)
+foreach(h mcap cdr)  # the ROS 2 recording reader and the CDR decoders
+  add_executable(fuzz_${h} fuzz_${h}.cpp)
+  target_link_libraries(fuzz_${h} PRIVATE footholds::perception)
+  target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
+endforeach()

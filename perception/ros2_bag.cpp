@@ -1,0 +1,148 @@
+// ROS 2 recordings as cloud inputs: a sensor_msgs/msg/PointCloud2 message of a topic, by
+// index or time, decoded from CDR and converted as a ROS 1 bag's message is.
+#include <pcl/PCLPointCloud2.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "common/error.h"
+#include "perception/detail/impl.h"
+#include "perception/point_cloud.h"
+#include "perception/ros2_msgs.h"
+#include "perception/rosbag2.h"
+
+namespace footholds::perception {
+namespace detail {
+PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob);
+}
+
+namespace {
+
+[[noreturn]] void bad(const std::string& path, const std::string& what) {
+  throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
+}
+
+/// The recording last opened, kept while its file is unchanged: a batch or a run per message
+/// indexes a recording once, not once per message.
+std::shared_ptr<const ros2::Recording> openCached(const std::string& path) {
+  static std::mutex mutex;
+  static std::map<std::string, std::pair<std::string, std::shared_ptr<const ros2::Recording>>>
+      cache;
+  struct stat st {};
+  std::string key;
+  if (::stat(path.c_str(), &st) == 0)
+    key = std::to_string(st.st_size) + ":" + std::to_string(st.st_mtim.tv_sec) + "." +
+          std::to_string(st.st_mtim.tv_nsec);
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto it = cache.find(path);
+  if (it != cache.end() && it->second.first == key && !key.empty()) return it->second.second;
+  auto rec = std::make_shared<const ros2::Recording>(path);
+  if (cache.size() >= 4) cache.clear();
+  cache[path] = {key, rec};
+  return rec;
+}
+
+/// The topic's messages, checked to be point clouds.
+std::vector<ros2::Entry> cloudEntries(const ros2::Recording& rec, const std::string& path,
+                                      const std::string& topic) {
+  const ros2::Topic* t = nullptr;
+  for (const ros2::Topic& x : rec.topics())
+    if (x.name == topic) t = &x;
+  if (!t) {
+    if (rec.entries().empty()) bad(path, "the recording holds no message");
+    std::string list;
+    for (const ros2::Topic& x : rec.topics()) list += (list.empty() ? "" : ", ") + x.name;
+    bad(path, "no message on topic '" + topic + "' (the recording has: " + list + ")");
+  }
+  if (t->type != "sensor_msgs/msg/PointCloud2" && t->type != "sensor_msgs/PointCloud2")
+    bad(path, "topic '" + topic + "' holds " + (t->type.empty() ? "messages of no schema" : t->type) +
+                  ", not sensor_msgs/msg/PointCloud2");
+  if (t->encoding != "cdr")
+    bad(path, "topic '" + topic + "' is serialized as '" + t->encoding + "', not cdr");
+  std::vector<ros2::Entry> es = rec.entries(topic);
+  if (es.empty()) bad(path, "no message on topic '" + topic + "'");
+  return es;
+}
+
+double since(const ros2::Recording& rec, const ros2::Entry& e) {
+  return 1e-9 * static_cast<double>(e.log_time - rec.startTime());
+}
+
+}  // namespace
+
+namespace detail {
+
+std::vector<BagMessage> listRos2Messages(const std::string& path, const std::string& topic) {
+  const auto rec = openCached(path);
+  std::vector<BagMessage> out;
+  const std::vector<ros2::Entry> es = cloudEntries(*rec, path, topic);
+  for (std::size_t i = 0; i < es.size(); ++i) {
+    // The point count without decoding the points: width x height from the message's start.
+    std::size_t points = 0;
+    try {
+      const std::vector<std::uint8_t> bytes = rec->read(es[i]);
+      const ros2::PointCloud2 m = ros2::decodePointCloud2(bytes.data(), bytes.size());
+      points = static_cast<std::size_t>(m.width) * m.height;
+    } catch (const Error&) {
+    }
+    out.push_back({i, since(*rec, es[i]), points});
+  }
+  return out;
+}
+
+LoadedInput loadRos2(const std::string& path, const BagQuery& q) {
+  if (q.topic.empty())
+    throw Error(ErrorKind::kUsage, "reading the ROS 2 recording '" + path + "' needs --topic");
+  const auto rec = openCached(path);
+  const std::vector<ros2::Entry> es = cloudEntries(*rec, path, q.topic);
+  std::size_t pick = q.message.value_or(0);
+  if (!q.message && q.time) {  // the message nearest to the time
+    double best = INFINITY;
+    for (std::size_t i = 0; i < es.size(); ++i)
+      if (std::fabs(since(*rec, es[i]) - *q.time) < best)
+        best = std::fabs(since(*rec, es[i]) - *q.time), pick = i;
+  }
+  if (pick >= es.size())
+    bad(path, "topic '" + q.topic + "' has no message " + std::to_string(pick) + " (it has " +
+                  std::to_string(es.size()) + ")");
+  const std::vector<std::uint8_t> bytes = rec->read(es[pick]);
+  ros2::PointCloud2 m;
+  try {
+    m = ros2::decodePointCloud2(bytes.data(), bytes.size());
+  } catch (const Error& e) {
+    bad(path, "message " + std::to_string(pick) + " on '" + q.topic + "': " + e.what());
+  }
+  if (m.is_bigendian) bad(path, "message " + std::to_string(pick) + " is big-endian (unsupported)");
+  pcl::PCLPointCloud2 blob;
+  blob.height = m.height;
+  blob.width = m.width;
+  blob.is_bigendian = 0;
+  blob.point_step = m.point_step;
+  blob.row_step = m.row_step;
+  blob.is_dense = m.is_dense ? 1 : 0;
+  for (const ros2::PointField& f : m.fields) {
+    pcl::PCLPointField pf;
+    pf.name = f.name;
+    pf.offset = f.offset;
+    pf.datatype = f.datatype;
+    pf.count = f.count;
+    blob.fields.push_back(pf);
+  }
+  blob.data = std::move(m.data);
+  LoadedInput in;
+  in.cloud = detail::cloudFromBlob(path, blob);
+  in.points = static_cast<std::size_t>(m.width) * m.height;
+  in.bag_time = since(*rec, es[pick]);
+  in.bag_message = pick;
+  in.frame_id = m.header.frame_id;
+  in.stamp = m.header.seconds();
+  in.path = path;
+  in.format = rec->storage();
+  return in;
+}
+
+}  // namespace detail
+}  // namespace footholds::perception
