@@ -26,6 +26,21 @@ if(NOT FOOTHOLDS_ZSTD_LIB OR NOT FOOTHOLDS_LZ4_LIB OR NOT FOOTHOLDS_LZ4_INCLUDE 
   message(FATAL_ERROR "zstd or lz4 not found: install libzstd-dev liblz4-dev")
 endif()
 
+# The TF tree of a recording: Debian's tf2 BufferCore (libtf2-dev; with librostime and
+# libconsole_bridge, no ROS runtime), for ROS 1 and ROS 2 recordings alike.
+foreach(lib tf2 rostime console_bridge)
+  find_library(FOOTHOLDS_TF_${lib} ${lib})
+  if(NOT FOOTHOLDS_TF_${lib})
+    message(FATAL_ERROR "lib${lib} not found: install libtf2-dev")
+  endif()
+  list(APPEND FOOTHOLDS_TF_LIBS ${FOOTHOLDS_TF_${lib}})
+endforeach()
+find_path(FOOTHOLDS_TF_INCLUDE tf2/buffer_core.h)
+find_path(FOOTHOLDS_GEOMETRY_MSGS_INCLUDE geometry_msgs/TransformStamped.h)
+if(NOT FOOTHOLDS_TF_INCLUDE OR NOT FOOTHOLDS_GEOMETRY_MSGS_INCLUDE)
+  message(FATAL_ERROR "tf2 or geometry_msgs headers not found: install libtf2-dev")
+endif()
+
 # ROS 1 bags through Debian's rosbag_storage, sensor_msgs and pcl_conversions (optional).
 option(FOOTHOLDS_WITH_ROSBAG "Read ROS 1 bags (needs Debian's librosbag-storage-dev)" ON)
 set(FOOTHOLDS_BAG_SOURCES no_bag.cpp)
@@ -82,17 +97,19 @@ endif()
 
 footholds_library(perception
   SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp pcd_write.cpp perception.cpp point_cloud.cpp
-          push_plane.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
+          push_plane.cpp recording_state.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
           stages.cpp
           ${FOOTHOLDS_BAG_SOURCES}
-  HEADERS frames.h options.h perception.h point_cloud.h push_plane.h ros2_msgs.h rosbag2.h stages.h)
+  HEADERS frames.h options.h perception.h point_cloud.h push_plane.h recording_state.h ros2_msgs.h
+          rosbag2.h stages.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d
   PRIVATE ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} liblzf::liblzf
           ${FOOTHOLDS_PCL_IO_PLY} SQLite::SQLite3 ZLIB::ZLIB yaml-cpp ${FOOTHOLDS_ZSTD_LIB}
-          ${FOOTHOLDS_LZ4_LIB})
+          ${FOOTHOLDS_LZ4_LIB} ${FOOTHOLDS_TF_LIBS})
 target_include_directories(footholds_perception SYSTEM PRIVATE
-  ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${FOOTHOLDS_LZ4_INCLUDE} ${FOOTHOLDS_ZSTD_INCLUDE})
+  ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS} ${FOOTHOLDS_LZ4_INCLUDE} ${FOOTHOLDS_ZSTD_INCLUDE}
+  ${FOOTHOLDS_TF_INCLUDE} ${FOOTHOLDS_GEOMETRY_MSGS_INCLUDE})
 # OCTOMAP_NODEBUGOUT: OctoMap's templates instantiated here print their debug lines
 # (fprintf to stderr) unless it is defined.
 target_compile_definitions(footholds_perception PRIVATE ${PCL_DEFINITIONS} OCTOMAP_NODEBUGOUT

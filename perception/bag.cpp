@@ -2,7 +2,9 @@
 #include <pcl_conversions/pcl_conversions.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <nav_msgs/Odometry.h>
 #include <sensor_msgs/PointCloud2.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
 #include <mutex>
@@ -102,6 +104,7 @@ LoadedInput loadBag(const std::string& path, const BagQuery& q) {
     in.bag_message = i;
     in.frame_id = msg->header.frame_id;
     in.stamp = msg->header.stamp.toSec();
+    in.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     found = true;
     return false;
   });
@@ -109,6 +112,81 @@ LoadedInput loadBag(const std::string& path, const BagQuery& q) {
   in.path = path;
   in.format = "bag";
   return in;
+}
+
+namespace {
+
+ros2::Header header(const std_msgs::Header& h) {
+  ros2::Header o;
+  o.sec = static_cast<std::int32_t>(h.stamp.sec);
+  o.nanosec = h.stamp.nsec;
+  o.frame_id = h.frame_id;
+  return o;
+}
+
+/// The messages of the topics, instantiated as M (a topic of another type is an error).
+template <typename M, typename Fn>
+void forEachTyped(const std::string& path, const std::vector<std::string>& topics, bool required,
+                  Fn&& fn) {
+  const std::lock_guard<std::mutex> lock(bag_mutex);
+  try {
+    rosbag::Bag bag;
+    bag.open(path, rosbag::bagmode::Read);
+    rosbag::View view(bag, rosbag::TopicQuery(topics));
+    if (required && view.size() == 0)
+      bad(path, "no message on the topic '" + topics.front() + "'");
+    for (const rosbag::MessageInstance& m : view) {
+      const auto msg = m.instantiate<M>();
+      if (!msg)
+        bad(path, "topic '" + m.getTopic() + "' holds " + m.getDataType() + ", not " +
+                      ros::message_traits::DataType<M>::value());
+      fn(m.getTopic(), *msg);
+    }
+  } catch (const rosbag::BagException& e) {
+    bad(path, std::string("not a readable ROS bag: ") + e.what());
+  } catch (const ros::Exception& e) {
+    bad(path, std::string("not a readable ROS bag: ") + e.what());
+  }
+}
+
+}  // namespace
+
+detail::RecordedTransforms detail::ros1Transforms(const std::string& path) {
+  RecordedTransforms out;
+  forEachTyped<tf2_msgs::TFMessage>(
+      path, {"/tf", "/tf_static"}, false,
+      [&](const std::string& topic, const tf2_msgs::TFMessage& m) {
+        for (const geometry_msgs::TransformStamped& t : m.transforms) {
+          ros2::TransformStamped o;
+          o.header = header(t.header);
+          o.child_frame_id = t.child_frame_id;
+          o.transform.translation = {t.transform.translation.x, t.transform.translation.y,
+                                     t.transform.translation.z};
+          o.transform.rotation = {t.transform.rotation.x, t.transform.rotation.y,
+                                  t.transform.rotation.z, t.transform.rotation.w};
+          (topic == "/tf_static" ? out.fixed : out.dynamic).push_back(o);
+        }
+      });
+  return out;
+}
+
+std::vector<ros2::Odometry> detail::ros1Odometry(const std::string& path, const std::string& topic) {
+  std::vector<ros2::Odometry> out;
+  forEachTyped<nav_msgs::Odometry>(path, {topic}, true,
+                                   [&](const std::string&, const nav_msgs::Odometry& m) {
+                                     ros2::Odometry o;
+                                     o.header = header(m.header);
+                                     o.child_frame_id = m.child_frame_id;
+                                     const auto& p = m.pose.pose;
+                                     o.pose.translation = {p.position.x, p.position.y, p.position.z};
+                                     o.pose.rotation = {p.orientation.x, p.orientation.y,
+                                                        p.orientation.z, p.orientation.w};
+                                     const auto& v = m.twist.twist;
+                                     o.linear = {v.linear.x, v.linear.y, v.linear.z};
+                                     o.angular = {v.angular.x, v.angular.y, v.angular.z};
+                                     out.push_back(o);
+                                   });
+  return out;
 }
 
 }  // namespace footholds::perception

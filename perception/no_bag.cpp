@@ -25,4 +25,10 @@ std::vector<BagMessage> detail::listRos1Messages(const std::string& path, const 
 
 LoadedInput loadBag(const std::string& path, const BagQuery&) { noBags(path); }
 
+detail::RecordedTransforms detail::ros1Transforms(const std::string& path) { noBags(path); }
+
+std::vector<ros2::Odometry> detail::ros1Odometry(const std::string& path, const std::string&) {
+  noBags(path);
+}
+
 }  // namespace footholds::perception

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -74,6 +75,7 @@ struct LoadedInput {
   std::optional<std::size_t> bag_message;  ///< its index on the topic
   std::string frame_id;                    ///< a bag message's header.frame_id
   std::optional<double> stamp;             ///< ... and its header.stamp [s since the epoch]
+  std::optional<std::int64_t> stamp_ns;    ///< the same stamp, exact [ns since the epoch]
   /// A PCD's VIEWPOINT as x, y, z, qx, qy, qz, qw (the pose of its frame in the world).
   std::optional<std::array<double, 7>> viewpoint;
 };

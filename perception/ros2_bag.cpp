@@ -139,9 +139,51 @@ LoadedInput loadRos2(const std::string& path, const BagQuery& q) {
   in.bag_message = pick;
   in.frame_id = m.header.frame_id;
   in.stamp = m.header.seconds();
+  in.stamp_ns = std::int64_t{m.header.sec} * 1000000000 + m.header.nanosec;
   in.path = path;
   in.format = rec->storage();
   return in;
+}
+
+RecordedTransforms ros2Transforms(const std::string& path) {
+  const auto rec = openCached(path);
+  RecordedTransforms out;
+  for (const char* topic : {"/tf", "/tf_static"}) {
+    for (const ros2::Entry& e : rec->entries(topic)) {
+      const std::string& type = rec->topics()[e.topic].type;
+      if (type != "tf2_msgs/msg/TFMessage")
+        bad(path, std::string("topic '") + topic + "' holds " + type + ", not tf2_msgs/msg/TFMessage");
+      const std::vector<std::uint8_t> b = rec->read(e);
+      std::vector<ros2::TransformStamped> ts;
+      try {
+        ts = ros2::decodeTfMessage(b.data(), b.size());
+      } catch (const Error& err) {
+        bad(path, std::string("a message on '") + topic + "': " + err.what());
+      }
+      auto& into = topic == std::string("/tf") ? out.dynamic : out.fixed;
+      into.insert(into.end(), ts.begin(), ts.end());
+    }
+  }
+  return out;
+}
+
+std::vector<ros2::Odometry> ros2Odometry(const std::string& path, const std::string& topic) {
+  const auto rec = openCached(path);
+  const std::vector<ros2::Entry> es = rec->entries(topic);
+  if (es.empty()) bad(path, "no message on the odometry topic '" + topic + "'");
+  std::vector<ros2::Odometry> out;
+  for (const ros2::Entry& e : es) {
+    const std::string& type = rec->topics()[e.topic].type;
+    if (type != "nav_msgs/msg/Odometry")
+      bad(path, "topic '" + topic + "' holds " + type + ", not nav_msgs/msg/Odometry");
+    const std::vector<std::uint8_t> b = rec->read(e);
+    try {
+      out.push_back(ros2::decodeOdometry(b.data(), b.size()));
+    } catch (const Error& err) {
+      bad(path, "a message on '" + topic + "': " + err.what());
+    }
+  }
+  return out;
 }
 
 }  // namespace detail

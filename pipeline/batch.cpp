@@ -79,6 +79,54 @@ std::string html(const std::string& s) {
   return o;
 }
 
+/// An SVG plot of feasible footholds over time, for the runs with a stamp (a recording's
+/// messages): one point per run that went through (failed runs are in the table). Empty
+/// without stamps.
+std::string timePlot(const std::vector<RunOutcome>& runs) {
+  double t0 = INFINITY, t1 = -INFINITY;
+  int top = 1;
+  for (const RunOutcome& o : runs)
+    if (o.stamp) {
+      t0 = std::min(t0, *o.stamp);
+      t1 = std::max(t1, *o.stamp);
+      top = std::max(top, o.feasible);
+    }
+  if (!(t1 >= t0)) return "";
+  const double W = 720, H = 220, L = 50, R = 20, T = 20, B = 40;
+  const double span = t1 > t0 ? t1 - t0 : 1.0;
+  auto x = [&](double t) { return L + (W - L - R) * (t - t0) / span; };
+  auto y = [&](int f) { return H - B - (H - T - B) * f / static_cast<double>(top); };
+  std::ostringstream s;
+  char b[160];
+  s << "<h2>Feasible footholds over time</h2>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\""
+    << W << "\" height=\"" << H << "\" style=\"border:1px solid #ccc\">\n";
+  std::snprintf(b, sizeof b, "<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#000\"/>", L,
+                H - B, W - R, H - B);
+  s << b << '\n';
+  std::snprintf(b, sizeof b, "<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#000\"/>", L,
+                T, L, H - B);
+  s << b << '\n';
+  std::snprintf(b, sizeof b, "<text x=\"%g\" y=\"%g\" font-size=\"12\">%d</text>", 8.0, T + 4, top);
+  s << b << '\n';
+  std::snprintf(b, sizeof b,
+                "<text x=\"%g\" y=\"%g\" font-size=\"12\">time since the first message [s], 0 .. "
+                "%.3f</text>",
+                L, H - 10, t1 - t0);
+  s << b << '\n';
+  std::string path;
+  for (const RunOutcome& o : runs) {
+    if (!o.stamp) continue;
+    std::snprintf(b, sizeof b, "%s%g,%g", path.empty() ? "M" : " L", x(*o.stamp), y(o.feasible));
+    path += b;
+    std::snprintf(b, sizeof b, "<circle cx=\"%g\" cy=\"%g\" r=\"3\" fill=\"#c00\"><title>%s: %d</title></circle>",
+                  x(*o.stamp), y(o.feasible), html(o.id).substr(0, 60).c_str(), o.feasible);
+    s << b << '\n';
+  }
+  if (!path.empty()) s << "<path d=\"" << path << "\" fill=\"none\" stroke=\"#c00\"/>\n";
+  s << "</svg>\n";
+  return s.str();
+}
+
 /// Runs one row into out/id; never throws (the error is the outcome).
 RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images) {
   RunOutcome o;
@@ -98,6 +146,9 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     o.status = "ok";
     o.candidates = static_cast<int>(r.capture.candidates.size());
     o.feasible = r.feasibleCount();
+    o.stamp = r.perception.stamp;
+    o.com = r.plane.com();
+    o.vel = r.plane.velocity();
   } catch (const std::exception& e) {
     o.status = "failed";
     o.error = e.what();
@@ -121,7 +172,9 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
                                  "vel_y",  "vel_z",   "origin_x", "origin_y", "origin_z", "dir_x",
                                  "dir_y",  "config",  "topic",    "time",     "pose_x",   "pose_y",
                                  "pose_z", "pose_qx", "pose_qy",  "pose_qz",  "pose_qw",  "up_x",
-                                 "up_y",   "up_z",    "level"};
+                                 "up_y",   "up_z",    "level",    "fixed_frame", "base_frame",
+                                 "com_offset_x", "com_offset_y", "com_offset_z", "odom_topic",
+                                 "push_speed"};
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
   };
@@ -140,8 +193,11 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
         if (col.count(header[i])) fail("column '" + header[i] + "' appears twice");
         col[header[i]] = i;
       }
+      // The state columns: com_* and vel_*, unless the rows read it from their recordings.
+      const bool recorded = col.count("fixed_frame") > 0;
       for (const char* need : {"cloud", "com_x", "com_y", "com_z", "vel_x", "vel_y", "vel_z"})
-        if (!col.count(need)) fail(std::string("the header has no '") + need + "' column");
+        if (!col.count(need) && (!recorded || std::string(need) == "cloud"))
+          fail(std::string("the header has no '") + need + "' column");
       continue;
     }
     if (f.size() != header.size())
@@ -170,8 +226,31 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     const std::string cloud = cell("cloud");
     if (cloud.empty()) fail("the cloud is empty");
     r.request.cloud = fs::path(cloud).is_absolute() ? cloud : (fs::path(base_dir) / cloud).string();
-    r.request.com = {number("com_x"), number("com_y"), number("com_z")};
-    r.request.vel = {number("vel_x"), number("vel_y"), number("vel_z")};
+    if (cell("fixed_frame").empty() && cell("base_frame").empty()) {
+      for (const char* k : {"com_offset_x", "com_offset_y", "com_offset_z", "odom_topic", "push_speed"})
+        if (!cell(k).empty()) fail(std::string("column '") + k + "' needs fixed_frame and base_frame");
+      r.request.com = {number("com_x"), number("com_y"), number("com_z")};
+      r.request.vel = {number("vel_x"), number("vel_y"), number("vel_z")};
+    } else {
+      // The robot's state from the recording; vel_* (if given) is the push, added.
+      perception::RecordingFrames fr;
+      fr.fixed_frame = cell("fixed_frame");
+      fr.base_frame = cell("base_frame");
+      if (const auto o = optionalTriple("com_offset_x", "com_offset_y", "com_offset_z"))
+        fr.com_offset = *o;
+      fr.odom_topic = cell("odom_topic");
+      if (!cell("push_speed").empty()) fr.push_speed = number("push_speed");
+      fr.push_velocity = optionalTriple("vel_x", "vel_y", "vel_z");
+      if (!cell("com_x").empty() || !cell("com_y").empty() || !cell("com_z").empty())
+        fail("com_* and fixed_frame: the CoM comes from the base frame (com_offset_*)");
+      try {
+        fr.validate();
+      } catch (const Error& e) {
+        fail(e.what());
+      }
+      if (!isRecording(r.request.cloud)) fail("fixed_frame needs a recording (.bag, .mcap, .db3, a rosbag2 folder)");
+      r.request.recording = fr;
+    }
     r.request.sensor_origin = optionalTriple("origin_x", "origin_y", "origin_z");
     if (!cell("dir_x").empty() || !cell("dir_y").empty())
       r.request.direction = std::make_pair(number("dir_x"), number("dir_y"));
@@ -274,6 +353,15 @@ bool runIsComplete(const std::string& dir, RunOutcome* outcome) {
     if (outcome) {
       outcome->candidates = m["capture"]["summary"]["candidates"].get<int>();
       outcome->feasible = m["capture"]["summary"]["feasible"].get<int>();
+      const nlohmann::json& in = m["input"];
+      if (in.contains("bag") && in["bag"].contains("stamp"))
+        outcome->stamp = in["bag"]["stamp"].get<double>();
+      const nlohmann::json& pp = m["push_plane"];
+      auto v3 = [](const nlohmann::json& a) {
+        return perception::Vec3{a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
+      };
+      if (pp.contains("com")) outcome->com = v3(pp["com"]);
+      if (pp.contains("velocity")) outcome->vel = v3(pp["velocity"]);
     }
     return true;
   } catch (const std::exception&) {
@@ -370,12 +458,20 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
   const std::string suffix =
       opt.shards > 1 ? "-" + std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards) : "";
   std::ostringstream csv;
-  csv << "run,status,error,feasible,candidates,time_ms\n";
+  csv << "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z\n";
+  auto num = [](double v, const char* f) {
+    char b[48];
+    std::snprintf(b, sizeof b, f, v);
+    return std::string(b);
+  };
   for (const RunOutcome& o : sum.runs) {
-    char ms[32];
-    std::snprintf(ms, sizeof ms, "%.1f", o.ms);
     csv << csvField(o.id) << ',' << o.status << ',' << csvField(o.error) << ',' << o.feasible << ','
-        << o.candidates << ',' << (o.status == "resumed" ? "" : ms) << '\n';
+        << o.candidates << ',' << (o.status == "resumed" ? "" : num(o.ms, "%.1f")) << ','
+        << (o.stamp ? num(*o.stamp, "%.9f") : "");
+    for (const std::optional<perception::Vec3>& v : {o.com, o.vel})
+      for (int k = 0; k < 3; ++k)
+        csv << ',' << (v ? num(k == 0 ? v->x : k == 1 ? v->y : v->z, "%.6f") : "");
+    csv << '\n';
   }
   sum.summary_csv = opt.out + "/summary" + suffix + ".csv";
   writeFileAtomically(sum.summary_csv, csv.str());
@@ -385,6 +481,7 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
        ".failed{color:#b00} img{border:1px solid #ccc}</style></head><body>\n"
     << "<h1>footholds batch</h1>\n<p>" << sum.runs.size() << " runs: " << sum.ok << " ok, "
     << sum.resumed << " complete from an earlier batch, " << sum.failed << " failed.</p>\n"
+    << timePlot(sum.runs)
     << "<table>\n<tr><th>run</th><th>status</th><th>feasible / candidates</th><th>side view</th>"
        "<th>top view</th></tr>\n";
   for (const RunOutcome& o : sum.runs) {

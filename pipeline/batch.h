@@ -27,7 +27,11 @@ struct ManifestRow {
 /// Parses a manifest: CSV with a header line. Columns (any order): cloud, com_x, com_y, com_z,
 /// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config,
 /// topic, time, pose_x, pose_y, pose_z, pose_qx, pose_qy, pose_qz, pose_qw, up_x, up_y, up_z,
-/// level (optional; a cell may be empty; level is true/false or 1/0). A ROS bag row names its topic; without a
+/// level, fixed_frame, base_frame, com_offset_x, com_offset_y, com_offset_z, odom_topic,
+/// push_speed (optional; a cell may be empty; level is true/false or 1/0). A row with
+/// fixed_frame and base_frame reads the robot's state from its recording (com_* then stay
+/// empty, and the columns com_* and vel_* may be absent; vel_* is the push). A recording row
+/// names its topic; without a
 /// time it becomes one run per message (<name>-msg-NNNN). Relative paths are relative to
 /// `base_dir`; `#` lines and blank lines are skipped. @throws Error (usage) naming the line
 /// and column.
@@ -57,6 +61,9 @@ struct RunOutcome {
   std::string error;   ///< the error line of a failed run
   int candidates = 0, feasible = 0;
   double ms = 0.0;
+  std::optional<double> stamp;          ///< the cloud's header stamp (a recording's message) [s]
+  std::optional<perception::Vec3> com;  ///< the state the run used (given, or recorded)
+  std::optional<perception::Vec3> vel;
 };
 
 struct BatchSummary {

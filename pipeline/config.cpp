@@ -172,6 +172,9 @@ void Config::validate() const {
   FOOTHOLDS_REQUIRE(
       report.width >= 64 && report.width <= 16384 && report.height >= 64 && report.height <= 16384,
       "report.width and report.height must be in [64, 16384]");
+  FOOTHOLDS_REQUIRE(recording.fixed_frame.empty() == recording.base_frame.empty(),
+                    "recording.fixed_frame and recording.base_frame go together");
+  FOOTHOLDS_REQUIRE(std::isfinite(recording.push_speed), "recording.push_speed must be finite");
   FOOTHOLDS_REQUIRE(std::isfinite(atlas.raster_resolution) && atlas.raster_resolution >= 0.001 &&
                         atlas.raster_resolution <= 1.0,
                     "atlas.raster_resolution must be in [0.001, 1] m");
@@ -303,6 +306,15 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.number("raster_resolution", c.atlas.raster_resolution);
     s.done();
   }
+  {
+    Section s = top.sub("recording");
+    s.text("fixed_frame", c.recording.fixed_frame);
+    s.text("base_frame", c.recording.base_frame);
+    s.numbers("com_offset", 3, c.recording.com_offset);
+    s.text("odom_topic", c.recording.odom_topic);
+    s.number("push_speed", c.recording.push_speed);
+    s.done();
+  }
   top.done();
   try {
     c.validate();
@@ -390,6 +402,13 @@ report:                  # report.png, the side view
 
 atlas:                   # footholds atlas (every push direction and speed)
   raster_resolution: 0.02  # cell edge of the raster layers, m (--raster-resolution)
+
+recording:               # the robot's state from a recording (ROS 1 bag, ROS 2 recording)
+  fixed_frame: ""        # the run's world frame, e.g. odom; empty: --com and --vel (--fixed-frame)
+  base_frame: ""         # the robot's base frame, e.g. base_link (--base-frame)
+  # com_offset: [0, 0, 0]  # the CoM in the base frame, m (--com-offset)
+  odom_topic: ""         # nav_msgs/Odometry topic for the velocity; empty: TF differenced (--odom-topic)
+  push_speed: 0.0        # push added along the base's heading, m/s (--push-speed)
 )";
 }
 

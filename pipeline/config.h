@@ -3,6 +3,8 @@
 // naming the key.
 #pragma once
 
+#include <array>
+#include <optional>
 #include <string>
 
 #include "capture/enumerate.h"
@@ -21,12 +23,23 @@ struct AtlasOptions {
   double raster_resolution = 0.02;  ///< the raster's cell edge [m], in [0.001, 1]
 };
 
+/// The robot's state from a recording (config section `recording`; the flags --fixed-frame,
+/// --base-frame, --com-offset, --odom-topic, --push-speed override it).
+struct RecordingOptions {
+  std::string fixed_frame;  ///< empty: the state comes from --com and --vel
+  std::string base_frame;
+  std::optional<std::array<double, 3>> com_offset;  ///< the CoM in the base frame [m]
+  std::string odom_topic;   ///< empty: the base frame's poses differenced
+  double push_speed = 0.0;  ///< added along the base's heading [m/s]
+};
+
 struct Config {
   perception::PerceptionOptions perception;  ///< sections perception, octomap, slice
   double terrain_tolerance = 0.01;           ///< section terrain: max deviation [m]
   capture::CaptureOptions capture = defaultCaptureOptions();  ///< section capture
   ReportOptions report;
   AtlasOptions atlas;
+  RecordingOptions recording;
 
   /// The capture defaults of a run: the default robot profile, a human-sized biped
   /// (CoM about 0.95 m high standing, legs up to 1.3 m).

@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "common/error.h"
+#include "common/recording.h"
 #include "pipeline/capture_json.h"
 #include "pipeline/files.h"
 #include "pipeline/json_util.h"
@@ -80,7 +81,17 @@ double RunResult::totalMs() const {
 
 RunResult runPipeline(const RunRequest& req) {
   req.config.validate();
-  (void)perception::PushPlane::make(req.com, req.vel, req.direction);  // before loading
+  if (req.recording) {
+    req.recording->validate();
+    FOOTHOLDS_REQUIRE(isRecording(req.cloud),
+                      "--fixed-frame and --base-frame read the robot's state from a recording; '" +
+                          req.cloud + "' is not one");
+    FOOTHOLDS_REQUIRE(!req.config.perception.frame.given(),
+                      "--fixed-frame places the cloud with the recording's TF tree: drop --pose, "
+                      "--up, --level (frame.*)");
+  } else {
+    (void)perception::PushPlane::make(req.com, req.vel, req.direction);  // before loading
+  }
   const auto t0 = Clock::now();
   const perception::LoadedInput in =
       perception::loadInput(req.cloud, req.bag ? &*req.bag : nullptr);
@@ -88,6 +99,20 @@ RunResult runPipeline(const RunRequest& req) {
 }
 
 RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const RunRequest& req) {
+  if (req.recording) {
+    // The robot's state at the message: the frame, the CoM and its velocity from the recording.
+    const auto t0 = Clock::now();
+    const perception::RecordedState st = perception::recordedState(in, *req.recording);
+    RunRequest placed = req;
+    placed.recording.reset();
+    placed.com = st.com;
+    placed.vel = st.velocity;
+    placed.config.perception.frame = perception::FrameOptions{};
+    placed.config.perception.frame.pose = st.cloud_pose;
+    RunResult r = runPipeline(in, load_ms + msSince(t0), placed);
+    r.recorded = st;
+    return r;
+  }
   req.config.validate();
   RunResult r;
   r.plane = perception::PushPlane::make(req.com, req.vel, req.direction);
@@ -127,6 +152,25 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
   nlohmann::json doc;
   doc["schema"] = "footholds.map/1";
   doc["input"] = inputJson(r.perception, req.cloud, req.bag, req.sensor_origin);
+  if (r.recorded && req.recording) {
+    const perception::RecordedState& st = *r.recorded;
+    const perception::RecordingFrames& f = *req.recording;
+    auto v3 = [](const perception::Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
+    doc["input"]["recorded"] = {
+        {"fixed_frame", f.fixed_frame},
+        {"base_frame", f.base_frame},
+        {"com_offset", v3(f.com_offset)},
+        {"cloud_pose", st.cloud_pose},
+        {"base_position", v3(st.base_position)},
+        {"base_rotation", st.base_rotation},
+        {"heading", v3(st.heading)},
+        {"com", v3(st.com)},
+        {"recorded_velocity", v3(st.recorded_velocity)},
+        {"velocity_source", st.velocity_source},
+        {"odom_topic", f.odom_topic},
+        {"push", v3(st.push)},
+        {"velocity", v3(st.velocity)}};
+  }
   doc["push_plane"] = pushPlaneJson(r.plane);
   doc["terrain"] = polylinesJson(r.problem.terrain);
   doc["vertex_uncertainty"] = r.problem.vertex_uncertainty;

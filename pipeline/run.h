@@ -9,6 +9,7 @@
 
 #include "capture/enumerate.h"
 #include "perception/perception.h"
+#include "perception/recording_state.h"
 #include "pipeline/capture_io.h"
 #include "pipeline/config.h"
 #include "terrain2d/simplify.h"
@@ -20,7 +21,11 @@ struct RunRequest {
   perception::Vec3 com, vel;
   std::optional<perception::Vec3> sensor_origin;
   std::optional<std::pair<double, double>> direction;
-  std::optional<perception::BagQuery> bag;  ///< which message, when the cloud is a ROS bag
+  std::optional<perception::BagQuery> bag;  ///< which message, when the cloud is a recording
+  /// The robot's state from the recording (--fixed-frame, --base-frame, ...): the cloud's
+  /// frame from TF, the CoM and its velocity from the base frame; `com` and `vel` unused (the
+  /// push is in the frames' push_speed / push_velocity).
+  std::optional<perception::RecordingFrames> recording;
   Config config;
   /// Render the two images on two threads (a batch turns this off: its workers are the
   /// parallelism).
@@ -45,6 +50,8 @@ struct RunResult {
   CaptureReport capture;
   double simplify_ms = 0.0, capture_ms = 0.0, report_ms = 0.0;
   Image side, top;  ///< report.png (plane s, z) and topdown.png (world x, y)
+  /// The state read from the recording, when the request asked for it.
+  std::optional<perception::RecordedState> recorded;
   /// The perception's warnings and the run's own (footholds.json `warnings`).
   std::vector<std::string> warnings;
   [[nodiscard]] int feasibleCount() const;

@@ -112,10 +112,20 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_dependencies(ros2_tests footholds)
   gtest_discover_tests(ros2_tests DISCOVERY_TIMEOUT 60)
 
+  # A recorded walk with the robot's own state (TF, odometry): ROS 2, and ROS 1 when bags build.
+  add_executable(walk_tests tools/walk_test.cpp)
+  target_link_libraries(walk_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(walk_tests PRIVATE
+    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
+    FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
+  add_dependencies(walk_tests footholds)
+  gtest_discover_tests(walk_tests DISCOVERY_TIMEOUT 60)
+
   if(FOOTHOLDS_WITH_ROSBAG)
     # Real ROS bags, written with the rosbag C++ API from the synthetic scenes.
     add_executable(write_test_bag tools/write_test_bag.cpp)
-    target_link_libraries(write_test_bag PRIVATE footholds_rosbag_deps ${PCL_LIBRARIES})
+    target_link_libraries(write_test_bag PRIVATE footholds_rosbag_deps footholds::perception
+                                                 ${PCL_LIBRARIES})
     target_include_directories(write_test_bag SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     add_executable(bag_tests tools/bag_test.cpp)
     target_link_libraries(bag_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -124,6 +134,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
       FOOTHOLDS_SCENE="$<TARGET_FILE:footholds-scene>"
       FOOTHOLDS_WRITE_BAG="$<TARGET_FILE:write_test_bag>")
     add_dependencies(bag_tests footholds footholds-scene write_test_bag)
+    target_compile_definitions(walk_tests PRIVATE FOOTHOLDS_WRITE_BAG="$<TARGET_FILE:write_test_bag>")
+    add_dependencies(walk_tests write_test_bag)
     gtest_discover_tests(bag_tests DISCOVERY_TIMEOUT 60)
   endif()
 

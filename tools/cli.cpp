@@ -39,9 +39,8 @@ void addInputFlags(CLI::App* app, CloudArgs& a) {
                   "Recorded cloud (.pcd, .ply), OctoMap (.bt, .ot), ROS 1 bag (.bag) or ROS 2 "
                   "recording (.mcap, .db3, rosbag2 folder), the recordings with --topic")
       ->required();
-  app->add_option("--com", a.com, "CoM position in the world frame [m]")
-      ->type_name("X,Y,Z")
-      ->required();
+  app->add_option("--com", a.com, "CoM position in the world frame [m] (required)")
+      ->type_name("X,Y,Z");
   app->add_option("--sensor-origin", a.sensor_origin,
                   "Sensor position: enables ray casting (free space)")
       ->type_name("X,Y,Z");
@@ -67,7 +66,8 @@ void addInputFlags(CLI::App* app, CloudArgs& a) {
 /// The flags of slice and run: the input's, and the push (--vel, --direction).
 void addCloudFlags(CLI::App* app, CloudArgs& a) {
   addInputFlags(app, a);
-  app->add_option("--vel", a.vel, "CoM velocity [m/s]")->type_name("VX,VY,VZ")->required();
+  app->add_option("--vel", a.vel, "CoM velocity [m/s] (required; with --fixed-frame: the push, added)")
+      ->type_name("VX,VY,VZ");
   app->add_option("--direction", a.direction, "Push direction (default: the horizontal velocity)")
       ->type_name("DX,DY");
 }
@@ -232,6 +232,21 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   runc->add_option("--out", ru.out, "Output directory: footholds.json, report.png, topdown.png")
       ->required();
   runc->add_flag("--verbose,-v", ruc.verbose, "Also print each stage's details");
+  runc->add_option("--fixed-frame", ru.fixed_frame,
+                   "On a recording: the world frame; each cloud is placed in it with the TF tree "
+                   "at its stamp (recording.fixed_frame)");
+  runc->add_option("--base-frame", ru.base_frame,
+                   "On a recording: the robot's base frame, which gives the CoM and its velocity "
+                   "(recording.base_frame)");
+  runc->add_option("--com-offset", ru.com_offset,
+                   "The CoM in the base frame [m] (default 0,0,0; recording.com_offset)")
+      ->type_name("X,Y,Z");
+  runc->add_option("--odom-topic", ru.odom_topic,
+                   "A nav_msgs/Odometry topic for the velocity (default: the base frame's poses "
+                   "differenced; recording.odom_topic)");
+  runc->add_option("--push-speed", ru.push_speed,
+                   "The push: this speed along the base's heading, added to the recorded velocity "
+                   "[m/s] (recording.push_speed)");
   bool no_images = false;
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");

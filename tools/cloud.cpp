@@ -26,7 +26,48 @@ perception::PushPlane CloudArgs::plane() const {
     const std::vector<double> d = parseNumbers(direction, 2, "--direction", "DX,DY");
     dir = std::make_pair(d[0], d[1]);
   }
+  FOOTHOLDS_REQUIRE(!com.empty(), "--com is required (or --fixed-frame and --base-frame, on a "
+                                  "recording, to read it from the robot's base frame)");
+  FOOTHOLDS_REQUIRE(!vel.empty(), "--vel is required");
   return perception::PushPlane::make(parseVec3(com, "--com"), parseVec3(vel, "--vel"), dir);
+}
+
+std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::Config& c) const {
+  perception::RecordingFrames f;
+  f.fixed_frame = fixed_frame.empty() ? c.recording.fixed_frame : fixed_frame;
+  f.base_frame = base_frame.empty() ? c.recording.base_frame : base_frame;
+  const bool asked = !com_offset.empty() || !odom_topic.empty() || push_speed;
+  if (!f.given()) {
+    FOOTHOLDS_REQUIRE(!asked, "--com-offset, --odom-topic and --push-speed need --fixed-frame "
+                              "and --base-frame");
+    return std::nullopt;
+  }
+  FOOTHOLDS_REQUIRE(com.empty(), "--com and --fixed-frame: the CoM comes from the base frame "
+                                 "(place it with --com-offset)");
+  FOOTHOLDS_REQUIRE(!c.perception.frame.given(),
+                    "--fixed-frame places the cloud with the recording's TF tree: drop --pose, "
+                    "--up, --level (frame.*)");
+  FOOTHOLDS_REQUIRE(isRecording(cloud), "--fixed-frame and --base-frame read the robot's state "
+                                        "from a recording; '" + cloud + "' is not one");
+  if (!com_offset.empty()) {
+    f.com_offset = parseVec3(com_offset, "--com-offset");
+  } else if (c.recording.com_offset) {
+    const auto& o = *c.recording.com_offset;
+    f.com_offset = {o[0], o[1], o[2]};
+  }
+  f.odom_topic = odom_topic.empty() ? c.recording.odom_topic : odom_topic;
+  if (push_speed) {
+    f.push_speed = push_speed;
+  } else if (!vel.empty()) {
+    f.push_velocity = parseVec3(vel, "--vel");
+  } else if (c.recording.push_speed != 0.0) {
+    f.push_speed = c.recording.push_speed;
+  }
+  FOOTHOLDS_REQUIRE(!(push_speed && !vel.empty()),
+                    "give the push as --push-speed or as --vel, not both");
+  if (!direction.empty()) parseNumbers(direction, 2, "--direction", "DX,DY");
+  f.validate();
+  return f;
 }
 std::optional<perception::Vec3> CloudArgs::origin() const {
   if (sensor_origin.empty()) return std::nullopt;
@@ -104,16 +145,35 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   if (!isRecording(args.cloud) || args.time) return runRunOne(args, verbose, err);
   if (args.topic.empty())
     throw Error(ErrorKind::kUsage, "reading the recording '" + args.cloud + "' needs --topic");
-  args.plane();  // check the flags before the work
+  // Check the flags before the work.
+  const bool recorded = args.recording(args.loadConfig()).has_value();
+  if (!recorded) args.plane();
   const std::vector<perception::BagMessage> msgs =
       perception::listBagMessages(args.cloud, args.topic);
+  std::size_t failed = 0;
   for (const perception::BagMessage& m : msgs) {
     CloudArgs one = args;
     char sub[32];
     std::snprintf(sub, sizeof sub, "/msg-%04zu", m.index);
     one.out = args.out + sub;
     one.message = m.index;
-    runRunOne(one, verbose, err);
+    if (!recorded) {
+      runRunOne(one, verbose, err);
+      continue;
+    }
+    // The robot's state per message: a message the recording cannot place (no transform at
+    // its stamp) is an error for that message, not for the walk.
+    try {
+      runRunOne(one, verbose, err);
+    } catch (const Error& e) {
+      if (e.kind() == ErrorKind::kInternal) throw;
+      ++failed;
+      err << "footholds: error: message " << m.index << ": " << oneLine(e.what()) << "\n";
+    }
+  }
+  if (failed > 0) {
+    err << "footholds: " << failed << " of " << msgs.size() << " message(s) failed\n";
+    return 4;
   }
   return 0;
 }
@@ -121,14 +181,22 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
 int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
   pipeline::RunRequest req;
   req.cloud = args.cloud;
-  const perception::PushPlane plane = args.plane();  // validates --com, --vel, --direction
-  req.com = plane.com();
-  req.vel = plane.velocity();
-  if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
+  req.config = args.loadConfig();
+  req.recording = args.recording(req.config);
+  if (req.recording) {
+    if (!args.direction.empty()) {
+      const std::vector<double> d = parseNumbers(args.direction, 2, "--direction", "DX,DY");
+      req.direction = std::make_pair(d[0], d[1]);
+    }
+  } else {
+    const perception::PushPlane plane = args.plane();  // validates --com, --vel, --direction
+    req.com = plane.com();
+    req.vel = plane.velocity();
+    if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
+  }
   req.sensor_origin = args.origin();
   req.bag = args.bag();
   if (req.bag && args.message) req.bag->message = args.message;
-  req.config = args.loadConfig();
   const pipeline::RunResult r = pipeline::runPipeline(req);
   pipeline::writeRunOutputs(args.out, req, r);
   if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
@@ -185,6 +253,7 @@ void printAtlasWarnings(const pipeline::Atlas& a, std::ostream& err) {
 int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, std::ostream& err) {
   pipeline::AtlasRequest req;
   req.cloud = args.cloud;
+  FOOTHOLDS_REQUIRE(!args.com.empty(), "--com is required");
   req.com = parseVec3(args.com, "--com");
   req.directions = at.direction_list.empty() ? pipeline::evenDirections(at.directions)
                                              : pipeline::parseDirectionList(at.direction_list);

@@ -13,6 +13,7 @@
 
 #include "perception/point_cloud.h"
 #include "perception/push_plane.h"
+#include "perception/recording_state.h"
 #include "pipeline/config.h"
 
 namespace footholds::tools {
@@ -22,6 +23,9 @@ struct CloudArgs {
   std::string cloud, com, vel, sensor_origin, direction, config, out, save_octomap, topic;
   std::string pose, up;
   bool level = false;
+  // run: the robot's state from the recording (config section `recording`).
+  std::string fixed_frame, base_frame, com_offset, odom_topic;
+  std::optional<double> push_speed;
   bool no_images = false;  // run: --no-images
   std::optional<double> time;
   std::optional<std::size_t> message;  // set per message of a bag
@@ -32,6 +36,9 @@ struct CloudArgs {
   std::optional<perception::BagQuery> bag() const;  ///< --topic, --time (a .bag only)
   /// The configuration, with the frame flags in place of its `frame` section when given.
   pipeline::Config loadConfig() const;
+  /// The recording flags over the config's `recording` section: the frames to read the robot's
+  /// state with, or nothing (then --com and --vel give it). @throws Error (usage).
+  std::optional<perception::RecordingFrames> recording(const pipeline::Config& config) const;
 };
 
 struct BatchArgs {

@@ -26,7 +26,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
   libpng-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
-  librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev
+  librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev libtf2-dev libtf2-msgs-dev
+  libnav-msgs-dev
   clang libclang-rt-14-dev
 )
 

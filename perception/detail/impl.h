@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "perception/point_cloud.h"
+#include "perception/ros2_msgs.h"
 
 namespace footholds::perception {
 
@@ -43,6 +44,17 @@ std::vector<BagMessage> listRos1Messages(const std::string& path, const std::str
 /// ... of a ROS 2 recording's topic, and one of them loaded (ros2_bag.cpp).
 std::vector<BagMessage> listRos2Messages(const std::string& path, const std::string& topic);
 LoadedInput loadRos2(const std::string& path, const BagQuery& query);
+
+/// A recording's /tf and /tf_static transforms (recording_state.cpp builds the TF tree of them).
+struct RecordedTransforms {
+  std::vector<ros2::TransformStamped> dynamic, fixed;
+};
+/// ROS 1: bag.cpp (no_bag.cpp refuses); ROS 2: ros2_bag.cpp. @throws Error (input).
+RecordedTransforms ros1Transforms(const std::string& path);
+RecordedTransforms ros2Transforms(const std::string& path);
+/// The nav_msgs/Odometry messages of a topic. @throws Error (input): no such topic, another type.
+std::vector<ros2::Odometry> ros1Odometry(const std::string& path, const std::string& topic);
+std::vector<ros2::Odometry> ros2Odometry(const std::string& path, const std::string& topic);
 }  // namespace detail
 
 }  // namespace footholds::perception

@@ -2,6 +2,10 @@
 //   write_test_bag OUT.bag TOPIC CLOUD.pcd [CLOUD.pcd ...]
 // Each cloud becomes one sensor_msgs/PointCloud2 message on TOPIC, 0.5 s apart; a
 // std_msgs/String message on /chatter is added too (a topic of another type).
+//   write_test_bag --from-ros2 RECORDING OUT.bag [TF_UNTIL]
+// The same recording as a ROS 1 bag: its PointCloud2, TFMessage and Odometry messages, each
+// at its log time (the ROS 2 recording read with footholds' reader); with TF_UNTIL [s since
+// the first message], no /tf message after that time.
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <pcl_conversions/pcl_conversions.h>
@@ -9,9 +13,110 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/String.h>
 
+#include <nav_msgs/Odometry.h>
+#include <tf2_msgs/TFMessage.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "perception/ros2_msgs.h"
+#include "perception/rosbag2.h"
+
+namespace {
+
+namespace ros2 = footholds::perception::ros2;
+
+std_msgs::Header header(const ros2::Header& h) {
+  std_msgs::Header o;
+  o.stamp = ros::Time(static_cast<std::uint32_t>(h.sec), h.nanosec);
+  o.frame_id = h.frame_id;
+  return o;
+}
+
+int fromRos2(const char* in, const char* out, double tf_until) {
+  const ros2::Recording rec(in);
+  rosbag::Bag bag(out, rosbag::bagmode::Write);
+  for (const ros2::Entry& e : rec.entries()) {
+    const std::string& topic = rec.topics()[e.topic].name;
+    if (topic == "/tf" && 1e-9 * static_cast<double>(e.log_time - rec.startTime()) > tf_until)
+      continue;
+    const std::string& type = rec.topics()[e.topic].type;
+    const std::vector<std::uint8_t> b = rec.read(e);
+    ros::Time at;
+    at.fromNSec(e.log_time);
+    if (type == "sensor_msgs/msg/PointCloud2") {
+      const ros2::PointCloud2 m = ros2::decodePointCloud2(b.data(), b.size());
+      sensor_msgs::PointCloud2 o;
+      o.header = header(m.header);
+      o.height = m.height;
+      o.width = m.width;
+      for (const ros2::PointField& f : m.fields) {
+        sensor_msgs::PointField pf;
+        pf.name = f.name;
+        pf.offset = f.offset;
+        pf.datatype = f.datatype;
+        pf.count = f.count;
+        o.fields.push_back(pf);
+      }
+      o.is_bigendian = m.is_bigendian;
+      o.point_step = m.point_step;
+      o.row_step = m.row_step;
+      o.data = m.data;
+      o.is_dense = m.is_dense;
+      bag.write(topic, at, o);
+    } else if (type == "tf2_msgs/msg/TFMessage") {
+      tf2_msgs::TFMessage o;
+      for (const ros2::TransformStamped& t : ros2::decodeTfMessage(b.data(), b.size())) {
+        geometry_msgs::TransformStamped g;
+        g.header = header(t.header);
+        g.child_frame_id = t.child_frame_id;
+        g.transform.translation.x = t.transform.translation[0];
+        g.transform.translation.y = t.transform.translation[1];
+        g.transform.translation.z = t.transform.translation[2];
+        g.transform.rotation.x = t.transform.rotation[0];
+        g.transform.rotation.y = t.transform.rotation[1];
+        g.transform.rotation.z = t.transform.rotation[2];
+        g.transform.rotation.w = t.transform.rotation[3];
+        o.transforms.push_back(g);
+      }
+      bag.write(topic, at, o);
+    } else if (type == "nav_msgs/msg/Odometry") {
+      const ros2::Odometry m = ros2::decodeOdometry(b.data(), b.size());
+      nav_msgs::Odometry o;
+      o.header = header(m.header);
+      o.child_frame_id = m.child_frame_id;
+      o.pose.pose.position.x = m.pose.translation[0];
+      o.pose.pose.position.y = m.pose.translation[1];
+      o.pose.pose.position.z = m.pose.translation[2];
+      o.pose.pose.orientation.x = m.pose.rotation[0];
+      o.pose.pose.orientation.y = m.pose.rotation[1];
+      o.pose.pose.orientation.z = m.pose.rotation[2];
+      o.pose.pose.orientation.w = m.pose.rotation[3];
+      o.twist.twist.linear.x = m.linear[0];
+      o.twist.twist.linear.y = m.linear[1];
+      o.twist.twist.linear.z = m.linear[2];
+      o.twist.twist.angular.x = m.angular[0];
+      o.twist.twist.angular.y = m.angular[1];
+      o.twist.twist.angular.z = m.angular[2];
+      bag.write(topic, at, o);
+    }
+  }
+  bag.close();
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+  if ((argc == 4 || argc == 5) && std::strcmp(argv[1], "--from-ros2") == 0) {
+    try {
+      return fromRos2(argv[2], argv[3], argc == 5 ? std::atof(argv[4]) : 1e300);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "write_test_bag: %s\n", e.what());
+      return 1;
+    }
+  }
   if (argc < 4) {
     std::fprintf(stderr, "usage: write_test_bag OUT.bag TOPIC CLOUD.pcd [CLOUD.pcd ...]\n");
     return 2;
