@@ -124,8 +124,39 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     const RayClip clip{&planes.front(), &options.filter, &slices.front(), &region};
-    r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
-                              options.filter.crop ? &clip : nullptr, carve_free_space);
+    if (in.earlier.empty()) {
+      r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
+                                options.filter.crop ? &clip : nullptr, carve_free_space);
+    } else {
+      // The earlier clouds of the recording, each filtered in the same corridor and cast from
+      // its own origin, then this one: one map of what the robot has seen; the edges are
+      // placed from all of their points.
+      std::vector<PointCloud> kept, corridor;
+      std::vector<Scan> scans;
+      std::vector<std::optional<Vec3>> origins;
+      for (const LoadedInput::Earlier& e : in.earlier) {
+        FilterCounts counts;
+        PointCloud c;
+        try {
+          kept.push_back(
+              filterCloud(e.world, region, f, &counts, e.sensor_origin.value_or(view), &c));
+        } catch (const Error& err) {
+          if (err.kind() != ErrorKind::kInput) throw;
+          r.warnings.push_back("fused without message " + std::to_string(e.message) + ": " +
+                               err.what());
+          continue;
+        }
+        corridor.push_back(c);
+        origins.push_back(e.sensor_origin);
+        r.fused_messages.push_back(e.message);
+      }
+      for (std::size_t k = 0; k < kept.size(); ++k) scans.push_back({&kept[k], origins[k]});
+      scans.push_back({&*r.filtered, r.sensor_origin});
+      r.map = buildOccupancyMap(scans, options.octomap, &r.ray_casting,
+                                options.filter.crop ? &clip : nullptr, carve_free_space);
+      corridor.push_back(*r.cropped);
+      r.cropped = concatenate(corridor);
+    }
     r.timings.octomap_ms = msSince(t0);
   } else {
     r.map = in.map;

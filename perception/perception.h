@@ -37,6 +37,8 @@ struct PerceptionResult {
   FilterCounts counts;         ///< filter counts (zeros for a map input)
   bool ray_casting = false;    ///< whether free space was carved from a sensor origin
   std::size_t map_leaves = 0;  ///< leaves of the occupancy map
+  /// The earlier clouds fused into the map (LoadedInput::earlier), by message index.
+  std::vector<std::size_t> fused_messages;
   PerceptionTimings timings;
   std::optional<PointCloud> input;     ///< the cloud as loaded (not for a map input)
   std::optional<PointCloud> world;     ///< the cloud in the world frame (not for a map input)

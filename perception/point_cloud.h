@@ -78,6 +78,15 @@ struct LoadedInput {
   std::optional<std::int64_t> stamp_ns;    ///< the same stamp, exact [ns since the epoch]
   /// A PCD's VIEWPOINT as x, y, z, qx, qy, qz, qw (the pose of its frame in the world).
   std::optional<std::array<double, 7>> viewpoint;
+
+  /// Earlier clouds of the same recording, already in the world frame, fused into the map
+  /// before this one, oldest first (run --fuse K).
+  struct Earlier {
+    PointCloud world;
+    std::optional<Vec3> sensor_origin;
+    std::size_t message = 0;  ///< its index on the topic
+  };
+  std::vector<Earlier> earlier;
 };
 
 /// Which message of a recording (ROS 1 or 2): on `topic`, the `message`-th, or the one nearest

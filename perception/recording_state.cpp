@@ -143,6 +143,21 @@ void RecordingFrames::validate() const {
                     "give the push as --push-speed or as --vel, not both");
   FOOTHOLDS_REQUIRE(!push_speed || std::isfinite(*push_speed), "--push-speed must be finite");
   FOOTHOLDS_REQUIRE(!push_velocity || finite(*push_velocity), "--vel must be finite");
+  FOOTHOLDS_REQUIRE(fuse >= 1 && fuse <= 1000, "--fuse must be in [1, 1000]");
+}
+
+std::array<double, 7> recordedCloudPose(const LoadedInput& in, const RecordingFrames& f) {
+  if (!in.stamp || in.frame_id.empty())
+    bad(in, "the cloud has no header stamp and frame_id to place it with");
+  const std::shared_ptr<Tree> tree = treeOf(in.path);
+  const std::int64_t ns = in.stamp_ns.value_or(std::llround(*in.stamp * 1e9));
+  try {
+    const Pose p = toPose(tree->tf->lookupTransform(f.fixed_frame, in.frame_id, rosTime(ns)));
+    return {p.t.x, p.t.y, p.t.z, p.q[0], p.q[1], p.q[2], p.q[3]};
+  } catch (const tf2::TransformException& e) {
+    bad(in, "no transform from '" + in.frame_id + "' to '" + f.fixed_frame + "' (" +
+                oneLineOf(e.what()) + ")");
+  }
 }
 
 RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {

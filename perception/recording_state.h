@@ -24,6 +24,8 @@ struct RecordingFrames {
   /// velocity in the fixed frame [m/s] (at most one).
   std::optional<double> push_speed;
   std::optional<Vec3> push_velocity;
+  /// The map of a message fuses the last `fuse` clouds of its topic (1: its own only).
+  int fuse = 1;
 
   [[nodiscard]] bool given() const { return !fixed_frame.empty() || !base_frame.empty(); }
   /// @throws Error (usage): one frame without the other, a non-finite offset or push, both pushes.
@@ -47,5 +49,8 @@ struct RecordedState {
 /// @throws Error (input) naming what is missing for that message: no transform between the
 /// frames at its stamp, no odometry near it, a cloud without a stamp or frame.
 RecordedState recordedState(const LoadedInput& in, const RecordingFrames& frames);
+
+/// Only the cloud's pose in the fixed frame (x, y, z, qx, qy, qz, qw). @throws as above.
+std::array<double, 7> recordedCloudPose(const LoadedInput& in, const RecordingFrames& frames);
 
 }  // namespace footholds::perception

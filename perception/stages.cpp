@@ -359,14 +359,12 @@ double entryParameter(const double a[3], const double b[3], const Corridor& c) {
 
 }  // namespace
 
-OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
-                               const OctomapOptions& opt, bool* ray_cast_used,
-                               const RayClip* clip, bool carve) {
-  auto tree = std::make_unique<octomap::OcTree>(opt.resolution);
-  tree->setProbHit(opt.prob_hit);
-  tree->setProbMiss(opt.prob_miss);
-  tree->setClampingThresMin(opt.clamping_min);
-  tree->setClampingThresMax(opt.clamping_max);
+namespace {
+
+/// One scan into the tree (buildOccupancyMap); returns whether rays were cast.
+bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
+                const std::optional<Vec3>& sensor_origin, const OctomapOptions& opt,
+                const RayClip* clip, bool carve) {
   const PclCloud& pts = *cloud.impl().cloud;
   const bool ray = opt.ray_casting && sensor_origin.has_value() && carve;
   const bool in_range_only =
@@ -444,8 +442,42 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
     for (const pcl::PointXYZ& p : pts) tree->updateNode(p.x, p.y, p.z, true, /*lazy_eval=*/true);
     tree->updateInnerOccupancy();
   }
+  return ray;
+}
+
+}  // namespace
+
+PointCloud concatenate(const std::vector<PointCloud>& clouds) {
+  PclCloud::Ptr out(new PclCloud);
+  std::size_t n = 0;
+  for (const PointCloud& c : clouds) n += c.impl().cloud->size();
+  out->reserve(n);
+  for (const PointCloud& c : clouds)
+    out->insert(out->end(), c.impl().cloud->begin(), c.impl().cloud->end());
+  out->width = static_cast<std::uint32_t>(out->size());
+  out->height = 1;
+  out->is_dense = false;
+  return wrap(out);
+}
+
+OccupancyMap buildOccupancyMap(const std::vector<Scan>& scans, const OctomapOptions& opt,
+                               bool* ray_cast_used, const RayClip* clip, bool carve) {
+  auto tree = std::make_unique<octomap::OcTree>(opt.resolution);
+  tree->setProbHit(opt.prob_hit);
+  tree->setProbMiss(opt.prob_miss);
+  tree->setClampingThresMin(opt.clamping_min);
+  tree->setClampingThresMax(opt.clamping_max);
+  bool ray = false;
+  for (const Scan& scan : scans) ray = insertScan(tree.get(), *scan.cloud, scan.origin, opt, clip, carve);
   if (ray_cast_used) *ray_cast_used = ray;
   return wrap(std::move(tree));
+}
+
+OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
+                               const OctomapOptions& opt, bool* ray_cast_used,
+                               const RayClip* clip, bool carve) {
+  return buildOccupancyMap(std::vector<Scan>{{&cloud, sensor_origin}}, opt, ray_cast_used, clip,
+                           carve);
 }
 
 OccupiedLeaves occupiedLeaves(const OccupancyMap& map) {

@@ -94,6 +94,19 @@ OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3
                                const OctomapOptions& opt, bool* ray_cast_used = nullptr,
                                const RayClip* clip = nullptr, bool carve = true);
 
+/// The clouds' points, one after another (unorganized).
+PointCloud concatenate(const std::vector<PointCloud>& clouds);
+
+/// Several scans fused into one map in order (the later ones update what the earlier ones
+/// saw), each ray cast from its own sensor origin; one scan gives the map above.
+struct Scan {
+  const PointCloud* cloud = nullptr;
+  std::optional<Vec3> origin;
+};
+OccupancyMap buildOccupancyMap(const std::vector<Scan>& scans, const OctomapOptions& opt,
+                               bool* ray_cast_used = nullptr, const RayClip* clip = nullptr,
+                               bool carve = true);
+
 /// The height profile of the push plane: for every step along the plane, the top of the
 /// highest occupied voxel below the CoM inside the strip (|lateral| <= half_width), its height
 /// refined to the median of `points` inside that voxel layer when points are given. Runs split

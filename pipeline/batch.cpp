@@ -174,7 +174,7 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
                                  "pose_z", "pose_qx", "pose_qy",  "pose_qz",  "pose_qw",  "up_x",
                                  "up_y",   "up_z",    "level",    "fixed_frame", "base_frame",
                                  "com_offset_x", "com_offset_y", "com_offset_z", "odom_topic",
-                                 "push_speed"};
+                                 "push_speed", "fuse"};
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
   };
@@ -227,7 +227,8 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     if (cloud.empty()) fail("the cloud is empty");
     r.request.cloud = fs::path(cloud).is_absolute() ? cloud : (fs::path(base_dir) / cloud).string();
     if (cell("fixed_frame").empty() && cell("base_frame").empty()) {
-      for (const char* k : {"com_offset_x", "com_offset_y", "com_offset_z", "odom_topic", "push_speed"})
+      for (const char* k :
+           {"com_offset_x", "com_offset_y", "com_offset_z", "odom_topic", "push_speed", "fuse"})
         if (!cell(k).empty()) fail(std::string("column '") + k + "' needs fixed_frame and base_frame");
       r.request.com = {number("com_x"), number("com_y"), number("com_z")};
       r.request.vel = {number("vel_x"), number("vel_y"), number("vel_z")};
@@ -240,6 +241,12 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
         fr.com_offset = *o;
       fr.odom_topic = cell("odom_topic");
       if (!cell("push_speed").empty()) fr.push_speed = number("push_speed");
+      if (!cell("fuse").empty()) {
+        const double k = number("fuse");
+        if (k != std::floor(k) || k < 1 || k > 1000)
+          fail("column 'fuse' must be a whole number in [1, 1000] (got '" + cell("fuse") + "')");
+        fr.fuse = static_cast<int>(k);
+      }
       fr.push_velocity = optionalTriple("vel_x", "vel_y", "vel_z");
       if (!cell("com_x").empty() || !cell("com_y").empty() || !cell("com_z").empty())
         fail("com_* and fixed_frame: the CoM comes from the base frame (com_offset_*)");

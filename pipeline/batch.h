@@ -28,7 +28,7 @@ struct ManifestRow {
 /// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config,
 /// topic, time, pose_x, pose_y, pose_z, pose_qx, pose_qy, pose_qz, pose_qw, up_x, up_y, up_z,
 /// level, fixed_frame, base_frame, com_offset_x, com_offset_y, com_offset_z, odom_topic,
-/// push_speed (optional; a cell may be empty; level is true/false or 1/0). A row with
+/// push_speed, fuse (optional; a cell may be empty; level is true/false or 1/0). A row with
 /// fixed_frame and base_frame reads the robot's state from its recording (com_* then stay
 /// empty, and the columns com_* and vel_* may be absent; vel_* is the push). A recording row
 /// names its topic; without a

@@ -175,6 +175,8 @@ void Config::validate() const {
   FOOTHOLDS_REQUIRE(recording.fixed_frame.empty() == recording.base_frame.empty(),
                     "recording.fixed_frame and recording.base_frame go together");
   FOOTHOLDS_REQUIRE(std::isfinite(recording.push_speed), "recording.push_speed must be finite");
+  FOOTHOLDS_REQUIRE(recording.fuse >= 1 && recording.fuse <= 1000,
+                    "recording.fuse must be in [1, 1000]");
   FOOTHOLDS_REQUIRE(std::isfinite(atlas.raster_resolution) && atlas.raster_resolution >= 0.001 &&
                         atlas.raster_resolution <= 1.0,
                     "atlas.raster_resolution must be in [0.001, 1] m");
@@ -313,6 +315,7 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.numbers("com_offset", 3, c.recording.com_offset);
     s.text("odom_topic", c.recording.odom_topic);
     s.number("push_speed", c.recording.push_speed);
+    s.integer("fuse", c.recording.fuse);
     s.done();
   }
   top.done();
@@ -409,6 +412,7 @@ recording:               # the robot's state from a recording (ROS 1 bag, ROS 2 
   # com_offset: [0, 0, 0]  # the CoM in the base frame, m (--com-offset)
   odom_topic: ""         # nav_msgs/Odometry topic for the velocity; empty: TF differenced (--odom-topic)
   push_speed: 0.0        # push added along the base's heading, m/s (--push-speed)
+  fuse: 1                # each message's map fuses the last K clouds of its topic (--fuse)
 )";
 }
 

@@ -31,6 +31,7 @@ struct RecordingOptions {
   std::optional<std::array<double, 3>> com_offset;  ///< the CoM in the base frame [m]
   std::string odom_topic;   ///< empty: the base frame's poses differenced
   double push_speed = 0.0;  ///< added along the base's heading [m/s]
+  int fuse = 1;             ///< clouds fused per message's map, in [1, 1000]
 };
 
 struct Config {

@@ -109,8 +109,34 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
     placed.vel = st.velocity;
     placed.config.perception.frame = perception::FrameOptions{};
     placed.config.perception.frame.pose = st.cloud_pose;
-    RunResult r = runPipeline(in, load_ms + msSince(t0), placed);
+    // --fuse K: the K - 1 clouds before this one on its topic, each placed at its own stamp.
+    std::vector<std::string> fuse_warnings;
+    const perception::LoadedInput* use = &in;
+    perception::LoadedInput fused;
+    if (req.recording->fuse > 1 && in.bag_message && req.bag) {
+      fused = in;
+      const std::size_t i = *in.bag_message;
+      const std::size_t k = static_cast<std::size_t>(req.recording->fuse) - 1;
+      for (std::size_t j = i >= k ? i - k : 0; j < i; ++j) {
+        try {
+          perception::BagQuery q{req.bag->topic, std::nullopt, j};
+          const perception::LoadedInput e = perception::loadInput(req.cloud, &q);
+          perception::FrameOptions fo;
+          fo.pose = perception::recordedCloudPose(e, *req.recording);
+          perception::FrameInfo info;
+          perception::PointCloud world = perception::cloudToWorld(
+              *e.cloud, fo, std::nullopt, req.config.perception.filter.drop_zero_points, &info);
+          fused.earlier.push_back({world, info.origin(), j});
+        } catch (const Error& err) {
+          if (err.kind() != ErrorKind::kInput) throw;
+          fuse_warnings.push_back("fused without message " + std::to_string(j) + ": " + err.what());
+        }
+      }
+      use = &fused;
+    }
+    RunResult r = runPipeline(*use, load_ms + msSince(t0), placed);
     r.recorded = st;
+    r.warnings.insert(r.warnings.begin(), fuse_warnings.begin(), fuse_warnings.end());
     return r;
   }
   req.config.validate();
@@ -169,7 +195,10 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
         {"velocity_source", st.velocity_source},
         {"odom_topic", f.odom_topic},
         {"push", v3(st.push)},
-        {"velocity", v3(st.velocity)}};
+        {"velocity", v3(st.velocity)},
+        {"fuse", f.fuse}};
+    if (!r.perception.fused_messages.empty())
+      doc["input"]["recorded"]["fused_messages"] = r.perception.fused_messages;
   }
   doc["push_plane"] = pushPlaneJson(r.plane);
   doc["terrain"] = polylinesJson(r.problem.terrain);

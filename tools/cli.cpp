@@ -247,6 +247,10 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   runc->add_option("--push-speed", ru.push_speed,
                    "The push: this speed along the base's heading, added to the recorded velocity "
                    "[m/s] (recording.push_speed)");
+  runc->add_option("--fuse", ru.fuse,
+                   "On a recording: each message's map fuses the last K clouds of its topic, each "
+                   "placed at its own stamp (default 1; recording.fuse)")
+      ->type_name("K");
   bool no_images = false;
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");

@@ -36,10 +36,10 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
   perception::RecordingFrames f;
   f.fixed_frame = fixed_frame.empty() ? c.recording.fixed_frame : fixed_frame;
   f.base_frame = base_frame.empty() ? c.recording.base_frame : base_frame;
-  const bool asked = !com_offset.empty() || !odom_topic.empty() || push_speed;
+  const bool asked = !com_offset.empty() || !odom_topic.empty() || push_speed || fuse;
   if (!f.given()) {
-    FOOTHOLDS_REQUIRE(!asked, "--com-offset, --odom-topic and --push-speed need --fixed-frame "
-                              "and --base-frame");
+    FOOTHOLDS_REQUIRE(!asked, "--com-offset, --odom-topic, --push-speed and --fuse need "
+                              "--fixed-frame and --base-frame");
     return std::nullopt;
   }
   FOOTHOLDS_REQUIRE(com.empty(), "--com and --fixed-frame: the CoM comes from the base frame "
@@ -56,6 +56,7 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
     f.com_offset = {o[0], o[1], o[2]};
   }
   f.odom_topic = odom_topic.empty() ? c.recording.odom_topic : odom_topic;
+  f.fuse = fuse.value_or(c.recording.fuse);
   if (push_speed) {
     f.push_speed = push_speed;
   } else if (!vel.empty()) {

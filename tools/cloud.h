@@ -26,6 +26,7 @@ struct CloudArgs {
   // run: the robot's state from the recording (config section `recording`).
   std::string fixed_frame, base_frame, com_offset, odom_topic;
   std::optional<double> push_speed;
+  std::optional<int> fuse;
   bool no_images = false;  // run: --no-images
   std::optional<double> time;
   std::optional<std::size_t> message;  // set per message of a bag

@@ -46,6 +46,12 @@ class Walk : public ::testing::TestWithParam<const char*> {
                            "walk_zstd.mcap " + dir_ + "/walk_short_tf.bag 1.0")
                               .c_str()),
               0);
+    // ... and one whose last cloud sees only 1.3 m far: the upper stairs are then in the
+    // earlier clouds only.
+    ASSERT_EQ(std::system((std::string(FOOTHOLDS_WRITE_BAG) + " --from-ros2 " + kDir +
+                           "walk_zstd.mcap " + dir_ + "/walk_short_sight.bag 1e9 1.3")
+                              .c_str()),
+              0);
 #endif
   }
   static void TearDownTestSuite() { removeTree(dir_); }
@@ -137,12 +143,35 @@ TEST_P(Walk, EachMessageTakesTheRobotsStateAndTheTerrainIsTheScenes) {
   }
 }
 
+TEST_P(Walk, FusedMapsPlaceEachCloudAtItsOwnStamp) {
+  // Each message's map fuses the last three clouds, each placed by the TF tree at its own
+  // stamp: a cloud placed with another's pose would double or smear every riser (the base
+  // moves 0.2 m between clouds).
+  const json t = truth();
+  const std::string out = dir_ + "/" + GetParam() + "-fuse";
+  std::string err;
+  ASSERT_EQ(cli("run " + recording(GetParam()) + kState + " --fuse 3 --out " + out, &err), 0) << err;
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    const json m = json::parse(slurp(out + "/msg-000" + std::to_string(i) + "/footholds.json"));
+    const json& rec = m["input"]["recorded"];
+    EXPECT_EQ(rec["fuse"], 3);
+    std::vector<std::size_t> want;
+    for (std::size_t j = 0; j < i; ++j) want.push_back(j);
+    if (want.empty())
+      EXPECT_FALSE(rec.contains("fused_messages"));
+    else
+      EXPECT_EQ(rec["fused_messages"].get<std::vector<std::size_t>>(), want);
+    expectStairs(m, t["stairs"]);
+  }
+}
+
 TEST_P(Walk, BatchRowsReadTheStateAndTheSummaryHasIt) {
   const std::string m = dir_ + "/" + GetParam() + ".csv";
   std::ofstream(m) << "name,cloud,topic,fixed_frame,base_frame,com_offset_x,com_offset_y,"
-                      "com_offset_z,odom_topic,push_speed\n"
+                      "com_offset_z,odom_topic,push_speed,fuse\n"
                    << "walk," << recording(GetParam())
-                   << ",/camera/points,odom,base_link,0.05,0,0.5,/odom,1.0\n";
+                   << ",/camera/points,odom,base_link,0.05,0,0.5,/odom,1.0,2\n";
   const std::string out = dir_ + "/" + GetParam() + "-batch";
   std::string err;
   ASSERT_EQ(cli("batch " + m + " --no-images --out " + out + " -q", &err), 0) << err;
@@ -170,6 +199,8 @@ TEST_P(Walk, BatchRowsReadTheStateAndTheSummaryHasIt) {
     EXPECT_NEAR(std::stod(f[10]), vel[0] + std::cos(yaw), 1e-6);
     EXPECT_NEAR(std::stod(f[11]), vel[1] + std::sin(yaw), 1e-6);
   }
+  const json last = json::parse(slurp(out + "/walk-msg-0002/footholds.json"));
+  EXPECT_EQ(last["input"]["recorded"]["fused_messages"], json::array({1}));
   // index.html plots the feasible footholds over time, one point per message.
   const std::string html = slurp(out + "/index.html");
   EXPECT_NE(html.find("Feasible footholds over time"), std::string::npos);
@@ -205,6 +236,31 @@ TEST_F(WalkErrors, AMessageWithoutTransformsFailsAloneTheOthersRun) {
   EXPECT_NE(err.find("footholds: error: message 2: cannot place"), std::string::npos) << err;
   EXPECT_NE(err.find("no transform from 'camera_link' to 'odom'"), std::string::npos) << err;
   EXPECT_NE(err.find("1 of 3 message(s) failed"), std::string::npos) << err;
+}
+#endif
+
+#ifdef FOOTHOLDS_WRITE_BAG
+TEST_F(WalkErrors, FusingRecoversWhatOnlyEarlierCloudsSaw) {
+  const json t = truth();
+  auto lastMap = [&](int fuse) {
+    const std::string out = dir_ + "/short_sight_" + std::to_string(fuse);
+    std::string err;
+    EXPECT_EQ(cli("run " + dir_ + "/walk_short_sight.bag" + kState + " --fuse " +
+                      std::to_string(fuse) + " --out " + out,
+                  &err),
+              0)
+        << err;
+    return json::parse(slurp(out + "/msg-0002/footholds.json"));
+  };
+  // Alone, the last cloud sees the first risers only.
+  const json alone = lastMap(1);
+  int risers = 0;
+  for (const json& line : alone["terrain"])
+    for (std::size_t k = 0; k + 1 < line.size(); ++k)
+      risers += line[k + 1][1].get<double>() - line[k][1].get<double>() > 0.1 ? 1 : 0;
+  EXPECT_LT(risers, t["stairs"]["steps"].get<int>());
+  // Fused with the two before it, each placed at its own stamp: every riser, where it stands.
+  expectStairs(lastMap(3), t["stairs"]);
 }
 #endif
 
@@ -254,6 +310,7 @@ TEST_F(WalkErrors, BadStateRequestsAreClearErrors) {
            {state + " --push-speed 1 --vel 1,0,0", "not both"},
            {state + " --pose 0,0,0,0,0,0,1", "drop --pose"},
            {" --topic /camera/points --com 0,0,1 --vel 1,0,0 --odom-topic /odom", "need --fixed-frame"},
+           {state + " --push-speed 1 --fuse 0", "--fuse must be in [1, 1000]"},
        }) {
     EXPECT_EQ(cli("run " + mcap + flags + " --out " + out, &err), 2) << flags;
     EXPECT_NE(err.find(what), std::string::npos) << flags << ": " << err;

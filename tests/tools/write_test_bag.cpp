@@ -2,10 +2,11 @@
 //   write_test_bag OUT.bag TOPIC CLOUD.pcd [CLOUD.pcd ...]
 // Each cloud becomes one sensor_msgs/PointCloud2 message on TOPIC, 0.5 s apart; a
 // std_msgs/String message on /chatter is added too (a topic of another type).
-//   write_test_bag --from-ros2 RECORDING OUT.bag [TF_UNTIL]
+//   write_test_bag --from-ros2 RECORDING OUT.bag [TF_UNTIL [LAST_RANGE]]
 // The same recording as a ROS 1 bag: its PointCloud2, TFMessage and Odometry messages, each
 // at its log time (the ROS 2 recording read with footholds' reader); with TF_UNTIL [s since
-// the first message], no /tf message after that time.
+// the first message], no /tf message after that time; with LAST_RANGE [m], the last cloud
+// keeps only its points within that range of its origin (a sensor that sees less).
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <pcl_conversions/pcl_conversions.h>
@@ -16,6 +17,7 @@
 #include <nav_msgs/Odometry.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,8 +36,11 @@ std_msgs::Header header(const ros2::Header& h) {
   return o;
 }
 
-int fromRos2(const char* in, const char* out, double tf_until) {
+int fromRos2(const char* in, const char* out, double tf_until, double last_range) {
   const ros2::Recording rec(in);
+  std::size_t clouds = 0, seen = 0;
+  for (const ros2::Entry& e : rec.entries())
+    clouds += rec.topics()[e.topic].type == "sensor_msgs/msg/PointCloud2" ? 1 : 0;
   rosbag::Bag bag(out, rosbag::bagmode::Write);
   for (const ros2::Entry& e : rec.entries()) {
     const std::string& topic = rec.topics()[e.topic].name;
@@ -46,7 +51,22 @@ int fromRos2(const char* in, const char* out, double tf_until) {
     ros::Time at;
     at.fromNSec(e.log_time);
     if (type == "sensor_msgs/msg/PointCloud2") {
-      const ros2::PointCloud2 m = ros2::decodePointCloud2(b.data(), b.size());
+      ros2::PointCloud2 m = ros2::decodePointCloud2(b.data(), b.size());
+      if (++seen == clouds && last_range < 1e300) {
+        // x, y, z are the first three floats of each point (make_fixtures.js).
+        std::vector<std::uint8_t> kept;
+        for (std::size_t p = 0; p + m.point_step <= m.data.size(); p += m.point_step) {
+          float xyz[3];
+          std::memcpy(xyz, m.data.data() + p, sizeof xyz);
+          if (std::sqrt(xyz[0] * xyz[0] + xyz[1] * xyz[1] + xyz[2] * xyz[2]) < last_range)
+            kept.insert(kept.end(), m.data.begin() + static_cast<long>(p),
+                        m.data.begin() + static_cast<long>(p + m.point_step));
+        }
+        m.data = kept;
+        m.width = static_cast<std::uint32_t>(kept.size() / m.point_step);
+        m.height = 1;
+        m.row_step = m.width * m.point_step;
+      }
       sensor_msgs::PointCloud2 o;
       o.header = header(m.header);
       o.height = m.height;
@@ -109,9 +129,10 @@ int fromRos2(const char* in, const char* out, double tf_until) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if ((argc == 4 || argc == 5) && std::strcmp(argv[1], "--from-ros2") == 0) {
+  if (argc >= 4 && argc <= 6 && std::strcmp(argv[1], "--from-ros2") == 0) {
     try {
-      return fromRos2(argv[2], argv[3], argc == 5 ? std::atof(argv[4]) : 1e300);
+      return fromRos2(argv[2], argv[3], argc >= 5 ? std::atof(argv[4]) : 1e300,
+                      argc == 6 ? std::atof(argv[5]) : 1e300);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "write_test_bag: %s\n", e.what());
       return 1;
