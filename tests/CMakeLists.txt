@@ -112,6 +112,15 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_dependencies(ros2_tests footholds)
   gtest_discover_tests(ros2_tests DISCOVERY_TIMEOUT 60)
 
+  # The Python module against the CLI (pytest, Debian's python3).
+  if(FOOTHOLDS_WITH_PYTHON)
+    add_test(NAME python.pytest
+      COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+              ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.pytest PROPERTIES ENVIRONMENT
+      "PYTHONPATH=$<TARGET_FILE_DIR:footholds_python>;FOOTHOLDS_CLI=$<TARGET_FILE:footholds>;FOOTHOLDS_DATASETS=${PROJECT_SOURCE_DIR}/datasets")
+  endif()
+
   # A recorded walk with the robot's own state (TF, odometry): ROS 2, and ROS 1 when bags build.
   add_executable(walk_tests tools/walk_test.cpp)
   target_link_libraries(walk_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -152,6 +161,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
       "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
       -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
       -DC_COMPILER=${CMAKE_C_COMPILER}
+      "-DPYTHON=$<$<BOOL:${FOOTHOLDS_WITH_PYTHON}>:${Python3_EXECUTABLE}>"
+      "-DPYTHON_DIR=${FOOTHOLDS_PYTHON_INSTALL_DIR}"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(install.find_package_footholds PROPERTIES TIMEOUT 300)
 endif()

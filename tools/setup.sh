@@ -27,7 +27,7 @@ packages=(
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
   libpng-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev libtf2-dev libtf2-msgs-dev
-  libnav-msgs-dev
+  libnav-msgs-dev pybind11-dev python3-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev
 )
 

@@ -11,6 +11,20 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
 
+# The Python module, where Debian's python3 looks under the prefix, importable from there.
+if(PYTHON AND PYTHON_DIR)
+  file(GLOB py_modules ${WORK_DIR}/prefix/${PYTHON_DIR}/footholds*.so)
+  if(NOT py_modules)
+    message(FATAL_ERROR "the Python module is not installed in ${PYTHON_DIR}")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_DIR}
+                          ${PYTHON} -c "import footholds; print(footholds.__file__)"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "^${WORK_DIR}/prefix/")
+    message(FATAL_ERROR "importing the installed Python module failed (${rc}): ${out} ${err}")
+  endif()
+endif()
+
 # Public headers only; a source that includes each one as <footholds/...>.
 set(inc ${WORK_DIR}/prefix/include)
 file(GLOB_RECURSE headers RELATIVE ${inc} ${inc}/*.h)

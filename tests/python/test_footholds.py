@@ -1,0 +1,142 @@
+"""The footholds Python module against the CLI: the same inputs give the same documents.
+
+Run by ctest (python.pytest) with PYTHONPATH at the built module and FOOTHOLDS_CLI,
+FOOTHOLDS_DATASETS set.
+"""
+import json
+import os
+import subprocess
+import tempfile
+import threading
+
+import numpy as np
+import pytest
+
+import footholds
+
+CLI = os.environ["FOOTHOLDS_CLI"]
+DATA = os.environ["FOOTHOLDS_DATASETS"]
+STAIRS = os.path.join(DATA, "real", "ori_entrance_stairs_06.pcd")
+STAIRS_STATE = dict(com=[1.6, 0.85, 1.5], vel=[1.2, 0.0, 0.0], sensor_origin=[-0.029, -0.006, 0.988])
+
+
+def cli(*args):
+    subprocess.run([CLI, *args], check=True, capture_output=True, text=True)
+
+
+def vec(v):
+    return ",".join(repr(float(x)) for x in v)
+
+
+def without(doc, *keys):
+    return {k: v for k, v in doc.items() if k not in keys}
+
+
+@pytest.mark.parametrize("method", ["exact", "shooting"])
+def test_capture_is_the_cli_document(method, tmp_path):
+    path = os.path.join(DATA, "capture", "fig9_uneven.json")
+    with open(path) as f:
+        problem = json.load(f)
+    out = tmp_path / "capture.json"
+    cli("capture", path, "--method", method, "--out", str(out), "-q")
+    got = footholds.capture(problem, method=method)
+    assert got == json.loads(out.read_text())
+    assert got["schema"] == "footholds.capture/1"
+    assert got["summary"]["feasible"] > 0
+
+
+def test_capture_with_a_target_and_a_curvature(tmp_path):
+    path = os.path.join(DATA, "capture", "fig9_uneven.json")
+    with open(path) as f:
+        problem = json.load(f)
+    out = tmp_path / "capture.json"
+    cli("capture", path, "--curvature", "0.2", "--out", str(out), "-q")
+    assert footholds.capture(problem, curvature=0.2) == json.loads(out.read_text())
+
+
+def test_a_numpy_cloud_runs_as_the_same_cloud_from_a_pcd(tmp_path):
+    points = footholds.load_cloud(STAIRS)
+    assert points.dtype == np.float32 and points.ndim == 2 and points.shape[1] == 3
+    out = tmp_path / "run"
+    cli("run", STAIRS, "--com", vec(STAIRS_STATE["com"]), "--vel", vec(STAIRS_STATE["vel"]),
+        "--sensor-origin", vec(STAIRS_STATE["sensor_origin"]), "--no-images", "--out", str(out), "-q")
+    want = json.loads((out / "footholds.json").read_text())
+    got = footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"],
+                        sensor_origin=STAIRS_STATE["sensor_origin"])
+    assert got["schema"] == "footholds.map/1"
+    # The input section names the file (or <numpy>); the timings differ run to run.
+    assert without(got, "input", "timings_ms") == without(want, "input", "timings_ms")
+    assert got["input"]["points"] == want["input"]["points"] == len(points)
+    assert got["input"]["points_used"] == want["input"]["points_used"]
+    assert sum(c["feasible"] for c in got["capture"]["candidates"]) > 0
+
+
+def test_config_as_a_dict_or_a_file(tmp_path):
+    points = footholds.load_cloud(STAIRS)
+    cfg = {"terrain": {"tolerance": 0.03}, "capture": {"resolution": 0.02}}
+    path = tmp_path / "cfg.yaml"
+    path.write_text(json.dumps(cfg))
+    a = footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"], config=cfg)
+    b = footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"], config=str(path))
+    assert a["terrain_stats"]["tolerance"] == 0.03
+    assert without(a, "timings_ms") == without(b, "timings_ms")
+    with pytest.raises(ValueError, match="terrain.toleranc"):
+        footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"], config={"terrain": {"toleranc": 1}})
+
+
+def test_atlas_is_the_cli_document(tmp_path):
+    points = footholds.load_cloud(STAIRS)
+    out = tmp_path / "atlas"
+    cli("atlas", STAIRS, "--com", vec(STAIRS_STATE["com"]), "--speeds", "0.8:1.6:0.8",
+        "--directions", "8", "--sensor-origin", vec(STAIRS_STATE["sensor_origin"]), "--no-images",
+        "--out", str(out), "-q")
+    want = json.loads((out / "atlas.json").read_text())
+    got = footholds.atlas(points, STAIRS_STATE["com"], [0.8, 1.6], directions=8,
+                          sensor_origin=STAIRS_STATE["sensor_origin"])
+    assert got["schema"] == want["schema"]
+    assert without(got, "input", "timings_ms", "files") == without(want, "input", "timings_ms", "files")
+
+
+def test_a_recording_message_loads_as_its_pcd():
+    pcd = footholds.load_cloud(os.path.join(DATA, "ros2", "walk_cloud0.pcd"))
+    for rec in ["walk_zstd.mcap", "walk_db3", "walk_lz4.mcap"]:
+        msg = footholds.load_cloud(os.path.join(DATA, "ros2", rec), topic="/camera/points", message=0)
+        assert np.array_equal(msg, pcd), rec
+    later = footholds.load_cloud(os.path.join(DATA, "ros2", "walk_zstd.mcap"), topic="/camera/points",
+                                 time=0.7)
+    assert later.shape == pcd.shape and not np.array_equal(later, pcd)
+
+
+def test_bad_input_is_a_clear_exception(tmp_path):
+    with pytest.raises(footholds.InputError, match="no such file|No such file"):
+        footholds.load_cloud(str(tmp_path / "missing.pcd"))
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        footholds.run(np.zeros((10, 2)), [0, 0, 1], [1, 0, 0])
+    with pytest.raises(footholds.InputError, match="empty"):
+        footholds.run(np.zeros((0, 3)), [0, 0, 1], [1, 0, 0])
+    with pytest.raises(ValueError, match="horizontal velocity is zero"):
+        footholds.run(np.zeros((10, 3)), [0, 0, 1], [0, 0, 0])
+    with pytest.raises(ValueError, match="three finite numbers"):
+        footholds.run(np.zeros((10, 3)), [0, 0, float("nan")], [1, 0, 0])
+    with pytest.raises(footholds.InputError):
+        footholds.capture({"terrain": "not a terrain"})
+
+
+def test_the_gil_is_released_while_a_run_works():
+    points = footholds.load_cloud(STAIRS)
+    done = threading.Event()
+    ticks = 0
+
+    def work():
+        for _ in range(3):
+            footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"],
+                          sensor_origin=STAIRS_STATE["sensor_origin"])
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    while not done.is_set():  # this thread runs Python while the other is in footholds
+        ticks += 1
+    t.join()
+    # Holding the GIL, the run would leave this loop a few switch intervals at most.
+    assert ticks > 100000
