@@ -143,12 +143,7 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     std::error_code ec;
     fs::remove_all(dir, ec);  // an earlier, incomplete attempt
     writeRunOutputs(dir, req, r);
-    o.status = "ok";
-    o.candidates = static_cast<int>(r.capture.candidates.size());
-    o.feasible = r.feasibleCount();
-    o.stamp = r.perception.stamp;
-    o.com = r.plane.com();
-    o.vel = r.plane.velocity();
+    recordOutcome(r, &o);
   } catch (const std::exception& e) {
     o.status = "failed";
     o.error = e.what();
@@ -455,15 +450,29 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
     if (opt.progress_bar) report(true);
   }
   sum.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  // summary.csv and index.html (per shard when sharded), each written whole.
+  const std::string suffix =
+      opt.shards > 1 ? "-" + std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards) : "";
+  writeBatchIndex(opt.out, suffix, sum);
+  return sum;
+}
+
+void recordOutcome(const RunResult& r, RunOutcome* o) {
+  o->status = "ok";
+  o->candidates = static_cast<int>(r.capture.candidates.size());
+  o->feasible = r.feasibleCount();
+  o->stamp = r.perception.stamp;
+  o->com = r.plane.com();
+  o->vel = r.plane.velocity();
+}
+
+void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSummary& sum) {
+  sum.ok = sum.failed = sum.resumed = 0;
   for (const RunOutcome& o : sum.runs) {
     sum.ok += o.status == "ok";
     sum.failed += o.status == "failed";
     sum.resumed += o.status == "resumed";
   }
-
-  // summary.csv and index.html (per shard when sharded), each written whole.
-  const std::string suffix =
-      opt.shards > 1 ? "-" + std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards) : "";
   std::ostringstream csv;
   csv << "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z\n";
   auto num = [](double v, const char* f) {
@@ -474,13 +483,13 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
   for (const RunOutcome& o : sum.runs) {
     csv << csvField(o.id) << ',' << o.status << ',' << csvField(o.error) << ',' << o.feasible << ','
         << o.candidates << ',' << (o.status == "resumed" ? "" : num(o.ms, "%.1f")) << ','
-        << (o.stamp ? num(*o.stamp, "%.9f") : "");
+        << (o.stamp ? num(*o.stamp, "%.6f") : "");
     for (const std::optional<perception::Vec3>& v : {o.com, o.vel})
       for (int k = 0; k < 3; ++k)
         csv << ',' << (v ? num(k == 0 ? v->x : k == 1 ? v->y : v->z, "%.6f") : "");
     csv << '\n';
   }
-  sum.summary_csv = opt.out + "/summary" + suffix + ".csv";
+  sum.summary_csv = out + "/summary" + suffix + ".csv";
   writeFileAtomically(sum.summary_csv, csv.str());
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>footholds batch</title>\n"
@@ -501,7 +510,7 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
       h << "<tr><td><a href=\"" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
         << "</td><td>" << o.feasible << " / " << o.candidates << "</td>";
       std::error_code png_ec;
-      if (fs::exists(opt.out + "/" + o.id + "/report.png", png_ec)) {
+      if (fs::exists(out + "/" + o.id + "/report.png", png_ec)) {
         h << "<td><a href=\"" << id << "/report.png\"><img src=\"" << id
           << "/report.png\" width=\"480\"></a></td><td><a href=\"" << id
           << "/topdown.png\"><img src=\"" << id << "/topdown.png\" width=\"360\"></a></td></tr>\n";
@@ -511,9 +520,8 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
     }
   }
   h << "</table>\n</body></html>\n";
-  sum.index_html = opt.out + "/index" + suffix + ".html";
+  sum.index_html = out + "/index" + suffix + ".html";
   writeFileAtomically(sum.index_html, h.str());
-  return sum;
 }
 
 }  // namespace footholds::pipeline

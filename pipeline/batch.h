@@ -80,6 +80,13 @@ bool runIsComplete(const std::string& dir, RunOutcome* outcome = nullptr);
 /// Runs the shard's rows on `jobs` workers. Writes summary.csv (run, status, error, feasible,
 /// candidates, time_ms) and index.html into opt.out (with a -K-of-N suffix for shards).
 /// Progress goes to `progress`.
+/// A successful run's outcome: status ok, its counts, stamp and state (not its time).
+void recordOutcome(const RunResult& r, RunOutcome* o);
+
+/// Writes DIR/summary<suffix>.csv and DIR/index<suffix>.html for the runs of `sum` (each run
+/// in DIR/<id>), counting its ok / failed / resumed runs first.
+void writeBatchIndex(const std::string& dir, const std::string& suffix, BatchSummary& sum);
+
 BatchSummary runBatch(const std::vector<ManifestRow>& rows, const BatchOptions& opt,
                       std::ostream& progress);
 

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -139,7 +140,8 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
   return 0;
 }
 
-int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err);
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
+              pipeline::RunOutcome* outcome = nullptr);
 
 /// A bag without --time: one run per message, into DIR/msg-NNNN.
 int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
@@ -152,26 +154,36 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   const std::vector<perception::BagMessage> msgs =
       perception::listBagMessages(args.cloud, args.topic);
   std::size_t failed = 0;
+  pipeline::BatchSummary sum;
   for (const perception::BagMessage& m : msgs) {
     CloudArgs one = args;
     char sub[32];
-    std::snprintf(sub, sizeof sub, "/msg-%04zu", m.index);
-    one.out = args.out + sub;
+    std::snprintf(sub, sizeof sub, "msg-%04zu", m.index);
+    one.out = args.out + "/" + sub;
     one.message = m.index;
+    pipeline::RunOutcome o;
+    o.id = sub;
     if (!recorded) {
-      runRunOne(one, verbose, err);
+      runRunOne(one, verbose, err, &o);
+      sum.runs.push_back(o);
       continue;
     }
     // The robot's state per message: a message the recording cannot place (no transform at
     // its stamp) is an error for that message, not for the walk.
     try {
-      runRunOne(one, verbose, err);
+      runRunOne(one, verbose, err, &o);
     } catch (const Error& e) {
       if (e.kind() == ErrorKind::kInternal) throw;
       ++failed;
-      err << "footholds: error: message " << m.index << ": " << oneLine(e.what()) << "\n";
+      o.status = "failed";
+      o.error = oneLine(e.what());
+      err << "footholds: error: " << o.error << "\n";  // names the message
     }
+    sum.runs.push_back(o);
   }
+  // DIR/summary.csv and DIR/index.html over the messages, as a batch writes them.
+  pipeline::makeOutputDirectory(args.out);
+  pipeline::writeBatchIndex(args.out, "", sum);
   if (failed > 0) {
     err << "footholds: " << failed << " of " << msgs.size() << " message(s) failed\n";
     return 4;
@@ -179,7 +191,9 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   return 0;
 }
 
-int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
+              pipeline::RunOutcome* outcome) {
+  const auto started = std::chrono::steady_clock::now();
   pipeline::RunRequest req;
   req.cloud = args.cloud;
   req.config = args.loadConfig();
@@ -200,6 +214,12 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err) {
   if (req.bag && args.message) req.bag->message = args.message;
   const pipeline::RunResult r = pipeline::runPipeline(req);
   pipeline::writeRunOutputs(args.out, req, r);
+  if (outcome) {
+    pipeline::recordOutcome(r, outcome);
+    outcome->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                            started)
+                      .count();
+  }
   if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
   printWarnings(r.warnings, err);
   if (verbose && !args.quiet) {

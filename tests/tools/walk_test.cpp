@@ -140,6 +140,18 @@ TEST_P(Walk, EachMessageTakesTheRobotsStateAndTheTerrainIsTheScenes) {
       expectStairs(m, t["stairs"]);
       EXPECT_GT(m["capture"]["summary"]["feasible"].get<int>(), 0);
     }
+    // The messages' summary, as a batch's: one row per message, with its stamp.
+    std::ifstream csv(out + "/summary.csv");
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(csv, line);) rows.push_back(line);
+    ASSERT_EQ(rows.size(), 4u);
+    for (std::size_t i = 0; i < 3; ++i) {
+      char stamp[32];
+      std::snprintf(stamp, sizeof stamp, "%.6f", t["clouds"][i]["stamp"].get<double>());
+      EXPECT_EQ(rows[i + 1].rfind("msg-000" + std::to_string(i) + ",ok,", 0), 0u) << rows[i + 1];
+      EXPECT_NE(rows[i + 1].find(stamp), std::string::npos) << rows[i + 1];
+    }
+    EXPECT_NE(slurp(out + "/index.html").find("Feasible footholds over time"), std::string::npos);
   }
 }
 
@@ -233,9 +245,14 @@ TEST_F(WalkErrors, AMessageWithoutTransformsFailsAloneTheOthersRun) {
   EXPECT_TRUE(exists(out + "/msg-0000/footholds.json"));
   EXPECT_TRUE(exists(out + "/msg-0001/footholds.json"));
   EXPECT_FALSE(exists(out + "/msg-0002"));
-  EXPECT_NE(err.find("footholds: error: message 2: cannot place"), std::string::npos) << err;
+  EXPECT_NE(err.find("footholds: error: cannot place '" + dir_ + "/walk_short_tf.bag' message 2: "),
+            std::string::npos)
+      << err;
   EXPECT_NE(err.find("no transform from 'camera_link' to 'odom'"), std::string::npos) << err;
   EXPECT_NE(err.find("1 of 3 message(s) failed"), std::string::npos) << err;
+  const std::string csv = slurp(out + "/summary.csv");
+  EXPECT_NE(csv.find("msg-0001,ok,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("msg-0002,failed,\"cannot place"), std::string::npos) << csv;
 }
 #endif
 
@@ -291,12 +308,13 @@ TEST_F(WalkErrors, BadStateRequestsAreClearErrors) {
   const std::string mcap = kDir + "walk_zstd.mcap";
   const std::string out = dir_ + "/never";
   std::string err;
-  // A base frame the tree does not hold: every message says so.
+  // A base frame the tree does not hold: every message says so (and the summary records it).
   EXPECT_EQ(cli("run " + mcap + " --topic /camera/points --fixed-frame odom --base-frame base "
-                    "--push-speed 1 --out " + out,
+                    "--push-speed 1 --out " + dir_ + "/no_base",
                 &err),
             4);
-  EXPECT_NE(err.find("message 0: cannot place"), std::string::npos) << err;
+  EXPECT_NE(slurp(dir_ + "/no_base/summary.csv").find("msg-0002,failed,"), std::string::npos);
+  EXPECT_NE(err.find("message 0: no transform from 'base' to 'odom'"), std::string::npos) << err;
   EXPECT_NE(err.find("no transform from 'base' to 'odom'"), std::string::npos) << err;
   // An odometry topic of another type.
   EXPECT_EQ(cli("run " + mcap + kState + " --odom-topic /tf --time 0 --out " + out, &err), 3);
