@@ -30,6 +30,8 @@ inline bool isRos2Recording(const std::string& path) {
 }
 
 /// Either: a file of messages read by topic (--topic, --time, one run per message).
-inline bool isRecording(const std::string& path) { return isRos1Bag(path) || isRos2Recording(path); }
+inline bool isRecording(const std::string& path) {
+  return isRos1Bag(path) || isRos2Recording(path);
+}
 
 }  // namespace footholds

@@ -1,8 +1,8 @@
 // ROS 1 bags (rosbag_storage, sensor_msgs/PointCloud2 -> PCL with pcl_conversions).
+#include <nav_msgs/Odometry.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
-#include <nav_msgs/Odometry.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
@@ -15,15 +15,9 @@
 #include "perception/point_cloud.h"
 
 namespace footholds::perception {
-namespace detail {
-PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob);
-}
-
 namespace {
 
-[[noreturn]] void bad(const std::string& path, const std::string& what) {
-  throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
-}
+using detail::badInput;
 
 /// rosbag is not thread-safe when opening and closing bags (its encryptor plugins are loaded
 /// and unloaded through a shared class loader): batch workers take turns. One mutex for every
@@ -39,7 +33,7 @@ void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) 
     rosbag::Bag bag;
     bag.open(path, rosbag::bagmode::Read);
     rosbag::View all(bag);
-    if (all.size() == 0) bad(path, "the bag holds no message");
+    if (all.size() == 0) badInput(path, "the bag holds no message");
     const ros::Time start = all.getBeginTime();
     rosbag::View view(bag, rosbag::TopicQuery(topic));
     if (view.size() == 0) {
@@ -47,19 +41,19 @@ void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) 
       for (const rosbag::ConnectionInfo* c : all.getConnections()) topics.insert(c->topic);
       std::string list;
       for (const std::string& t : topics) list += (list.empty() ? "" : ", ") + t;
-      bad(path, "no message on topic '" + topic + "' (the bag has: " + list + ")");
+      badInput(path, "no message on topic '" + topic + "' (the bag has: " + list + ")");
     }
     std::size_t i = 0;
     for (const rosbag::MessageInstance& m : view) {
       if (m.getDataType() != "sensor_msgs/PointCloud2")
-        bad(path,
-            "topic '" + topic + "' holds " + m.getDataType() + ", not sensor_msgs/PointCloud2");
+        badInput(path, "topic '" + topic + "' holds " + m.getDataType() +
+                           ", not sensor_msgs/PointCloud2");
       if (!fn(i++, (m.getTime() - start).toSec(), m)) break;
     }
   } catch (const rosbag::BagException& e) {
-    bad(path, std::string("not a readable ROS bag: ") + e.what());
+    badInput(path, std::string("not a readable ROS bag: ") + e.what());
   } catch (const ros::Exception& e) {
-    bad(path, std::string("not a readable ROS bag: ") + e.what());
+    badInput(path, std::string("not a readable ROS bag: ") + e.what());
   }
 }
 
@@ -67,7 +61,8 @@ void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) 
 
 bool bagSupport() { return true; }
 
-std::vector<BagMessage> detail::listRos1Messages(const std::string& path, const std::string& topic) {
+std::vector<BagMessage> detail::listRos1Messages(const std::string& path,
+                                                 const std::string& topic) {
   std::vector<BagMessage> out;
   forEachMessage(path, topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {
     const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
@@ -95,7 +90,7 @@ LoadedInput loadBag(const std::string& path, const BagQuery& q) {
   forEachMessage(path, q.topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {
     if (i != want) return true;
     const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
-    if (!msg) bad(path, "message " + std::to_string(i) + " cannot be read as a PointCloud2");
+    if (!msg) badInput(path, "message " + std::to_string(i) + " cannot be read as a PointCloud2");
     pcl::PCLPointCloud2 blob;
     pcl_conversions::toPCL(*msg, blob);
     in.cloud = detail::cloudFromBlob(path, blob);
@@ -108,7 +103,7 @@ LoadedInput loadBag(const std::string& path, const BagQuery& q) {
     found = true;
     return false;
   });
-  if (!found) bad(path, "topic '" + q.topic + "' has no message " + std::to_string(want));
+  if (!found) badInput(path, "topic '" + q.topic + "' has no message " + std::to_string(want));
   in.path = path;
   in.format = "bag";
   return in;
@@ -134,18 +129,18 @@ void forEachTyped(const std::string& path, const std::vector<std::string>& topic
     bag.open(path, rosbag::bagmode::Read);
     rosbag::View view(bag, rosbag::TopicQuery(topics));
     if (required && view.size() == 0)
-      bad(path, "no message on the topic '" + topics.front() + "'");
+      badInput(path, "no message on the topic '" + topics.front() + "'");
     for (const rosbag::MessageInstance& m : view) {
       const auto msg = m.instantiate<M>();
       if (!msg)
-        bad(path, "topic '" + m.getTopic() + "' holds " + m.getDataType() + ", not " +
-                      ros::message_traits::DataType<M>::value());
+        badInput(path, "topic '" + m.getTopic() + "' holds " + m.getDataType() + ", not " +
+                           ros::message_traits::DataType<M>::value());
       fn(m.getTopic(), *msg);
     }
   } catch (const rosbag::BagException& e) {
-    bad(path, std::string("not a readable ROS bag: ") + e.what());
+    badInput(path, std::string("not a readable ROS bag: ") + e.what());
   } catch (const ros::Exception& e) {
-    bad(path, std::string("not a readable ROS bag: ") + e.what());
+    badInput(path, std::string("not a readable ROS bag: ") + e.what());
   }
 }
 
@@ -170,22 +165,22 @@ detail::RecordedTransforms detail::ros1Transforms(const std::string& path) {
   return out;
 }
 
-std::vector<ros2::Odometry> detail::ros1Odometry(const std::string& path, const std::string& topic) {
+std::vector<ros2::Odometry> detail::ros1Odometry(const std::string& path,
+                                                 const std::string& topic) {
   std::vector<ros2::Odometry> out;
-  forEachTyped<nav_msgs::Odometry>(path, {topic}, true,
-                                   [&](const std::string&, const nav_msgs::Odometry& m) {
-                                     ros2::Odometry o;
-                                     o.header = header(m.header);
-                                     o.child_frame_id = m.child_frame_id;
-                                     const auto& p = m.pose.pose;
-                                     o.pose.translation = {p.position.x, p.position.y, p.position.z};
-                                     o.pose.rotation = {p.orientation.x, p.orientation.y,
-                                                        p.orientation.z, p.orientation.w};
-                                     const auto& v = m.twist.twist;
-                                     o.linear = {v.linear.x, v.linear.y, v.linear.z};
-                                     o.angular = {v.angular.x, v.angular.y, v.angular.z};
-                                     out.push_back(o);
-                                   });
+  forEachTyped<nav_msgs::Odometry>(
+      path, {topic}, true, [&](const std::string&, const nav_msgs::Odometry& m) {
+        ros2::Odometry o;
+        o.header = header(m.header);
+        o.child_frame_id = m.child_frame_id;
+        const auto& p = m.pose.pose;
+        o.pose.translation = {p.position.x, p.position.y, p.position.z};
+        o.pose.rotation = {p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w};
+        const auto& v = m.twist.twist;
+        o.linear = {v.linear.x, v.linear.y, v.linear.z};
+        o.angular = {v.angular.x, v.angular.y, v.angular.z};
+        out.push_back(o);
+      });
   return out;
 }
 

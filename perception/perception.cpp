@@ -31,8 +31,8 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
 PerceptionResult runPerception(const LoadedInput& in, double load_ms, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options) {
-  MultiPerception m = runPerception(in, load_ms, std::vector<PushPlane>{plane}, sensor_origin,
-                                    options);
+  MultiPerception m =
+      runPerception(in, load_ms, std::vector<PushPlane>{plane}, sensor_origin, options);
   PerceptionResult& r = m.shared;
   PlaneSlice& p = m.planes.front();
   // The warnings in the order they arise: the frame's, the strip's, the slice's.
@@ -181,8 +181,8 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     ps.half_width = slice.half_width;
     t0 = std::chrono::steady_clock::now();
     const PointCloud* points = !r.cropped ? nullptr : many ? &strips[i] : &*r.cropped;
-    ps.profile = sliceProfile(*r.map, points, planes[i], options.filter, slice,
-                              many ? &leaves : nullptr);
+    ps.profile =
+        sliceProfile(*r.map, points, planes[i], options.filter, slice, many ? &leaves : nullptr);
     ps.slice_ms = msSince(t0) + shared_ms;
     if (ps.profile.sampleCount() < 2 && in.cloud) {
       char b[320];

@@ -37,7 +37,9 @@ std::string oneLineOf(std::string s) {
   while (!s.empty() && s.back() == ' ') s.pop_back();
   return s;
 }
-bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 /// A rigid transform: rotation (unit quaternion) then translation.
 struct Pose {
@@ -76,29 +78,21 @@ struct Tree {
   std::mutex odom_mutex;
 };
 
-std::shared_ptr<Tree> treeOf(const std::string& path) {
-  static std::mutex mutex;
-  static std::map<std::string, std::pair<std::string, std::shared_ptr<Tree>>> cache;
-  struct stat st {};
-  std::string key;
-  if (::stat(path.c_str(), &st) == 0)
-    key = std::to_string(st.st_size) + ":" + std::to_string(st.st_mtim.tv_sec) + "." +
-          std::to_string(st.st_mtim.tv_nsec);
-  const std::lock_guard<std::mutex> lock(mutex);
-  const auto it = cache.find(path);
-  if (it != cache.end() && it->second.first == key && !key.empty()) return it->second.second;
-  const detail::RecordedTransforms tfs = isRos1Bag(path) ? detail::ros1Transforms(path)
-                                                          : detail::ros2Transforms(path);
+std::shared_ptr<Tree> buildTree(const std::string& path) {
+  const detail::RecordedTransforms tfs =
+      isRos1Bag(path) ? detail::ros1Transforms(path) : detail::ros2Transforms(path);
   double lo = INFINITY, hi = -INFINITY;
-  for (const auto& t : tfs.dynamic) lo = std::min(lo, seconds(t.header)), hi = std::max(hi, seconds(t.header));
-  const double span = hi > lo ? hi - lo : 0.0;
+  for (const auto& t : tfs.dynamic)
+    lo = std::min(lo, seconds(t.header)), hi = std::max(hi, seconds(t.header));
+  const double span = hi > lo ? std::min(hi - lo, 1e8) : 0.0;  // tf2 durations are 32-bit s
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);  // tf2's warnings
   auto tree = std::make_shared<Tree>();
   tree->tf = std::make_unique<tf2::BufferCore>(ros::Duration(span + 60.0));
   auto feed = [&](const ros2::TransformStamped& t, bool is_static) {
     if (t.header.sec < 0) return;
     geometry_msgs::TransformStamped m;
-    m.header.stamp = ros::Time(static_cast<std::uint32_t>(t.header.sec), t.header.nanosec % 1000000000u);
+    m.header.stamp =
+        ros::Time(static_cast<std::uint32_t>(t.header.sec), t.header.nanosec % 1000000000u);
     m.header.frame_id = t.header.frame_id;
     m.child_frame_id = t.child_frame_id;
     m.transform.translation.x = t.transform.translation[0];
@@ -112,13 +106,15 @@ std::shared_ptr<Tree> treeOf(const std::string& path) {
   };
   for (const auto& t : tfs.fixed) feed(t, true);
   for (const auto& t : tfs.dynamic) feed(t, false);
-  if (cache.size() >= 4) cache.clear();
-  cache[path] = {key, tree};
   return tree;
 }
 
+std::shared_ptr<Tree> treeOf(const std::string& path) {
+  return detail::cachedPerFile<Tree>(path, [&] { return buildTree(path); });
+}
+
 const std::vector<ros2::Odometry>& odometryOf(Tree& tree, const std::string& path,
-                                               const std::string& topic) {
+                                              const std::string& topic) {
   const std::lock_guard<std::mutex> lock(tree.odom_mutex);
   auto it = tree.odometry.find(topic);
   if (it == tree.odometry.end()) {
@@ -197,9 +193,9 @@ RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
       bad(in, "no odometry on '" + f.odom_topic + "' within " + std::to_string(kNear).substr(0, 4) +
                   " s of the cloud's stamp");
     // Linear interpolation between the messages around the stamp.
-    const auto hi = std::lower_bound(od.begin(), od.end(), t, [](const ros2::Odometry& o, double v) {
-      return seconds(o.header) < v;
-    });
+    const auto hi =
+        std::lower_bound(od.begin(), od.end(), t,
+                         [](const ros2::Odometry& o, double v) { return seconds(o.header) < v; });
     const ros2::Odometry& b = hi == od.end() ? od.back() : *hi;
     const ros2::Odometry& a = hi == od.begin() ? od.front() : *std::prev(hi);
     const double ta = seconds(a.header), tb = seconds(b.header);
@@ -215,8 +211,10 @@ RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
       child = toPose(tf.lookupTransform(f.fixed_frame, a.child_frame_id, rosTime(ns)));
     } catch (const tf2::TransformException&) {
       if (a.header.frame_id != f.fixed_frame)
-        bad(in, "the odometry's frame '" + a.child_frame_id + "' is not in the TF tree, and its "
-                "pose is in '" + a.header.frame_id + "', not '" + f.fixed_frame + "'");
+        bad(in, "the odometry's frame '" + a.child_frame_id +
+                    "' is not in the TF tree, and its "
+                    "pose is in '" +
+                    a.header.frame_id + "', not '" + f.fixed_frame + "'");
       child.q = a.pose.rotation;
       child.t = {a.pose.translation[0], a.pose.translation[1], a.pose.translation[2]};
     }
@@ -239,7 +237,8 @@ RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
     if (ahead && behind) {
       s.recorded_velocity = scale(sub(*ahead, *behind), 0.5 / h);
     } else if (ahead || behind) {
-      s.recorded_velocity = ahead ? scale(sub(*ahead, s.com), 1.0 / h) : scale(sub(s.com, *behind), 1.0 / h);
+      s.recorded_velocity =
+          ahead ? scale(sub(*ahead, s.com), 1.0 / h) : scale(sub(s.com, *behind), 1.0 / h);
     } else {
       bad(in, "the base frame '" + f.base_frame + "' has no pose within " +
                   std::to_string(h).substr(0, 4) + " s of the stamp to difference");

@@ -37,12 +37,12 @@ struct RecordedState {
   std::array<double, 7> cloud_pose{};  ///< the cloud's frame: x, y, z, qx, qy, qz, qw
   Vec3 base_position;
   std::array<double, 4> base_rotation{0, 0, 0, 1};  ///< qx, qy, qz, qw
-  Vec3 heading;             ///< the base's x axis made horizontal, unit
-  Vec3 com;                 ///< the base's pose applied to the offset
-  Vec3 recorded_velocity;   ///< the CoM's velocity in the recording
-  Vec3 push;                ///< added to it
-  Vec3 velocity;            ///< recorded_velocity + push
-  std::string velocity_source;  ///< "odometry" or "tf"
+  Vec3 heading;                                     ///< the base's x axis made horizontal, unit
+  Vec3 com;                                         ///< the base's pose applied to the offset
+  Vec3 recorded_velocity;                           ///< the CoM's velocity in the recording
+  Vec3 push;                                        ///< added to it
+  Vec3 velocity;                                    ///< recorded_velocity + push
+  std::string velocity_source;                      ///< "odometry" or "tf"
 };
 
 /// The state at the cloud message `in` (loaded from a recording: its frame_id and stamp).

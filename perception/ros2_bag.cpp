@@ -15,34 +15,14 @@
 #include "perception/rosbag2.h"
 
 namespace footholds::perception {
-namespace detail {
-PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob);
-}
-
 namespace {
 
-[[noreturn]] void bad(const std::string& path, const std::string& what) {
-  throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
-}
+using detail::badInput;
 
-/// The recording last opened, kept while its file is unchanged: a batch or a run per message
-/// indexes a recording once, not once per message.
+/// The recording, indexed once per file (detail::cachedPerFile).
 std::shared_ptr<const ros2::Recording> openCached(const std::string& path) {
-  static std::mutex mutex;
-  static std::map<std::string, std::pair<std::string, std::shared_ptr<const ros2::Recording>>>
-      cache;
-  struct stat st {};
-  std::string key;
-  if (::stat(path.c_str(), &st) == 0)
-    key = std::to_string(st.st_size) + ":" + std::to_string(st.st_mtim.tv_sec) + "." +
-          std::to_string(st.st_mtim.tv_nsec);
-  const std::lock_guard<std::mutex> lock(mutex);
-  const auto it = cache.find(path);
-  if (it != cache.end() && it->second.first == key && !key.empty()) return it->second.second;
-  auto rec = std::make_shared<const ros2::Recording>(path);
-  if (cache.size() >= 4) cache.clear();
-  cache[path] = {key, rec};
-  return rec;
+  return detail::cachedPerFile<const ros2::Recording>(
+      path, [&] { return std::make_shared<const ros2::Recording>(path); });
 }
 
 /// The topic's messages, checked to be point clouds.
@@ -52,18 +32,19 @@ std::vector<ros2::Entry> cloudEntries(const ros2::Recording& rec, const std::str
   for (const ros2::Topic& x : rec.topics())
     if (x.name == topic) t = &x;
   if (!t) {
-    if (rec.entries().empty()) bad(path, "the recording holds no message");
+    if (rec.entries().empty()) badInput(path, "the recording holds no message");
     std::string list;
     for (const ros2::Topic& x : rec.topics()) list += (list.empty() ? "" : ", ") + x.name;
-    bad(path, "no message on topic '" + topic + "' (the recording has: " + list + ")");
+    badInput(path, "no message on topic '" + topic + "' (the recording has: " + list + ")");
   }
   if (t->type != "sensor_msgs/msg/PointCloud2" && t->type != "sensor_msgs/PointCloud2")
-    bad(path, "topic '" + topic + "' holds " + (t->type.empty() ? "messages of no schema" : t->type) +
-                  ", not sensor_msgs/msg/PointCloud2");
+    badInput(path, "topic '" + topic + "' holds " +
+                       (t->type.empty() ? "messages of no schema" : t->type) +
+                       ", not sensor_msgs/msg/PointCloud2");
   if (t->encoding != "cdr")
-    bad(path, "topic '" + topic + "' is serialized as '" + t->encoding + "', not cdr");
+    badInput(path, "topic '" + topic + "' is serialized as '" + t->encoding + "', not cdr");
   std::vector<ros2::Entry> es = rec.entries(topic);
-  if (es.empty()) bad(path, "no message on topic '" + topic + "'");
+  if (es.empty()) badInput(path, "no message on topic '" + topic + "'");
   return es;
 }
 
@@ -106,16 +87,17 @@ LoadedInput loadRos2(const std::string& path, const BagQuery& q) {
         best = std::fabs(since(*rec, es[i]) - *q.time), pick = i;
   }
   if (pick >= es.size())
-    bad(path, "topic '" + q.topic + "' has no message " + std::to_string(pick) + " (it has " +
-                  std::to_string(es.size()) + ")");
+    badInput(path, "topic '" + q.topic + "' has no message " + std::to_string(pick) + " (it has " +
+                       std::to_string(es.size()) + ")");
   const std::vector<std::uint8_t> bytes = rec->read(es[pick]);
   ros2::PointCloud2 m;
   try {
     m = ros2::decodePointCloud2(bytes.data(), bytes.size());
   } catch (const Error& e) {
-    bad(path, "message " + std::to_string(pick) + " on '" + q.topic + "': " + e.what());
+    badInput(path, "message " + std::to_string(pick) + " on '" + q.topic + "': " + e.what());
   }
-  if (m.is_bigendian) bad(path, "message " + std::to_string(pick) + " is big-endian (unsupported)");
+  if (m.is_bigendian)
+    badInput(path, "message " + std::to_string(pick) + " is big-endian (unsupported)");
   pcl::PCLPointCloud2 blob;
   blob.height = m.height;
   blob.width = m.width;
@@ -152,13 +134,14 @@ RecordedTransforms ros2Transforms(const std::string& path) {
     for (const ros2::Entry& e : rec->entries(topic)) {
       const std::string& type = rec->topics()[e.topic].type;
       if (type != "tf2_msgs/msg/TFMessage")
-        bad(path, std::string("topic '") + topic + "' holds " + type + ", not tf2_msgs/msg/TFMessage");
+        badInput(path, std::string("topic '") + topic + "' holds " + type +
+                           ", not tf2_msgs/msg/TFMessage");
       const std::vector<std::uint8_t> b = rec->read(e);
       std::vector<ros2::TransformStamped> ts;
       try {
         ts = ros2::decodeTfMessage(b.data(), b.size());
       } catch (const Error& err) {
-        bad(path, std::string("a message on '") + topic + "': " + err.what());
+        badInput(path, std::string("a message on '") + topic + "': " + err.what());
       }
       auto& into = topic == std::string("/tf") ? out.dynamic : out.fixed;
       into.insert(into.end(), ts.begin(), ts.end());
@@ -170,17 +153,17 @@ RecordedTransforms ros2Transforms(const std::string& path) {
 std::vector<ros2::Odometry> ros2Odometry(const std::string& path, const std::string& topic) {
   const auto rec = openCached(path);
   const std::vector<ros2::Entry> es = rec->entries(topic);
-  if (es.empty()) bad(path, "no message on the odometry topic '" + topic + "'");
+  if (es.empty()) badInput(path, "no message on the odometry topic '" + topic + "'");
   std::vector<ros2::Odometry> out;
   for (const ros2::Entry& e : es) {
     const std::string& type = rec->topics()[e.topic].type;
     if (type != "nav_msgs/msg/Odometry")
-      bad(path, "topic '" + topic + "' holds " + type + ", not nav_msgs/msg/Odometry");
+      badInput(path, "topic '" + topic + "' holds " + type + ", not nav_msgs/msg/Odometry");
     const std::vector<std::uint8_t> b = rec->read(e);
     try {
       out.push_back(ros2::decodeOdometry(b.data(), b.size()));
     } catch (const Error& err) {
-      bad(path, "a message on '" + topic + "': " + err.what());
+      badInput(path, "a message on '" + topic + "': " + err.what());
     }
   }
   return out;

@@ -56,8 +56,8 @@ struct TransformStamped {
 struct Odometry {
   Header header;
   std::string child_frame_id;
-  Transform pose;                               ///< child frame in header.frame_id
-  std::array<double, 3> linear{0.0, 0.0, 0.0};  ///< twist, in child_frame_id [m/s]
+  Transform pose;                                ///< child frame in header.frame_id
+  std::array<double, 3> linear{0.0, 0.0, 0.0};   ///< twist, in child_frame_id [m/s]
   std::array<double, 3> angular{0.0, 0.0, 0.0};  ///< [rad/s]
 };
 

@@ -143,7 +143,8 @@ class McapSource final : public Source {
       }
       const std::uint8_t op = b_->data[pos];
       std::uint64_t len = 0;
-      for (int k = 0; k < 8; ++k) len |= static_cast<std::uint64_t>(b_->data[pos + 1 + k]) << (8 * k);
+      for (int k = 0; k < 8; ++k)
+        len |= static_cast<std::uint64_t>(b_->data[pos + 1 + k]) << (8 * k);
       if (len > b_->size - pos - 9)
         bad(path_, "truncated: the record at byte " + std::to_string(pos) + " claims " +
                        std::to_string(len) + " bytes, the file has " +
@@ -215,9 +216,11 @@ class McapSource final : public Source {
         bad(path_, "the chunk at byte " + std::to_string(at) + " ends inside a record");
       const std::uint8_t op = records[pos];
       std::uint64_t len = 0;
-      for (int k = 0; k < 8; ++k) len |= static_cast<std::uint64_t>(records[pos + 1 + k]) << (8 * k);
+      for (int k = 0; k < 8; ++k)
+        len |= static_cast<std::uint64_t>(records[pos + 1 + k]) << (8 * k);
       if (len > records.size() - pos - 9)
-        bad(path_, "the chunk at byte " + std::to_string(at) + " holds a record running past its end");
+        bad(path_,
+            "the chunk at byte " + std::to_string(at) + " holds a record running past its end");
       Fields g(records.data() + pos + 9, len, path_, at);
       record(op, g, id, pos + 9);
       pos += 9 + len;
@@ -278,7 +281,8 @@ class McapSource final : public Source {
       while (true) {
         const std::size_t in0 = in.pos, out0 = o.pos;
         const std::size_t r = ZSTD_decompressStream(z.get(), &o, &in);
-        if (ZSTD_isError(r)) bad(path_, where + ": corrupt zstd data (" + ZSTD_getErrorName(r) + ")");
+        if (ZSTD_isError(r))
+          bad(path_, where + ": corrupt zstd data (" + ZSTD_getErrorName(r) + ")");
         if (r == 0 && in.pos == in.size) break;
         if (o.pos == o.size) {
           if (out.size() >= cap) bad(path_, where + ": more data than its declared size");
@@ -376,7 +380,8 @@ class Db3Source final : public Source {
                              ", which the topics table does not hold");
             Entry e;
             e.topic = t->second;
-            e.log_time = static_cast<std::uint64_t>(std::max<sqlite3_int64>(0, sqlite3_column_int64(s, 2)));
+            e.log_time =
+                static_cast<std::uint64_t>(std::max<sqlite3_int64>(0, sqlite3_column_int64(s, 2)));
             e.chunk = static_cast<std::uint64_t>(sqlite3_column_int64(s, 0));
             e.size = static_cast<std::uint64_t>(sqlite3_column_int64(s, 3));
             entries.push_back(e);
@@ -410,7 +415,8 @@ class Db3Source final : public Source {
     std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> guard(s, &sqlite3_finalize);
     int rc;
     while ((rc = sqlite3_step(s)) == SQLITE_ROW) row(s);
-    if (rc != SQLITE_DONE) bad(path_, std::string("corrupt SQLite3 file (") + sqlite3_errmsg(db_) + ")");
+    if (rc != SQLITE_DONE)
+      bad(path_, std::string("corrupt SQLite3 file (") + sqlite3_errmsg(db_) + ")");
   }
 
   std::string path_;

@@ -389,8 +389,8 @@ bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
     if (clip->region && clip->region->planes.size() > 1) {
       const FilterOptions& f = *clip->filter;
       const double m = f.crop_margin;
-      const double wide = *std::max_element(clip->region->half_widths.begin(),
-                                            clip->region->half_widths.end());
+      const double wide =
+          *std::max_element(clip->region->half_widths.begin(), clip->region->half_widths.end());
       const double ext = std::hypot(std::max(f.crop_radius, f.crop_behind) + m, wide + m);
       x_plane = PushPlane::make(clip->region->planes.front().com(), {1.0, 0.0, 0.0});
       box = {-ext, ext, ext, -f.crop_depth - m, m};
@@ -468,14 +468,15 @@ OccupancyMap buildOccupancyMap(const std::vector<Scan>& scans, const OctomapOpti
   tree->setClampingThresMin(opt.clamping_min);
   tree->setClampingThresMax(opt.clamping_max);
   bool ray = false;
-  for (const Scan& scan : scans) ray = insertScan(tree.get(), *scan.cloud, scan.origin, opt, clip, carve);
+  for (const Scan& scan : scans)
+    ray = insertScan(tree.get(), *scan.cloud, scan.origin, opt, clip, carve);
   if (ray_cast_used) *ray_cast_used = ray;
   return wrap(std::move(tree));
 }
 
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
-                               const OctomapOptions& opt, bool* ray_cast_used,
-                               const RayClip* clip, bool carve) {
+                               const OctomapOptions& opt, bool* ray_cast_used, const RayClip* clip,
+                               bool carve) {
   return buildOccupancyMap(std::vector<Scan>{{&cloud, sensor_origin}}, opt, ray_cast_used, clip,
                            carve);
 }
@@ -576,8 +577,7 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
     for (const OccupiedLeaves::Leaf& l : leaves->leaves)
       leaf(octomap::point3d(l.x, l.y, l.z), l.size);
   } else {
-    for (auto it = tree.begin_leafs_bbx(bmin, bmax), end = tree.end_leafs_bbx(); it != end;
-         ++it)
+    for (auto it = tree.begin_leafs_bbx(bmin, bmax), end = tree.end_leafs_bbx(); it != end; ++it)
       if (tree.isNodeOccupied(*it)) leaf(it.getCoordinate(), it.getSize());
   }
   // The top of each bin: its highest voxel, unless that voxel is a speckle (no occupied

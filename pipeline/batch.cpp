@@ -118,8 +118,10 @@ std::string timePlot(const std::vector<RunOutcome>& runs) {
     if (!o.stamp) continue;
     std::snprintf(b, sizeof b, "%s%g,%g", path.empty() ? "M" : " L", x(*o.stamp), y(o.feasible));
     path += b;
-    std::snprintf(b, sizeof b, "<circle cx=\"%g\" cy=\"%g\" r=\"3\" fill=\"#c00\"><title>%s: %d</title></circle>",
-                  x(*o.stamp), y(o.feasible), html(o.id).substr(0, 60).c_str(), o.feasible);
+    std::snprintf(
+        b, sizeof b,
+        "<circle cx=\"%g\" cy=\"%g\" r=\"3\" fill=\"#c00\"><title>%s: %d</title></circle>",
+        x(*o.stamp), y(o.feasible), html(o.id).substr(0, 60).c_str(), o.feasible);
     s << b << '\n';
   }
   if (!path.empty()) s << "<path d=\"" << path << "\" fill=\"none\" stroke=\"#c00\"/>\n";
@@ -163,13 +165,13 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
   std::size_t lineno = 0;
   std::vector<std::string> header;
   std::map<std::string, std::size_t> col;
-  static const char* kKnown[] = {"name",   "cloud",   "com_x",    "com_y",    "com_z",    "vel_x",
-                                 "vel_y",  "vel_z",   "origin_x", "origin_y", "origin_z", "dir_x",
-                                 "dir_y",  "config",  "topic",    "time",     "pose_x",   "pose_y",
-                                 "pose_z", "pose_qx", "pose_qy",  "pose_qz",  "pose_qw",  "up_x",
-                                 "up_y",   "up_z",    "level",    "fixed_frame", "base_frame",
-                                 "com_offset_x", "com_offset_y", "com_offset_z", "odom_topic",
-                                 "push_speed", "fuse"};
+  static const char* kKnown[] = {
+      "name",         "cloud",        "com_x",      "com_y",       "com_z",      "vel_x",
+      "vel_y",        "vel_z",        "origin_x",   "origin_y",    "origin_z",   "dir_x",
+      "dir_y",        "config",       "topic",      "time",        "pose_x",     "pose_y",
+      "pose_z",       "pose_qx",      "pose_qy",    "pose_qz",     "pose_qw",    "up_x",
+      "up_y",         "up_z",         "level",      "fixed_frame", "base_frame", "com_offset_x",
+      "com_offset_y", "com_offset_z", "odom_topic", "push_speed",  "fuse"};
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
   };
@@ -224,7 +226,8 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     if (cell("fixed_frame").empty() && cell("base_frame").empty()) {
       for (const char* k :
            {"com_offset_x", "com_offset_y", "com_offset_z", "odom_topic", "push_speed", "fuse"})
-        if (!cell(k).empty()) fail(std::string("column '") + k + "' needs fixed_frame and base_frame");
+        if (!cell(k).empty())
+          fail(std::string("column '") + k + "' needs fixed_frame and base_frame");
       r.request.com = {number("com_x"), number("com_y"), number("com_z")};
       r.request.vel = {number("vel_x"), number("vel_y"), number("vel_z")};
     } else {
@@ -250,7 +253,8 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
       } catch (const Error& e) {
         fail(e.what());
       }
-      if (!isRecording(r.request.cloud)) fail("fixed_frame needs a recording (.bag, .mcap, .db3, a rosbag2 folder)");
+      if (!isRecording(r.request.cloud))
+        fail("fixed_frame needs a recording (.bag, .mcap, .db3, a rosbag2 folder)");
       r.request.recording = fr;
     }
     r.request.sensor_origin = optionalTriple("origin_x", "origin_y", "origin_z");
@@ -305,8 +309,7 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     // A bag row without a time: one run per message of its topic (when the bag can be read;
     // otherwise the row stays one run, whose error is recorded when it runs).
     const std::string& c = r.request.cloud;
-    if (isRecording(c) && r.request.bag && !r.request.bag->time &&
-        !r.request.bag->topic.empty()) {
+    if (isRecording(c) && r.request.bag && !r.request.bag->time && !r.request.bag->topic.empty()) {
       std::vector<perception::BagMessage> msgs;
       try {
         msgs = perception::listBagMessages(c, r.request.bag->topic);

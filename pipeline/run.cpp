@@ -147,7 +147,8 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
       perception::runPerception(in, load_ms, r.plane, req.sensor_origin, req.config.perception);
   checkComAboveMap(r.perception, r.plane, req.config.perception.filter.crop_depth);
   r.warnings = r.perception.warnings;
-  if (auto w = sensorBelowTerrain(r.perception, r.perception.profile, r.plane)) r.warnings.push_back(*w);
+  if (auto w = sensorBelowTerrain(r.perception, r.perception.profile, r.plane))
+    r.warnings.push_back(*w);
 
   auto t0 = Clock::now();
   terrain2d::SimplifyOptions so;
@@ -182,21 +183,20 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
     const perception::RecordedState& st = *r.recorded;
     const perception::RecordingFrames& f = *req.recording;
     auto v3 = [](const perception::Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); };
-    doc["input"]["recorded"] = {
-        {"fixed_frame", f.fixed_frame},
-        {"base_frame", f.base_frame},
-        {"com_offset", v3(f.com_offset)},
-        {"cloud_pose", st.cloud_pose},
-        {"base_position", v3(st.base_position)},
-        {"base_rotation", st.base_rotation},
-        {"heading", v3(st.heading)},
-        {"com", v3(st.com)},
-        {"recorded_velocity", v3(st.recorded_velocity)},
-        {"velocity_source", st.velocity_source},
-        {"odom_topic", f.odom_topic},
-        {"push", v3(st.push)},
-        {"velocity", v3(st.velocity)},
-        {"fuse", f.fuse}};
+    doc["input"]["recorded"] = {{"fixed_frame", f.fixed_frame},
+                                {"base_frame", f.base_frame},
+                                {"com_offset", v3(f.com_offset)},
+                                {"cloud_pose", st.cloud_pose},
+                                {"base_position", v3(st.base_position)},
+                                {"base_rotation", st.base_rotation},
+                                {"heading", v3(st.heading)},
+                                {"com", v3(st.com)},
+                                {"recorded_velocity", v3(st.recorded_velocity)},
+                                {"velocity_source", st.velocity_source},
+                                {"odom_topic", f.odom_topic},
+                                {"push", v3(st.push)},
+                                {"velocity", v3(st.velocity)},
+                                {"fuse", f.fuse}};
     if (!r.perception.fused_messages.empty())
       doc["input"]["recorded"]["fused_messages"] = r.perception.fused_messages;
   }

@@ -30,7 +30,9 @@ py::object jsonLoads(const std::string& text) {
   return py::module_::import("json").attr("loads")(text);
 }
 std::string jsonDumps(const py::object& obj) {
-  return py::module_::import("json").attr("dumps")(obj, py::arg("allow_nan") = false).cast<std::string>();
+  return py::module_::import("json")
+      .attr("dumps")(obj, py::arg("allow_nan") = false)
+      .cast<std::string>();
 }
 
 perception::Vec3 vec3(const py::object& v, const char* what) {

@@ -27,8 +27,9 @@ perception::PushPlane CloudArgs::plane() const {
     const std::vector<double> d = parseNumbers(direction, 2, "--direction", "DX,DY");
     dir = std::make_pair(d[0], d[1]);
   }
-  FOOTHOLDS_REQUIRE(!com.empty(), "--com is required (or --fixed-frame and --base-frame, on a "
-                                  "recording, to read it from the robot's base frame)");
+  FOOTHOLDS_REQUIRE(!com.empty(),
+                    "--com is required (or --fixed-frame and --base-frame, on a "
+                    "recording, to read it from the robot's base frame)");
   FOOTHOLDS_REQUIRE(!vel.empty(), "--vel is required");
   return perception::PushPlane::make(parseVec3(com, "--com"), parseVec3(vel, "--vel"), dir);
 }
@@ -39,17 +40,21 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
   f.base_frame = base_frame.empty() ? c.recording.base_frame : base_frame;
   const bool asked = !com_offset.empty() || !odom_topic.empty() || push_speed || fuse;
   if (!f.given()) {
-    FOOTHOLDS_REQUIRE(!asked, "--com-offset, --odom-topic, --push-speed and --fuse need "
-                              "--fixed-frame and --base-frame");
+    FOOTHOLDS_REQUIRE(!asked,
+                      "--com-offset, --odom-topic, --push-speed and --fuse need "
+                      "--fixed-frame and --base-frame");
     return std::nullopt;
   }
-  FOOTHOLDS_REQUIRE(com.empty(), "--com and --fixed-frame: the CoM comes from the base frame "
-                                 "(place it with --com-offset)");
+  FOOTHOLDS_REQUIRE(com.empty(),
+                    "--com and --fixed-frame: the CoM comes from the base frame "
+                    "(place it with --com-offset)");
   FOOTHOLDS_REQUIRE(!c.perception.frame.given(),
                     "--fixed-frame places the cloud with the recording's TF tree: drop --pose, "
                     "--up, --level (frame.*)");
-  FOOTHOLDS_REQUIRE(isRecording(cloud), "--fixed-frame and --base-frame read the robot's state "
-                                        "from a recording; '" + cloud + "' is not one");
+  FOOTHOLDS_REQUIRE(isRecording(cloud),
+                    "--fixed-frame and --base-frame read the robot's state "
+                    "from a recording; '" +
+                        cloud + "' is not one");
   if (!com_offset.empty()) {
     f.com_offset = parseVec3(com_offset, "--com-offset");
   } else if (c.recording.com_offset) {
@@ -80,7 +85,8 @@ std::optional<perception::BagQuery> CloudArgs::bag() const {
   if (!isRecording(cloud))
     throw Error(ErrorKind::kUsage, std::string(topic.empty() ? "--time" : "--topic") +
                                        " is for a recording (a ROS bag .bag, .mcap, .db3 or a "
-                                       "rosbag2 folder); '" + cloud + "' is not one");
+                                       "rosbag2 folder); '" +
+                                       cloud + "' is not one");
   if (time && !std::isfinite(*time)) throw Error(ErrorKind::kUsage, "--time must be finite");
   return perception::BagQuery{topic, time, std::nullopt};
 }
@@ -216,9 +222,9 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
   pipeline::writeRunOutputs(args.out, req, r);
   if (outcome) {
     pipeline::recordOutcome(r, outcome);
-    outcome->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                            started)
-                      .count();
+    outcome->ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
   }
   if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
   printWarnings(r.warnings, err);
@@ -303,8 +309,7 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
     for (const pipeline::AtlasDirection& d : a.directions) slice += d.slice.slice_ms;
     err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
         << p.points << " points\n";
-    err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source
-        << "\n";
+    err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source << "\n";
     if (p.filtered)
       err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
           << ", flying pixels " << c.flying_pixels << ", in the corridors " << c.cropped
@@ -366,8 +371,7 @@ __attribute__((visibility("default"))) int footholds_cloud_main(
     case CloudCommand::Kind::kBatch:
       return footholds::tools::runBatchCommand(command.batch, err);
     case CloudCommand::Kind::kAtlas:
-      return footholds::tools::runAtlasCommand(command.cloud, command.atlas, command.verbose,
-                                               err);
+      return footholds::tools::runAtlasCommand(command.cloud, command.atlas, command.verbose, err);
   }
   return static_cast<int>(footholds::ErrorKind::kInternal);
 }

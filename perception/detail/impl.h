@@ -3,11 +3,17 @@
 #pragma once
 
 #include <octomap/OcTree.h>
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <sys/stat.h>
 
+#include <map>
 #include <memory>
+#include <mutex>
+#include <string>
 
+#include "common/error.h"
 #include "perception/point_cloud.h"
 #include "perception/ros2_msgs.h"
 
@@ -39,6 +45,35 @@ inline OccupancyMap wrap(std::unique_ptr<octomap::OcTree> t) {
 LoadedInput loadBag(const std::string& path, const BagQuery& query);
 
 namespace detail {
+/// The input error "cannot load 'PATH': WHAT".
+[[noreturn]] inline void badInput(const std::string& path, const std::string& what) {
+  throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
+}
+
+/// A cloud from a PointCloud2 blob, checked (point_cloud.cpp). @throws Error (input).
+PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob);
+
+/// What `build()` made of the file at `path`, kept while the file is unchanged (its size and
+/// modification time), for up to four files per call site: a run per message or a batch reads
+/// a recording's index once, not once per message.
+template <typename T, typename Build>
+std::shared_ptr<T> cachedPerFile(const std::string& path, Build&& build) {
+  static std::mutex mutex;
+  static std::map<std::string, std::pair<std::string, std::shared_ptr<T>>> cache;
+  struct stat st {};
+  std::string key;
+  if (::stat(path.c_str(), &st) == 0)
+    key = std::to_string(st.st_size) + ":" + std::to_string(st.st_mtim.tv_sec) + "." +
+          std::to_string(st.st_mtim.tv_nsec);
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto it = cache.find(path);
+  if (it != cache.end() && it->second.first == key && !key.empty()) return it->second.second;
+  std::shared_ptr<T> made = build();
+  if (cache.size() >= 4) cache.clear();
+  cache[path] = {key, made};
+  return made;
+}
+
 /// The PointCloud2 messages of a ROS 1 bag's topic (bag.cpp or no_bag.cpp).
 std::vector<BagMessage> listRos1Messages(const std::string& path, const std::string& topic);
 /// ... of a ROS 2 recording's topic, and one of them loaded (ros2_bag.cpp).

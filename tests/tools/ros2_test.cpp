@@ -29,9 +29,8 @@ using nlohmann::json;
 
 const std::string kDir = std::string(FOOTHOLDS_DATASETS) + "/ros2/";
 /// Every form of the same recording.
-const char* kForms[] = {"walk_zstd.mcap",        "walk_lz4.mcap",
-                        "walk_uncompressed.mcap", "walk_mcap_folder",
-                        "walk_db3",               "walk_db3/walk_db3_0.db3",
+const char* kForms[] = {"walk_zstd.mcap",        "walk_lz4.mcap", "walk_uncompressed.mcap",
+                        "walk_mcap_folder",      "walk_db3",      "walk_db3/walk_db3_0.db3",
                         "walk_db3/metadata.yaml"};
 const char* kCloudTopic = "/camera/points";
 /// The camera looks down 0.5 rad: --up levels its frame (up = (-sin 0.5, 0, cos 0.5)).
@@ -84,8 +83,8 @@ TEST(Ros2Reader, EveryStorageHoldsTheSameMessagesByteForByte) {
 
 TEST(Ros2Reader, CloudTimesAndCountsAreTheRecordedOnes) {
   const json t = truth();
-  const std::string pcd_points = std::to_string(
-      footholds::perception::loadInput(kDir + "walk_cloud0.pcd").points);
+  const std::string pcd_points =
+      std::to_string(footholds::perception::loadInput(kDir + "walk_cloud0.pcd").points);
   for (const char* form : kForms) {
     SCOPED_TRACE(form);
     const auto msgs = footholds::perception::listBagMessages(kDir + form, kCloudTopic);
@@ -236,9 +235,9 @@ std::string Ros2Cli::dir_;
 
 TEST_F(Ros2Cli, EveryFormGivesTheFootholdsOfTheSameCloudFromAPcd) {
   std::string err;
-  ASSERT_EQ(cli("run " + kDir + "walk_cloud0.pcd" + kPush + " --no-images --out " + dir_ + "/pcd",
-                &err),
-            0)
+  ASSERT_EQ(
+      cli("run " + kDir + "walk_cloud0.pcd" + kPush + " --no-images --out " + dir_ + "/pcd", &err),
+      0)
       << err;
   const json want = withoutInput(dir_ + "/pcd/footholds.json");
   ASSERT_GE(want["capture"]["candidates"].size(), 10u);
@@ -252,7 +251,8 @@ TEST_F(Ros2Cli, EveryFormGivesTheFootholdsOfTheSameCloudFromAPcd) {
         << err;
     EXPECT_EQ(withoutInput(out + "/footholds.json"), want);
     const json in = json::parse(slurp(out + "/footholds.json"))["input"];
-    EXPECT_EQ(in["format"], std::string(kForms[i]).find("db3") != std::string::npos ? "db3" : "mcap");
+    EXPECT_EQ(in["format"],
+              std::string(kForms[i]).find("db3") != std::string::npos ? "db3" : "mcap");
     EXPECT_EQ(in["bag"]["message"], 0);
   }
 }
@@ -267,7 +267,8 @@ TEST_F(Ros2Cli, RunMakesOneRunPerMessageWithItsHeader) {
             0)
       << err;
   for (std::size_t i = 0; i < 3; ++i) {
-    const json in = json::parse(slurp(out + "/msg-000" + std::to_string(i) + "/footholds.json"))["input"];
+    const json in =
+        json::parse(slurp(out + "/msg-000" + std::to_string(i) + "/footholds.json"))["input"];
     EXPECT_EQ(in["bag"]["topic"], "/camera/points");
     EXPECT_EQ(in["bag"]["message"], i);
     EXPECT_EQ(in["bag"]["frame_id"], "camera_link");

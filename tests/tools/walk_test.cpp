@@ -26,8 +26,9 @@ const std::string kDir = std::string(FOOTHOLDS_DATASETS) + "/ros2/";
 // The CoM 5 cm ahead of and 0.5 m above the base's origin; a 1 m/s push along the heading.
 const double kOffset[3] = {0.05, 0.0, 0.5};
 const double kPushSpeed = 1.0;
-const std::string kState = " --topic /camera/points --fixed-frame odom --base-frame base_link "
-                           "--com-offset 0.05,0,0.5 --push-speed 1.0 --no-images";
+const std::string kState =
+    " --topic /camera/points --fixed-frame odom --base-frame base_link "
+    "--com-offset 0.05,0,0.5 --push-speed 1.0 --no-images";
 
 json truth() { return json::parse(slurp(kDir + "walk_truth.json")); }
 
@@ -162,7 +163,8 @@ TEST_P(Walk, FusedMapsPlaceEachCloudAtItsOwnStamp) {
   const json t = truth();
   const std::string out = dir_ + "/" + GetParam() + "-fuse";
   std::string err;
-  ASSERT_EQ(cli("run " + recording(GetParam()) + kState + " --fuse 3 --out " + out, &err), 0) << err;
+  ASSERT_EQ(cli("run " + recording(GetParam()) + kState + " --fuse 3 --out " + out, &err), 0)
+      << err;
   for (std::size_t i = 0; i < 3; ++i) {
     SCOPED_TRACE(i);
     const json m = json::parse(slurp(out + "/msg-000" + std::to_string(i) + "/footholds.json"));
@@ -191,8 +193,9 @@ TEST_P(Walk, BatchRowsReadTheStateAndTheSummaryHasIt) {
   std::ifstream csv(out + "/summary.csv");
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line,
-            "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z");
+  EXPECT_EQ(
+      line,
+      "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z");
   for (std::size_t i = 0; i < 3; ++i) {
     ASSERT_TRUE(std::getline(csv, line));
     std::vector<std::string> f;
@@ -292,10 +295,10 @@ TEST_F(WalkErrors, TheConfigSectionDoesWhatTheFlagsDo) {
                 &err),
             0)
       << err;
-  ASSERT_EQ(cli("run " + mcap + kState + " --odom-topic /odom --time 0.7 --out " + dir_ +
-                    "/by_flags",
-                &err),
-            0)
+  ASSERT_EQ(
+      cli("run " + mcap + kState + " --odom-topic /odom --time 0.7 --out " + dir_ + "/by_flags",
+          &err),
+      0)
       << err;
   json a = json::parse(slurp(dir_ + "/by_config/footholds.json"));
   json b = json::parse(slurp(dir_ + "/by_flags/footholds.json"));
@@ -309,8 +312,10 @@ TEST_F(WalkErrors, BadStateRequestsAreClearErrors) {
   const std::string out = dir_ + "/never";
   std::string err;
   // A base frame the tree does not hold: every message says so (and the summary records it).
-  EXPECT_EQ(cli("run " + mcap + " --topic /camera/points --fixed-frame odom --base-frame base "
-                    "--push-speed 1 --out " + dir_ + "/no_base",
+  EXPECT_EQ(cli("run " + mcap +
+                    " --topic /camera/points --fixed-frame odom --base-frame base "
+                    "--push-speed 1 --out " +
+                    dir_ + "/no_base",
                 &err),
             4);
   EXPECT_NE(slurp(dir_ + "/no_base/summary.csv").find("msg-0002,failed,"), std::string::npos);
@@ -327,16 +332,17 @@ TEST_F(WalkErrors, BadStateRequestsAreClearErrors) {
            {state + " --com 0,0,1", "the CoM comes from the base frame"},
            {state + " --push-speed 1 --vel 1,0,0", "not both"},
            {state + " --pose 0,0,0,0,0,0,1", "drop --pose"},
-           {" --topic /camera/points --com 0,0,1 --vel 1,0,0 --odom-topic /odom", "need --fixed-frame"},
+           {" --topic /camera/points --com 0,0,1 --vel 1,0,0 --odom-topic /odom",
+            "need --fixed-frame"},
            {state + " --push-speed 1 --fuse 0", "--fuse must be in [1, 1000]"},
        }) {
     EXPECT_EQ(cli("run " + mcap + flags + " --out " + out, &err), 2) << flags;
     EXPECT_NE(err.find(what), std::string::npos) << flags << ": " << err;
   }
-  EXPECT_EQ(cli("run " + kDir + "walk_cloud0.pcd --fixed-frame odom --base-frame base_link --out " +
-                    out,
-                &err),
-            2);
+  EXPECT_EQ(
+      cli("run " + kDir + "walk_cloud0.pcd --fixed-frame odom --base-frame base_link --out " + out,
+          &err),
+      2);
   EXPECT_NE(err.find("is not one"), std::string::npos) << err;
   EXPECT_FALSE(exists(out));
 }

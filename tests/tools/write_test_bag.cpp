@@ -7,14 +7,13 @@
 // at its log time (the ROS 2 recording read with footholds' reader); with TF_UNTIL [s since
 // the first message], no /tf message after that time; with LAST_RANGE [m], the last cloud
 // keeps only its points within that range of its origin (a sensor that sees less).
+#include <nav_msgs/Odometry.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <pcl_conversions/pcl_conversions.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/String.h>
-
-#include <nav_msgs/Odometry.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
