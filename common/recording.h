@@ -8,11 +8,15 @@
 
 namespace footholds {
 
+/// ASCII lower case.
+inline std::string lowerCase(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
 /// The extension in lower case, with its dot (".bag"), as the loaders read extensions.
 inline std::string lowerExtension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
+  return lowerCase(std::filesystem::path(path).extension().string());
 }
 
 /// A ROS 1 bag: ends in .bag, in any case.

@@ -142,42 +142,53 @@ void RecordingFrames::validate() const {
   FOOTHOLDS_REQUIRE(fuse >= 1 && fuse <= 1000, "--fuse must be in [1, 1000]");
 }
 
-std::array<double, 7> recordedCloudPose(const LoadedInput& in, const RecordingFrames& f) {
-  if (!in.stamp || in.frame_id.empty())
-    bad(in, "the cloud has no header stamp and frame_id to place it with");
-  const std::shared_ptr<Tree> tree = treeOf(in.path);
-  const std::int64_t ns = in.stamp_ns.value_or(std::llround(*in.stamp * 1e9));
-  try {
-    const Pose p = toPose(tree->tf->lookupTransform(f.fixed_frame, in.frame_id, rosTime(ns)));
-    return {p.t.x, p.t.y, p.t.z, p.q[0], p.q[1], p.q[2], p.q[3]};
-  } catch (const tf2::TransformException& e) {
-    bad(in, "no transform from '" + in.frame_id + "' to '" + f.fixed_frame + "' (" +
-                oneLineOf(e.what()) + ")");
+namespace {
+
+/// The TF tree of the message's recording, and the frames at the message's exact stamp.
+struct AtStamp {
+  const LoadedInput& in;
+  const RecordingFrames& f;
+  std::shared_ptr<Tree> tree;
+  std::int64_t ns = 0;
+
+  AtStamp(const LoadedInput& input, const RecordingFrames& frames) : in(input), f(frames) {
+    if (!in.stamp || in.frame_id.empty())
+      bad(in, "the cloud has no header stamp and frame_id to place it with");
+    tree = treeOf(in.path);
+    ns = in.stamp_ns.value_or(std::llround(*in.stamp * 1e9));
   }
+  /// `frame`'s pose in the fixed frame at the stamp. @throws Error (input) naming both.
+  [[nodiscard]] Pose pose(const std::string& frame) const {
+    try {
+      return toPose(tree->tf->lookupTransform(f.fixed_frame, frame, rosTime(ns)));
+    } catch (const tf2::TransformException& e) {
+      char when[64];
+      std::snprintf(when, sizeof when, "%.6f", *in.stamp);
+      bad(in, "no transform from '" + frame + "' to '" + f.fixed_frame + "' at stamp " + when +
+                  " (" + oneLineOf(e.what()) + ")");
+    }
+  }
+};
+
+std::array<double, 7> poseArray(const Pose& p) {
+  return {p.t.x, p.t.y, p.t.z, p.q[0], p.q[1], p.q[2], p.q[3]};
+}
+
+}  // namespace
+
+std::array<double, 7> recordedCloudPose(const LoadedInput& in, const RecordingFrames& f) {
+  return poseArray(AtStamp(in, f).pose(in.frame_id));
 }
 
 RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
   f.validate();
-  if (!in.stamp || in.frame_id.empty())
-    bad(in, "the cloud has no header stamp and frame_id to place it with");
-  const std::shared_ptr<Tree> tree = treeOf(in.path);
-  const tf2::BufferCore& tf = *tree->tf;
+  const AtStamp at(in, f);
+  const tf2::BufferCore& tf = *at.tree->tf;
   const double t = *in.stamp;
-  const std::int64_t ns = in.stamp_ns.value_or(std::llround(t * 1e9));
-  auto lookup = [&](const std::string& frame) {
-    try {
-      return toPose(tf.lookupTransform(f.fixed_frame, frame, rosTime(ns)));
-    } catch (const tf2::TransformException& e) {
-      char when[64];
-      std::snprintf(when, sizeof when, "%.6f", t);
-      bad(in, "no transform from '" + frame + "' to '" + f.fixed_frame + "' at stamp " + when +
-                  " (" + oneLineOf(e.what()) + ")");
-    }
-  };
+  const std::int64_t ns = at.ns;
   RecordedState s;
-  const Pose cloud = lookup(in.frame_id);
-  s.cloud_pose = {cloud.t.x, cloud.t.y, cloud.t.z, cloud.q[0], cloud.q[1], cloud.q[2], cloud.q[3]};
-  const Pose base = lookup(f.base_frame);
+  s.cloud_pose = poseArray(at.pose(in.frame_id));
+  const Pose base = at.pose(f.base_frame);
   s.base_position = base.t;
   s.base_rotation = base.q;
   s.com = base.apply(f.com_offset);
@@ -186,7 +197,7 @@ RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
   s.heading = hn > 1e-9 ? Vec3{x.x / hn, x.y / hn, 0.0} : Vec3{0, 0, 0};
 
   if (!f.odom_topic.empty()) {
-    const std::vector<ros2::Odometry>& od = odometryOf(*tree, in.path, f.odom_topic);
+    const std::vector<ros2::Odometry>& od = odometryOf(*at.tree, in.path, f.odom_topic);
     if (od.empty()) bad(in, "the odometry topic '" + f.odom_topic + "' holds no message");
     constexpr double kNear = 0.05;  // [s]
     if (t < seconds(od.front().header) - kNear || t > seconds(od.back().header) + kNear)

@@ -61,12 +61,12 @@ std::vector<BagMessage> listRos2Messages(const std::string& path, const std::str
   std::vector<BagMessage> out;
   const std::vector<ros2::Entry> es = cloudEntries(*rec, path, topic);
   for (std::size_t i = 0; i < es.size(); ++i) {
-    // The point count without decoding the points: width x height from the message's start.
+    // The point count without reading the points: width x height from the message's first
+    // bytes (its header; a frame_id longer than that leaves the count at 0).
     std::size_t points = 0;
     try {
-      const std::vector<std::uint8_t> bytes = rec->read(es[i]);
-      const ros2::PointCloud2 m = ros2::decodePointCloud2(bytes.data(), bytes.size());
-      points = static_cast<std::size_t>(m.width) * m.height;
+      const std::vector<std::uint8_t> head = rec->read(es[i], 4096);
+      points = ros2::pointCloud2Points(head.data(), head.size());
     } catch (const Error&) {
     }
     out.push_back({i, since(*rec, es[i]), points});

@@ -112,6 +112,14 @@ PointCloud2 decodePointCloud2(const std::uint8_t* data, std::size_t size) {
   return m;
 }
 
+std::size_t pointCloud2Points(const std::uint8_t* data, std::size_t size) {
+  Cdr c(data, size);
+  Header h;
+  c.header(h);
+  const std::uint32_t height = c.u32();
+  return static_cast<std::size_t>(c.u32()) * height;
+}
+
 std::vector<TransformStamped> decodeTfMessage(const std::uint8_t* data, std::size_t size) {
   Cdr c(data, size);
   const std::uint32_t n = c.length(68, "transforms");  // header 12+, child 4+, 7 doubles

@@ -64,6 +64,9 @@ struct Odometry {
 /// Decoders of a message's CDR bytes. @throws Error (input) naming what is wrong: an unknown
 /// encapsulation, a field running past the end, an absurd sequence length.
 PointCloud2 decodePointCloud2(const std::uint8_t* data, std::size_t size);
+/// A PointCloud2's width x height from the start of its bytes (its header and sizes), without
+/// reading its fields or points.
+std::size_t pointCloud2Points(const std::uint8_t* data, std::size_t size);
 /// tf2_msgs/msg/TFMessage: its transforms.
 std::vector<TransformStamped> decodeTfMessage(const std::uint8_t* data, std::size_t size);
 Odometry decodeOdometry(const std::uint8_t* data, std::size_t size);

@@ -27,11 +27,6 @@ namespace {
   throw Error(ErrorKind::kInput, "cannot load '" + path + "': " + what);
 }
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 /// One file of a recording.
 class Source {
  public:
@@ -39,7 +34,8 @@ class Source {
   /// Its topics (name, type, encoding; counts are filled by the recording) and its messages,
   /// whose `topic` indexes the returned topics.
   virtual void index(std::vector<Topic>& topics, std::vector<Entry>& entries) = 0;
-  virtual std::vector<std::uint8_t> read(const Entry& e) = 0;
+  /// The message's first `limit` bytes (all of them by default).
+  virtual std::vector<std::uint8_t> read(const Entry& e, std::uint64_t limit) = 0;
 };
 
 // ---- MCAP ----
@@ -163,7 +159,7 @@ class McapSource final : public Source {
     if (!header) bad(path_, "not an MCAP file (no header record)");
   }
 
-  std::vector<std::uint8_t> read(const Entry& e) override {
+  std::vector<std::uint8_t> read(const Entry& e, std::uint64_t limit) override {
     const std::uint8_t* base = b_->data;
     std::uint64_t size = b_->size;
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -176,7 +172,7 @@ class McapSource final : public Source {
       size = cache_.size();
     }
     if (e.offset > size || e.size > size - e.offset) bad(path_, "a message lies outside its chunk");
-    return {base + e.offset, base + e.offset + e.size};
+    return {base + e.offset, base + e.offset + std::min(e.size, limit)};
   }
 
  private:
@@ -388,16 +384,19 @@ class Db3Source final : public Source {
           });
   }
 
-  std::vector<std::uint8_t> read(const Entry& e) override {
+  std::vector<std::uint8_t> read(const Entry& e, std::uint64_t limit) override {
     const std::lock_guard<std::mutex> lock(mutex_);
     std::vector<std::uint8_t> out;
     bool found = false;
-    query("SELECT data FROM messages WHERE id = " + std::to_string(e.chunk), [&](sqlite3_stmt* s) {
-      const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(s, 0));
-      const int n = sqlite3_column_bytes(s, 0);
-      if (p && n > 0) out.assign(p, p + n);
-      found = true;
-    });
+    const std::string data =
+        limit >= e.size ? "data" : "substr(data, 1, " + std::to_string(limit) + ")";
+    query("SELECT " + data + " FROM messages WHERE id = " + std::to_string(e.chunk),
+          [&](sqlite3_stmt* s) {
+            const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(s, 0));
+            const int n = sqlite3_column_bytes(s, 0);
+            if (p && n > 0) out.assign(p, p + n);
+            found = true;
+          });
     if (!found) bad(path_, "message row " + std::to_string(e.chunk) + " is gone");
     return out;
   }
@@ -494,7 +493,7 @@ Recording::Recording(const std::string& path) : impl_(std::make_unique<Impl>()) 
         bad(meta.string(), "unsupported storage '" + storage + "' (expected sqlite3 or mcap)");
       const std::string mode =
           info["compression_mode"] ? info["compression_mode"].as<std::string>() : "";
-      if (!mode.empty() && lower(mode) != "none")
+      if (!mode.empty() && lowerCase(mode) != "none")
         bad(meta.string(), "rosbag2 compression (compression_mode: " + mode +
                                ") is not supported: decompress the recording first "
                                "(ros2 bag convert)");
@@ -540,8 +539,8 @@ std::vector<Entry> Recording::entries(const std::string& topic) const {
   return out;
 }
 
-std::vector<std::uint8_t> Recording::read(const Entry& e) const {
-  return impl_->files.at(e.file)->read(e);
+std::vector<std::uint8_t> Recording::read(const Entry& e, std::uint64_t limit) const {
+  return impl_->files.at(e.file)->read(e, limit);
 }
 
 }  // namespace footholds::perception::ros2

@@ -50,8 +50,10 @@ class Recording {
   [[nodiscard]] const std::vector<Entry>& entries() const;
   /// The messages of one topic (by name), in log-time order; empty if there is no such topic.
   [[nodiscard]] std::vector<Entry> entries(const std::string& topic) const;
-  /// A message's serialized bytes. @throws Error (input): a corrupt chunk or row.
-  [[nodiscard]] std::vector<std::uint8_t> read(const Entry& e) const;
+  /// A message's serialized bytes, or only its first `limit` bytes. @throws Error (input): a
+  /// corrupt chunk or row.
+  [[nodiscard]] std::vector<std::uint8_t> read(const Entry& e,
+                                               std::uint64_t limit = UINT64_MAX) const;
 
   struct Impl;
 

@@ -249,12 +249,10 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
       if (!cell("com_x").empty() || !cell("com_y").empty() || !cell("com_z").empty())
         fail("com_* and fixed_frame: the CoM comes from the base frame (com_offset_*)");
       try {
-        fr.validate();
+        checkRecordingRequest(r.request.cloud, Config{}, fr);  // the row's config is read later
       } catch (const Error& e) {
         fail(e.what());
       }
-      if (!isRecording(r.request.cloud))
-        fail("fixed_frame needs a recording (.bag, .mcap, .db3, a rosbag2 folder)");
       r.request.recording = fr;
     }
     r.request.sensor_origin = optionalTriple("origin_x", "origin_y", "origin_z");

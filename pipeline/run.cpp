@@ -79,16 +79,21 @@ double RunResult::totalMs() const {
          capture_ms + report_ms;
 }
 
+void checkRecordingRequest(const std::string& cloud, const Config& config,
+                           const perception::RecordingFrames& frames) {
+  frames.validate();
+  FOOTHOLDS_REQUIRE(isRecording(cloud),
+                    "--fixed-frame and --base-frame read the robot's state from a recording; '" +
+                        cloud + "' is not one");
+  FOOTHOLDS_REQUIRE(!config.perception.frame.given(),
+                    "--fixed-frame places the cloud with the recording's TF tree: drop --pose, "
+                    "--up, --level (frame.*)");
+}
+
 RunResult runPipeline(const RunRequest& req) {
   req.config.validate();
   if (req.recording) {
-    req.recording->validate();
-    FOOTHOLDS_REQUIRE(isRecording(req.cloud),
-                      "--fixed-frame and --base-frame read the robot's state from a recording; '" +
-                          req.cloud + "' is not one");
-    FOOTHOLDS_REQUIRE(!req.config.perception.frame.given(),
-                      "--fixed-frame places the cloud with the recording's TF tree: drop --pose, "
-                      "--up, --level (frame.*)");
+    checkRecordingRequest(req.cloud, req.config, *req.recording);
   } else {
     (void)perception::PushPlane::make(req.com, req.vel, req.direction);  // before loading
   }

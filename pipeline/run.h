@@ -58,6 +58,12 @@ struct RunResult {
   [[nodiscard]] double totalMs() const;
 };
 
+/// A request for the robot's state from a recording, checked before any work: the frames
+/// (RecordingFrames::validate), a recording as the input, no frame option beside them.
+/// @throws Error (usage).
+void checkRecordingRequest(const std::string& cloud, const Config& config,
+                           const perception::RecordingFrames& frames);
+
 /// A CoM inside or under the ground is a bad --com: the recorded surface lies just above it in
 /// its column (within 0.1 m horizontally, 1 m up) and nothing supports it from below (within
 /// 0.15 m horizontally, down to `depth`). Checks an occupancy-map input (clouds are checked

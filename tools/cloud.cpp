@@ -48,13 +48,6 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
   FOOTHOLDS_REQUIRE(com.empty(),
                     "--com and --fixed-frame: the CoM comes from the base frame "
                     "(place it with --com-offset)");
-  FOOTHOLDS_REQUIRE(!c.perception.frame.given(),
-                    "--fixed-frame places the cloud with the recording's TF tree: drop --pose, "
-                    "--up, --level (frame.*)");
-  FOOTHOLDS_REQUIRE(isRecording(cloud),
-                    "--fixed-frame and --base-frame read the robot's state "
-                    "from a recording; '" +
-                        cloud + "' is not one");
   if (!com_offset.empty()) {
     f.com_offset = parseVec3(com_offset, "--com-offset");
   } else if (c.recording.com_offset) {
@@ -73,7 +66,7 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
   FOOTHOLDS_REQUIRE(!(push_speed && !vel.empty()),
                     "give the push as --push-speed or as --vel, not both");
   if (!direction.empty()) parseNumbers(direction, 2, "--direction", "DX,DY");
-  f.validate();
+  pipeline::checkRecordingRequest(cloud, c, f);  // before any work, as runPipeline checks it
   return f;
 }
 std::optional<perception::Vec3> CloudArgs::origin() const {

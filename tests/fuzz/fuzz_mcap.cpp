@@ -2,6 +2,7 @@
 // indexes read back and decoded as its topic's type (perception/ros2_msgs.h). Bad input must
 // be an Error (input); the index must hold what it claims: messages in time order, counted per
 // topic, each readable to exactly its size. A violation aborts (a finding).
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -41,11 +42,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         continue;
       }
       REQUIRE(bytes.size() == e.size);
+      const std::vector<std::uint8_t> head = rec.read(e, 16);  // a prefix read agrees
+      REQUIRE(head.size() == std::min<std::size_t>(16, bytes.size()));
+      REQUIRE(std::equal(head.begin(), head.end(), bytes.begin()));
       const std::string& type = rec.topics()[e.topic].type;
       try {
         if (type == "sensor_msgs/msg/PointCloud2") {
           const ros2::PointCloud2 m = ros2::decodePointCloud2(bytes.data(), bytes.size());
           REQUIRE(m.data.size() <= bytes.size());
+          REQUIRE(ros2::pointCloud2Points(bytes.data(), bytes.size()) ==
+                  static_cast<std::size_t>(m.width) * m.height);
         } else if (type == "tf2_msgs/msg/TFMessage") {
           REQUIRE(ros2::decodeTfMessage(bytes.data(), bytes.size()).size() <= bytes.size());
         } else if (type == "nav_msgs/msg/Odometry") {
