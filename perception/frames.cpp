@@ -152,13 +152,17 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
       fi.translation = {v[0], v[1], v[2]};
     }
   }
+  // Without a transform the markers stay where they are (filterCloud drops and counts them):
+  // no copy, no pass.
+  if (fi.source == "none") {
+    if (info) *info = fi;
+    return in;
+  }
   std::size_t zeros = 0;
   if (drop_zero)
     for (const pcl::PointXYZ& p : src) zeros += isZero(p) ? 1 : 0;
   fi.zero_points = zeros;
   if (info) *info = fi;
-  // Without a transform the markers stay where they are (filterCloud drops them): no copy.
-  if (fi.source == "none") return in;
   PclCloud::Ptr out(new PclCloud(src));  // keeps width and height
   const Mat& R = fi.rotation;
   const auto& t = fi.translation;

@@ -89,7 +89,10 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     while (widths.back() < options.slice.max_half_width)
       widths.push_back(std::min(2.0 * widths.back(), options.slice.max_half_width));
     CropRegion region{planes, {}};
-    const std::vector<std::vector<std::size_t>> all = countStripPoints(*r.world, planes, f, widths);
+    // The one pass over the whole cloud; every later step sees only the points near a plane.
+    const CloudScan scan = scanCloud(*r.world, planes, f, widths.back());
+    const std::vector<std::vector<std::size_t>> all =
+        countStripPoints(*r.world, scan, planes, f, widths);
     for (std::size_t i = 0; i < planes.size(); ++i) {
       const std::vector<std::size_t>& counts = all[i];
       std::size_t pick = 0;
@@ -112,7 +115,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     const Vec3 view = r.sensor_origin.value_or(r.frame.origin());
     PointCloud cropped;
     try {
-      r.filtered = filterCloud(*r.world, region, f, &r.counts, view, &cropped);
+      r.filtered = filterCloud(*r.world, region, f, scan, &r.counts, view, &cropped);
     } catch (const Error& e) {
       // A cloud in the wrong frame most often fails here: say so in the one error line.
       if (r.warnings.empty() || r.frame.source != "none") throw;

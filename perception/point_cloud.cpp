@@ -1,5 +1,6 @@
 #include "perception/point_cloud.h"
 
+#include <fcntl.h>
 #include <lzf.h>
 #include <octomap/AbstractOcTree.h>
 #include <pcl/PCLPointCloud2.h>
@@ -7,6 +8,7 @@
 #include <pcl/conversions.h>
 #include <pcl/io/ply/ply_parser.h>
 #include <strings.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -14,6 +16,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -111,7 +114,73 @@ PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blo
 }
 }  // namespace detail
 
+void adviseHugePages(const void* data, std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  if (bytes < kHuge) return;
+  // The buffer's own pages only: a large allocation is its own mapping, which this splits.
+  const std::size_t page = 4096;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data) & ~(page - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes + page - 1) & ~(page - 1);
+  (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // advice only
+}
+
+PclCloud::Ptr newCloud(std::size_t n, std::uint32_t width, std::uint32_t height) {
+  PclCloud::Ptr c(new PclCloud);
+  c->points.reserve(n);
+  adviseHugePages(c->points.data(), n * sizeof(pcl::PointXYZ));
+  c->points.resize(n);
+  c->width = width ? width : static_cast<std::uint32_t>(n);
+  c->height = width ? height : 1;
+  c->is_dense = false;
+  return c;
+}
+
 namespace {
+
+/// An anonymous buffer on huge pages where they are to be had, for a file's data.
+class HugeBuffer {
+ public:
+  explicit HugeBuffer(std::size_t bytes) : size_(bytes) {
+    if (bytes == 0) return;
+    void* p = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    data_ = static_cast<char*>(p);
+    adviseHugePages(data_, bytes);
+  }
+  ~HugeBuffer() {
+    if (data_) ::munmap(data_, size_);
+  }
+  HugeBuffer(const HugeBuffer&) = delete;
+  HugeBuffer& operator=(const HugeBuffer&) = delete;
+  [[nodiscard]] char* data() const { return data_; }
+  [[nodiscard]] std::size_t size() const { return size_; }
+
+ private:
+  char* data_ = nullptr;
+  std::size_t size_;
+};
+
+/// An open file descriptor, closed on scope exit.
+struct Fd {
+  int fd;
+  explicit Fd(const std::string& path) : fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {}
+  ~Fd() {
+    if (fd >= 0) ::close(fd);
+  }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+};
+
+/// Reads `bytes` at `offset` into `out`; false when the file ends first.
+bool preadAll(int fd, char* out, std::size_t bytes, std::uint64_t offset) {
+  while (bytes > 0) {
+    const ssize_t got = ::pread(fd, out, bytes, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    out += got, bytes -= static_cast<std::size_t>(got), offset += static_cast<std::uint64_t>(got);
+  }
+  return true;
+}
 
 /// A header word as it may be shown in a message: printable, short.
 std::string shown(const std::string& w) {
@@ -305,6 +374,18 @@ bool plainNumber(const char* t) {
   return t[std::strspn(t, "0123456789+-.eE")] == '\0';
 }
 
+/// A value plainNumber accepted, as strtof reads it (from_chars, which is faster, where it
+/// reads the whole token). False when not all of it is a number.
+bool parseFloat(const char* t, float* out) {
+  const char* b = *t == '+' && t[1] != '+' && t[1] != '-' ? t + 1 : t;
+  const char* e = b + std::strlen(b);
+  const std::from_chars_result r = std::from_chars(b, e, *out);
+  if (r.ec == std::errc() && r.ptr == e) return true;
+  char* end = nullptr;  // out of range (strtof gives inf or 0), or not a number
+  *out = std::strtof(t, &end);
+  return end != t && *end == '\0';
+}
+
 float floatAt(const char* p) {
   float v;
   std::memcpy(&v, p, 4);  // PCD binary data is little-endian, as this host
@@ -316,30 +397,28 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
   const std::array<std::uint64_t, 3> at = xyzFields(path, h);
   const std::size_t n = static_cast<std::size_t>(h.points);
   if (n == 0) bad(path, "the cloud is empty (0 points)");
-  PclCloud::Ptr c(new PclCloud);
-  c->resize(n);
-  c->width = static_cast<std::uint32_t>(h.width);
-  c->height = static_cast<std::uint32_t>(h.height);
-  c->is_dense = false;
-  std::ifstream in(path, std::ios::binary);
-  in.seekg(static_cast<std::streamoff>(h.data_offset));
+  PclCloud::Ptr c =
+      newCloud(n, static_cast<std::uint32_t>(h.width), static_cast<std::uint32_t>(h.height));
+  Fd fd(path);
+  if (fd.fd < 0) bad(path, std::strerror(errno));
   if (h.data == "ascii") {
-    std::string line;
-    std::size_t i = 0, line_no = 0;
+    // Lines in place in a buffer read a MiB at a time (grown for a longer line); each line's
+    // values are split and the x, y, z ones converted by from_chars.
+    std::vector<char> buf(std::size_t{1} << 20);
+    std::size_t len = 0, i = 0, line_no = 0;
+    std::uint64_t pos = h.data_offset;
+    bool eof = false;
     std::vector<const char*> tok;
-    while (std::getline(in, line)) {
+    auto line = [&](char* q) {
       ++line_no;
-      // A NUL would end the scan below early and make the line look blank.
-      if (line.find('\0') != std::string::npos)
-        bad(path, "data line " + std::to_string(line_no) + " holds binary bytes");
       tok.clear();
-      for (char* q = line.data(); *q;) {  // whitespace-separated values
+      while (*q) {  // whitespace-separated values
         while (*q == ' ' || *q == '\t' || *q == '\r') *q++ = '\0';
         if (!*q) break;
         tok.push_back(q);
         while (*q && *q != ' ' && *q != '\t' && *q != '\r') ++q;
       }
-      if (tok.empty()) continue;  // a blank line
+      if (tok.empty()) return;  // a blank line
       if (i == n)
         bad(path, "the header declares " + std::to_string(n) +
                       " points but the file has more data lines");
@@ -349,43 +428,81 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
       float xyz[3];
       for (int k = 0; k < 3; ++k) {
         const char* t = tok[static_cast<std::size_t>(at[k])];
-        char* end = nullptr;
-        xyz[k] = std::strtof(t, &end);  // also nan, inf
-        if (end == t || *end != '\0' || !plainNumber(t))
+        if (!plainNumber(t) || !parseFloat(t, &xyz[k]))
           bad(path,
               "data line " + std::to_string(line_no) + ": '" + shown(t) + "' is not a number");
       }
-      (*c)[i++] = pcl::PointXYZ(xyz[0], xyz[1], xyz[2]);
+      pcl::PointXYZ& p = (*c)[i++];
+      p.x = xyz[0], p.y = xyz[1], p.z = xyz[2];
+    };
+    while (!eof) {
+      // One byte spare, for the NUL after a last line without a newline.
+      if (len + 1 >= buf.size()) buf.resize(2 * buf.size());  // a line longer than the buffer
+      const ssize_t got =
+          ::pread(fd.fd, buf.data() + len, buf.size() - len - 1, static_cast<off_t>(pos));
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) bad(path, std::strerror(errno));
+      eof = got == 0;
+      len += static_cast<std::size_t>(got), pos += static_cast<std::uint64_t>(got);
+      char* start = buf.data();
+      char* const end = buf.data() + len;
+      for (;;) {
+        char* nl =
+            static_cast<char*>(std::memchr(start, '\n', static_cast<std::size_t>(end - start)));
+        if (!nl && !(eof && start < end)) break;
+        if (!nl) nl = end;  // the last line, without a newline: the spare byte ends it
+        // A NUL would end the scan early and make the line look blank.
+        if (std::memchr(start, '\0', static_cast<std::size_t>(nl - start)))
+          bad(path, "data line " + std::to_string(line_no + 1) + " holds binary bytes");
+        *nl = '\0';
+        line(start);
+        start = nl + 1;
+        if (start >= end) break;
+      }
+      if (eof) break;
+      const auto rest = static_cast<std::size_t>(buf.data() + len - start);
+      std::memmove(buf.data(), start, rest);
+      len = rest;
     }
     if (i != n)
       bad(path, "the header declares " + std::to_string(n) + " points but the file has " +
                     std::to_string(i) + " data lines");
     return c;
   }
-  std::vector<char> data(static_cast<std::size_t>(h.points * h.point_size));
+  const std::size_t rec = static_cast<std::size_t>(h.point_size);
   if (h.data == "binary") {
-    if (!in.read(data.data(), static_cast<std::streamsize>(data.size())))
-      bad(path, "truncated: the point data ends early");
-    for (std::size_t i = 0; i < n; ++i) {
-      const char* rec = data.data() + i * h.point_size;
-      (*c)[i] = pcl::PointXYZ(floatAt(rec + at[0]), floatAt(rec + at[1]), floatAt(rec + at[2]));
+    // Whole records, a few hundred KiB at a time, into one small buffer: no copy of the file.
+    const std::size_t per = std::max<std::size_t>(1, (std::size_t{256} << 10) / rec);
+    std::vector<char> buf(per * rec);
+    for (std::size_t i = 0; i < n;) {
+      const std::size_t k = std::min(per, n - i);
+      if (!preadAll(fd.fd, buf.data(), k * rec,
+                    h.data_offset + static_cast<std::uint64_t>(i) * rec))
+        bad(path, "truncated: the point data ends early");
+      for (std::size_t j = 0; j < k; ++j, ++i) {
+        const char* r = buf.data() + j * rec;
+        pcl::PointXYZ& p = (*c)[i];
+        p.x = floatAt(r + at[0]), p.y = floatAt(r + at[1]), p.z = floatAt(r + at[2]);
+      }
     }
     return c;
   }
   // binary_compressed: two uint32 (compressed and raw size), then LZF data (liblzf).
-  in.seekg(static_cast<std::streamoff>(h.data_offset + 8));
-  std::vector<char> packed(h.compressed_size);
-  if (!in.read(packed.data(), static_cast<std::streamsize>(packed.size())))
+  HugeBuffer packed(h.compressed_size);
+  if (!preadAll(fd.fd, packed.data(), packed.size(), h.data_offset + 8))
     bad(path, "truncated: the compressed data ends early");
+  HugeBuffer data(static_cast<std::size_t>(h.points * h.point_size));
   const unsigned got = lzf_decompress(packed.data(), static_cast<unsigned>(packed.size()),
                                       data.data(), static_cast<unsigned>(data.size()));
   if (got != data.size())
     bad(path, "corrupt: the compressed data does not decompress to the declared " +
                   std::to_string(n) + " points");
-  for (std::size_t i = 0; i < n; ++i)
-    (*c)[i] =
-        pcl::PointXYZ(floatAt(data.data() + at[0] + 4 * i), floatAt(data.data() + at[1] + 4 * i),
-                      floatAt(data.data() + at[2] + 4 * i));
+  for (std::size_t i = 0; i < n; ++i) {
+    pcl::PointXYZ& p = (*c)[i];
+    p.x = floatAt(data.data() + at[0] + 4 * i);
+    p.y = floatAt(data.data() + at[1] + 4 * i);
+    p.z = floatAt(data.data() + at[2] + 4 * i);
+  }
   return c;
 }
 

@@ -20,6 +20,7 @@ namespace footholds::perception {
 namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+static_assert(sizeof(pcl::index_t) == sizeof(std::int32_t), "CloudScan keeps PCL's 32-bit indices");
 
 /// The transform world -> push-plane frame (s along d, l across, z up, origin at the CoM).
 Eigen::Affine3f worldToPlane(const PushPlane& p) {
@@ -166,7 +167,78 @@ std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPla
   return countStripPoints(cloud, std::vector<PushPlane>{plane}, f, half_widths).front();
 }
 
+CloudScan scanCloud(const PointCloud& cloud, const std::vector<PushPlane>& planes,
+                    const FilterOptions& f, double widest) {
+  if (planes.empty()) throw Error(ErrorKind::kUsage, "scanCloud: no push plane");
+  const PclCloud& src = *cloud.impl().cloud;
+  CloudScan scan;
+  scan.input = src.size();
+  // Candidates are kept with a slack beyond every later test, which rounds in float (PCL's
+  // crop box) or adds crop_margin; without a crop, or beyond 32-bit indices, all are.
+  scan.all = !f.crop || src.size() > static_cast<std::size_t>(INT32_MAX);
+  const PushPlane& plane = planes.front();
+  const Vec3& com = plane.com();
+  const double m = f.crop_margin;
+  const double e = 0.01 + 1e-5 * (std::fabs(com.x) + std::fabs(com.y) + std::fabs(com.z) +
+                                  f.crop_radius + f.crop_behind + f.crop_depth);
+  const double z0 = com.z - f.crop_depth - m - e, z1 = com.z + m + e;
+  const double s0 = -f.crop_behind - m - e, s1 = f.crop_radius + m + e, w = widest + m + e;
+  const double dx = plane.dx(), dy = plane.dy();
+  const bool one = planes.size() == 1;
+  const PlaneFan fan(planes);
+  double above = -1e300;
+  bool below = false;
+  std::size_t finite = 0, zeros = 0;
+  const std::size_t n = src.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const pcl::PointXYZ& p = src[i];
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
+    const bool zero = f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f;
+    if (zero) {
+      ++zeros;
+    } else {
+      ++finite;
+      // Is the CoM inside or under the ground? (see filterCloud)
+      const double cx = p.x - com.x, cy = p.y - com.y, d2 = cx * cx + cy * cy;
+      if (d2 <= 0.0225) {
+        if (d2 <= 0.01 && p.z > com.z && p.z <= com.z + 1.0) above = std::max(above, double{p.z});
+        if (p.z <= com.z && p.z >= com.z - f.crop_depth) below = true;
+      }
+    }
+    if (scan.all || p.z < z0 || p.z > z1) continue;
+    bool inside = false;
+    if (one) {
+      const double rx = p.x - com.x, ry = p.y - com.y;
+      const double s = rx * dx + ry * dy, l = -rx * dy + ry * dx;
+      inside = s >= s0 && s <= s1 && std::fabs(l) <= w;
+    } else {
+      fan.candidates(p.x, p.y, w, [&](std::size_t k) {
+        if (inside) return;
+        const double s = planes[k].s(p.x, p.y);
+        inside = s >= s0 && s <= s1 && std::fabs(planes[k].lateral(p.x, p.y)) <= w;
+      });
+    }
+    if (inside) scan.candidates.push_back(static_cast<std::int32_t>(i));
+  }
+  scan.finite = finite;
+  scan.zero_points = zeros;
+  scan.above = above;
+  scan.below = below;
+  return scan;
+}
+
 std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
+                                                       const std::vector<PushPlane>& planes,
+                                                       const FilterOptions& f,
+                                                       const std::vector<double>& half_widths) {
+  if (planes.empty()) return {};
+  const double widest =
+      half_widths.empty() ? 0.0 : *std::max_element(half_widths.begin(), half_widths.end());
+  return countStripPoints(cloud, scanCloud(cloud, planes, f, widest), planes, f, half_widths);
+}
+
+std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
+                                                       const CloudScan& scan,
                                                        const std::vector<PushPlane>& planes,
                                                        const FilterOptions& f,
                                                        const std::vector<double>& half_widths) {
@@ -177,9 +249,10 @@ std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
   if (planes.empty()) return n;
   const PlaneFan fan(planes);
   const double z_top = planes.front().com().z;
-  for (const pcl::PointXYZ& p : *cloud.impl().cloud) {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
-    if (p.z - z_top < -f.crop_depth || p.z - z_top > 0.0) continue;  // as CorridorTest's z
+  const PclCloud& src = *cloud.impl().cloud;
+  auto count = [&](const pcl::PointXYZ& p) {
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return;
+    if (p.z - z_top < -f.crop_depth || p.z - z_top > 0.0) return;  // as CorridorTest's z
     fan.candidates(p.x, p.y, widest, [&](std::size_t i) {
       const PushPlane& plane = planes[i];
       const double s = plane.s(p.x, p.y);
@@ -188,6 +261,11 @@ std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
       if (l > widest) return;
       for (std::size_t k = 0; k < half_widths.size(); ++k) n[i][k] += l <= half_widths[k] ? 1 : 0;
     });
+  };
+  if (scan.all) {
+    for (const pcl::PointXYZ& p : src) count(p);
+  } else {
+    for (const std::int32_t i : scan.candidates) count(src[static_cast<std::size_t>(i)]);
   }
   return n;
 }
@@ -200,6 +278,16 @@ PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const Filte
 
 PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
                        FilterCounts* counts, const Vec3& view_origin, PointCloud* cropped) {
+  if (region.planes.empty() || region.planes.size() != region.half_widths.size())
+    throw Error(ErrorKind::kUsage, "filterCloud: a crop region needs one half-width per plane");
+  const double widest = *std::max_element(region.half_widths.begin(), region.half_widths.end());
+  return filterCloud(in, region, f, scanCloud(in, region.planes, f, widest), counts, view_origin,
+                     cropped);
+}
+
+PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
+                       const CloudScan& scan, FilterCounts* counts, const Vec3& view_origin,
+                       PointCloud* cropped) {
   if (region.planes.empty() || region.planes.size() != region.half_widths.size())
     throw Error(ErrorKind::kUsage, "filterCloud: a crop region needs one half-width per plane");
   const PushPlane& plane = region.planes.front();
@@ -224,31 +312,23 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
   FilterCounts c;
   const PclCloud& src = *in.impl().cloud;
   c.input = src.size();
+  c.zero_points = scan.zero_points;
+  c.finite = scan.finite;
+  if (c.finite == 0) throw Error(ErrorKind::kInput, "the cloud has no finite point");
+  // Is the CoM inside or under the ground? The recorded surface lies just above it in its
+  // column (within 0.1 m horizontally, 1 m up) and nothing supports it from below (within
+  // 0.15 m horizontally, down to crop_depth): found in the scan's pass.
+  if (scan.above > -1e300 && !scan.below) throwComBelow(scan.above, plane.com().z);
+  // From here on only the scan's candidates are looked at (all points without a crop).
+  const std::size_t n = scan.all ? src.size() : scan.candidates.size();
+  auto index = [&](std::size_t k) {
+    return scan.all ? k : static_cast<std::size_t>(scan.candidates[k]);
+  };
+  auto valid = [&](const pcl::PointXYZ& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
+           !(f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f);
+  };
   PclCloud::Ptr cur(new PclCloud);
-  cur->reserve(src.size());
-  // In the same pass: is the CoM inside or under the ground? The recorded surface lies just
-  // above it in its column (within 0.1 m horizontally, 1 m up) and nothing supports it from
-  // below (within 0.15 m horizontally, down to crop_depth).
-  const Vec3& com = plane.com();
-  double above = -1e300;
-  bool below = false;
-  for (const pcl::PointXYZ& p : src) {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
-    if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) {
-      ++c.zero_points;
-      continue;
-    }
-    cur->push_back(p);
-    const double dx = p.x - com.x, dy = p.y - com.y, d2 = dx * dx + dy * dy;
-    if (d2 <= 0.0225) {
-      if (d2 <= 0.01 && p.z > com.z && p.z <= com.z + 1.0) above = std::max(above, double{p.z});
-      if (p.z <= com.z && p.z >= com.z - f.crop_depth) below = true;
-    }
-  }
-  c.finite = cur->size();
-  if (cur->empty()) throw Error(ErrorKind::kInput, "the cloud has no finite point");
-  if (above > -1e300 && !below) throwComBelow(above, com.z);
-
   const bool organized = src.height > 1 && src.width > 1 &&
                          static_cast<std::size_t>(src.width) * src.height == src.size();
   if (organized && f.flying_pixels) {
@@ -262,25 +342,22 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
                            -f.crop_depth - m,
                            m};
     const NeighbourTest test(src, f, view_origin);
-    PclCloud::Ptr out(new PclCloud);
-    for (std::size_t i = 0; i < src.size(); ++i) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = index(k);
       const pcl::PointXYZ& p = src[i];
-      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
-      if (f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f) continue;
+      if (!valid(p)) continue;
       if (f.crop && !(one ? box.inside(p) : inRegion(p))) continue;
       if (!test.keep(i)) {
         ++c.flying_pixels;
         continue;
       }
-      out->push_back(p);
+      cur->push_back(p);
     }
-    cur = out;
   } else if (f.crop && !one) {
-    PclCloud::Ptr out(new PclCloud);
-    out->reserve(cur->size() / 2);
-    for (const pcl::PointXYZ& p : *cur)
-      if (inRegion(p)) out->push_back(p);
-    cur = out;
+    for (std::size_t k = 0; k < n; ++k) {
+      const pcl::PointXYZ& p = src[index(k)];
+      if (valid(p) && inRegion(p)) cur->push_back(p);
+    }
   } else if (f.crop) {
     // The corridor reaches crop_margin beyond the slice range on every side, so that no
     // voxel-grid leaf the slice uses straddles the crop: cropping then leaves the profile
@@ -292,10 +369,20 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
                                static_cast<float>(-f.crop_depth) - m, 1.f));
     box.setMax(Eigen::Vector4f(static_cast<float>(f.crop_radius) + m, half, m, 1.f));
     box.setTransform(worldToPlane(plane));
-    box.setInputCloud(cur);
-    PclCloud::Ptr out(new PclCloud);
-    box.filter(*out);
-    cur = out;
+    // The candidates as a small cloud of their own: PCL's crop box sizes its work by its
+    // input cloud, not by the indices it is given.
+    PclCloud::Ptr valid_points(new PclCloud);
+    valid_points->reserve(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const pcl::PointXYZ& p = src[index(k)];
+      if (valid(p)) valid_points->push_back(p);
+    }
+    box.setInputCloud(valid_points);
+    box.filter(*cur);
+  } else {
+    cur->reserve(c.finite);
+    for (const pcl::PointXYZ& p : src)
+      if (valid(p)) cur->push_back(p);
   }
   c.cropped = cur->size();
   if (cur->empty()) {
@@ -361,6 +448,73 @@ double entryParameter(const double a[3], const double b[3], const Corridor& c) {
 
 namespace {
 
+/// A set of OctoMap keys in one flat table (open addressing, linear probing), the keys packed
+/// into 48 bits.
+class FlatKeySet {
+ public:
+  explicit FlatKeySet(std::size_t expected) {
+    std::size_t cap = 1024;
+    while (cap < 2 * expected && cap < (std::size_t{1} << 30)) cap *= 2;
+    reset(slots_, cap);
+  }
+  void insert(const octomap::OcTreeKey& k) {
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    if (place(slots_, pack(k))) ++size_;
+  }
+  [[nodiscard]] bool contains(const octomap::OcTreeKey& k) const {
+    const std::uint64_t v = pack(k);
+    for (std::size_t i = hash(v, bits_);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i] == v) return true;
+      if (slots_[i] == kEmpty) return false;
+    }
+  }
+  template <class F>
+  void forEach(F&& f) const {
+    for (const std::uint64_t v : slots_)
+      if (v != kEmpty)
+        f(octomap::OcTreeKey(static_cast<octomap::key_type>(v >> 32),
+                             static_cast<octomap::key_type>(v >> 16 & 0xffff),
+                             static_cast<octomap::key_type>(v & 0xffff)));
+  }
+
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};  // never a 48-bit key
+  static std::uint64_t pack(const octomap::OcTreeKey& k) {
+    return std::uint64_t{k[0]} << 32 | std::uint64_t{k[1]} << 16 | std::uint64_t{k[2]};
+  }
+  /// Fibonacci hashing: the product's top `bits` bits.
+  static std::size_t hash(std::uint64_t v, int bits) {
+    return static_cast<std::size_t>((v * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+  }
+  void reset(std::vector<std::uint64_t>& slots, std::size_t cap) {
+    slots.clear();
+    slots.reserve(cap);
+    adviseHugePages(slots.data(), cap * sizeof(std::uint64_t));
+    slots.assign(cap, kEmpty);
+    bits_ = 0;
+    while ((std::size_t{1} << bits_) < cap) ++bits_;
+  }
+  bool place(std::vector<std::uint64_t>& slots, std::uint64_t v) const {
+    for (std::size_t i = hash(v, bits_);; i = (i + 1) & (slots.size() - 1)) {
+      if (slots[i] == v) return false;
+      if (slots[i] == kEmpty) {
+        slots[i] = v;
+        return true;
+      }
+    }
+  }
+  void grow() {
+    std::vector<std::uint64_t> old;
+    old.swap(slots_);
+    reset(slots_, 2 * old.size());
+    for (const std::uint64_t v : old)
+      if (v != kEmpty) place(slots_, v);
+  }
+  std::vector<std::uint64_t> slots_;
+  std::size_t size_ = 0;
+  int bits_ = 0;
+};
+
 /// One scan into the tree (buildOccupancyMap); returns whether rays were cast.
 bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
                 const std::optional<Vec3>& sensor_origin, const OctomapOptions& opt,
@@ -403,7 +557,10 @@ bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
     };
     double o[3];
     toPlane(origin.x(), origin.y(), origin.z(), o);
-    octomap::KeySet free_cells, occupied_cells;
+    // The cells as packed keys in flat hash sets (octomap's KeySet allocates a node per
+    // cell, some 100 cells per ray). Each cell is updated once, free ones first, as
+    // insertPointCloud does: the order among them does not change the tree.
+    FlatKeySet free_cells(pts.size() * 16), occupied_cells(pts.size());
     octomap::KeyRay keys;
     for (const pcl::PointXYZ& p : pts) {
       octomap::point3d end(p.x, p.y, p.z);
@@ -416,13 +573,15 @@ bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
       toPlane(end.x(), end.y(), end.z(), e);
       const double t = entryParameter(o, e, box);
       const octomap::point3d start = origin + (end - origin) * static_cast<float>(t);
-      if (tree->computeRayKeys(start, end, keys)) free_cells.insert(keys.begin(), keys.end());
+      if (tree->computeRayKeys(start, end, keys))
+        for (const octomap::OcTreeKey& k : keys) free_cells.insert(k);
       octomap::OcTreeKey k;
       if (hit && tree->coordToKeyChecked(end, k)) occupied_cells.insert(k);
     }
-    for (const octomap::OcTreeKey& k : free_cells)
-      if (!occupied_cells.count(k)) tree->updateNode(k, false, /*lazy_eval=*/true);
-    for (const octomap::OcTreeKey& k : occupied_cells) tree->updateNode(k, true, true);
+    free_cells.forEach([&](const octomap::OcTreeKey& k) {
+      if (!occupied_cells.contains(k)) tree->updateNode(k, false, /*lazy_eval=*/true);
+    });
+    occupied_cells.forEach([&](const octomap::OcTreeKey& k) { tree->updateNode(k, true, true); });
     tree->updateInnerOccupancy();
   } else if (in_range_only) {
     // The voxels ray casting would make occupied: the endpoints within max_range, once each.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -17,8 +18,9 @@ namespace footholds::perception {
 struct FilterCounts {
   std::size_t input = 0;
   std::size_t zero_points = 0;  ///< invalid (0, 0, 0) returns dropped (before `finite`)
-  std::size_t finite = 0;     ///< after dropping NaN / Inf (and the invalid returns)
-  std::size_t flying_pixels = 0;  ///< organized clouds: mixed pixels, haze, isolated returns dropped
+  std::size_t finite = 0;       ///< after dropping NaN / Inf (and the invalid returns)
+  std::size_t flying_pixels =
+      0;                      ///< organized clouds: mixed pixels, haze, isolated returns dropped
   std::size_t cropped = 0;    ///< after cropping to the push-plane corridor
   std::size_t voxelized = 0;  ///< after the voxel grid
   std::size_t inliers = 0;    ///< after statistical outlier removal
@@ -54,6 +56,38 @@ struct CropRegion {
 PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
                        FilterCounts* counts = nullptr, const Vec3& view_origin = {},
                        PointCloud* cropped = nullptr);
+
+/// The one pass over a whole cloud (scanCloud): what every point needs (finite, not an
+/// invalid (0, 0, 0) return, the CoM check) and the indices of the points that may lie in a
+/// corridor of the planes at any strip half-width up to `widest`. The later steps (the strip
+/// counts, the crop, the image-neighbour test, the voxel grid, outlier removal) then work on
+/// those few points only, with the same results as on the whole cloud.
+struct CloudScan {
+  std::size_t input = 0;
+  std::size_t zero_points = 0;  ///< (0, 0, 0) returns, when they are dropped
+  std::size_t finite = 0;       ///< finite points, those returns left out
+  double above = -1e300;        ///< the highest surface point just above the CoM (see filterCloud)
+  bool below = false;           ///< whether some point supports the CoM from below
+  bool all = false;             ///< no crop: every point is a candidate (`candidates` stays empty)
+  std::vector<std::int32_t> candidates;  ///< ascending
+};
+
+/// See CloudScan. `widest`: the widest strip half-width any later step may crop to [m].
+CloudScan scanCloud(const PointCloud& cloud, const std::vector<PushPlane>& planes,
+                    const FilterOptions& f, double widest);
+
+/// countStripPoints from a scan whose `widest` covers every half-width.
+std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
+                                                       const CloudScan& scan,
+                                                       const std::vector<PushPlane>& planes,
+                                                       const FilterOptions& f,
+                                                       const std::vector<double>& half_widths);
+
+/// filterCloud after its first pass: `scan` from scanCloud over the region's planes with a
+/// `widest` at least every half-width of the region.
+PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
+                       const CloudScan& scan, FilterCounts* counts = nullptr,
+                       const Vec3& view_origin = {}, PointCloud* cropped = nullptr);
 
 /// The usage error of a CoM inside or under the ground (filterCloud checks it in its first
 /// pass; an occupancy-map input is checked by the run).

@@ -296,12 +296,6 @@ bool AtlasRaster::cellOf(double x, double y, int* col, int* row) const {
   return true;
 }
 
-int Atlas::feasibleCount() const {
-  int n = 0;
-  for (const AtlasPush& p : pushes) n += p.feasible;
-  return n;
-}
-
 double Atlas::totalMs() const {
   const perception::PerceptionTimings& t = perception.timings;
   double slice = 0.0;

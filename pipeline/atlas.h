@@ -127,7 +127,11 @@ struct Atlas {
   [[nodiscard]] const AtlasPush& push(std::size_t direction, std::size_t speed) const {
     return pushes[direction * speeds.size() + speed];
   }
-  [[nodiscard]] int feasibleCount() const;
+  [[nodiscard]] int feasibleCount() const {
+    int n = 0;
+    for (const AtlasPush& p : pushes) n += p.feasible;
+    return n;
+  }
   [[nodiscard]] double totalMs() const;
   /// The 2D capture problem of direction i at a speed (any speed, not only the atlas's).
   [[nodiscard]] CaptureProblem problem(std::size_t direction, double speed) const;

@@ -1,7 +1,6 @@
 #include "pipeline/report.h"
 
 #include <png.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +14,8 @@
 
 #include "common/error.h"
 #include "pipeline/atlas.h"
+#include "pipeline/png.h"
+#include "pipeline/report_backend.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -86,43 +87,6 @@ void axes(cv::Mat& img, const Frame& f, const cv::Rect& plot, const std::string&
   cv::putText(img, ylabel, {8, plot.y - 10}, kFont, 0.5, kBlack, 1, cv::LINE_AA);
 }
 
-/// libpng's write callback: appends to the vector (no C++ exception may cross libpng).
-void appendPng(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
-  try {
-    out->insert(out->end(), data, data + n);
-  } catch (...) {
-    png_error(png, "out of memory");
-  }
-}
-
-/// A PNG from rows of samples, encoded by libpng (OpenCV's imgcodecs would load some 140
-/// shared libraries, ~0.2 s, for this one call: docs/ARCHITECTURE.md, "Start-up"). Fast
-/// settings: these images are mostly flat colour, which run-length coding handles well.
-std::vector<unsigned char> writePng(int width, int height, int bit_depth, int colour_type,
-                                    std::vector<png_bytep>& rows, int transforms) {
-  std::vector<unsigned char> out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  volatile bool ok = png && info;  // volatile: set again after setjmp returns
-  if (ok && setjmp(png_jmpbuf(png)) == 0) {  // libpng reports errors by longjmp here
-    png_set_write_fn(png, &out, appendPng, nullptr);
-    png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
-                 bit_depth, colour_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
-    png_set_compression_level(png, 1);
-    png_set_compression_strategy(png, Z_RLE);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    png_set_rows(png, info, rows.data());
-    png_write_png(png, info, transforms, nullptr);
-  } else {
-    ok = false;
-  }
-  png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
-  if (!ok || out.empty()) throw Error(ErrorKind::kInternal, "internal error: PNG encoding failed");
-  return out;
-}
-
 /// The PNG of an 8-bit BGR image.
 std::vector<unsigned char> encode(const cv::Mat& img) {
   FOOTHOLDS_REQUIRE(img.type() == CV_8UC3 && img.isContinuous(), "a continuous 8-bit BGR image");
@@ -130,7 +94,7 @@ std::vector<unsigned char> encode(const cv::Mat& img) {
   for (int v = 0; v < img.rows; ++v)
     rows[static_cast<std::size_t>(v)] = const_cast<png_bytep>(img.ptr(v));
   // OpenCV keeps B, G, R.
-  return writePng(img.cols, img.rows, 8, PNG_COLOR_TYPE_RGB, rows, PNG_TRANSFORM_BGR);
+  return detail::writePng(img.cols, img.rows, 8, PNG_COLOR_TYPE_RGB, rows, PNG_TRANSFORM_BGR);
 }
 
 /// A legend entry: a filled dot, a line, or a band swatch, in a colour.
@@ -208,9 +172,11 @@ std::pair<double, double> heightRange(std::vector<float> zs) {
 
 }  // namespace
 
-void setImageThreads(int threads) { cv::setNumThreads(threads > 0 ? threads : -1); }
+namespace opencv {
 
-Image renderSideView(const RunResult& r, const ReportOptions& opt) {
+void imageThreads(int threads) { cv::setNumThreads(threads > 0 ? threads : -1); }
+
+Image sideView(const RunResult& r, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
   const capture::State& s = r.problem.state;
   const capture::Limits& lim = r.problem.options.limits;
@@ -316,7 +282,7 @@ Image renderSideView(const RunResult& r, const ReportOptions& opt) {
   return out;
 }
 
-Image renderTopView(const RunResult& r, const ReportOptions& opt) {
+Image topView(const RunResult& r, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
   const std::vector<perception::Point3f> pts = viewPoints(r.perception);
   const perception::PushPlane& plane = r.plane;
@@ -391,20 +357,6 @@ Image renderTopView(const RunResult& r, const ReportOptions& opt) {
   return out;
 }
 
-std::vector<unsigned char> encodeGray16(int width, int height,
-                                        const std::vector<std::uint16_t>& cells) {
-  FOOTHOLDS_REQUIRE(width > 0 && height > 0 &&
-                        cells.size() == static_cast<std::size_t>(width) *
-                                            static_cast<std::size_t>(height),
-                    "a 16-bit image of width x height cells");
-  std::vector<png_bytep> rows(static_cast<std::size_t>(height));
-  for (int v = 0; v < height; ++v)
-    rows[static_cast<std::size_t>(v)] = reinterpret_cast<png_bytep>(const_cast<std::uint16_t*>(
-        cells.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width)));
-  // PNG stores 16-bit samples big-endian: libpng swaps the host's little-endian ones.
-  return writePng(width, height, 16, PNG_COLOR_TYPE_GRAY, rows, PNG_TRANSFORM_SWAP_ENDIAN);
-}
-
 namespace {
 
 /// Speed bands of an atlas: at most 8, each a run of the atlas's speeds, coloured from slow
@@ -445,7 +397,7 @@ std::string bandLabel(const SpeedBands& b, std::size_t i) {
 
 }  // namespace
 
-Image renderAtlasView(const Atlas& a, const ReportOptions& opt) {
+Image atlasView(const Atlas& a, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
   const AtlasRaster& r = a.raster;
   const perception::Vec3& com = a.directions.front().plane.com();
@@ -533,8 +485,8 @@ Image renderAtlasView(const Atlas& a, const ReportOptions& opt) {
   ly += 24;
   cv::putText(img, "grey: mapped, lighter higher", {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   ly += 20;
-  cv::putText(img, fmt("(%.2f", z_lo) + fmt(" to %.2f m)", z_hi), {lx, ly}, kFont, 0.45, kBlack,
-              1, cv::LINE_AA);
+  cv::putText(img, fmt("(%.2f", z_lo) + fmt(" to %.2f m)", z_hi), {lx, ly}, kFont, 0.45, kBlack, 1,
+              cv::LINE_AA);
   cv::putText(img,
               "capture atlas, top view | " + std::to_string(a.directions.size()) +
                   " directions x " + std::to_string(a.speeds.size()) + " speeds | " +
@@ -546,7 +498,7 @@ Image renderAtlasView(const Atlas& a, const ReportOptions& opt) {
   return out;
 }
 
-Image renderPolarView(const Atlas& a, const ReportOptions& opt) {
+Image polarView(const Atlas& a, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
   const double vmax = *std::max_element(a.speeds.begin(), a.speeds.end());
   const int side = std::min(opt.width - 360, opt.height - 110);
@@ -557,8 +509,8 @@ Image renderPolarView(const Atlas& a, const ReportOptions& opt) {
   const cv::Point o = f.px(0.0, 0.0);
   for (double v = step; v <= 1.1 * vmax; v += step) {
     cv::circle(img, o, static_cast<int>(std::lround(v * f.k)), kLightGrey, 1, cv::LINE_AA);
-    cv::putText(img, fmt(step < 0.1 ? "%.2f" : "%.1f", v), f.px(v * 0.7071, v * 0.7071), kFont,
-                0.4, kGrey, 1, cv::LINE_AA);
+    cv::putText(img, fmt(step < 0.1 ? "%.2f" : "%.1f", v), f.px(v * 0.7071, v * 0.7071), kFont, 0.4,
+                kGrey, 1, cv::LINE_AA);
   }
   cv::line(img, f.px(-1.1 * vmax, 0), f.px(1.1 * vmax, 0), kGrey, 1, cv::LINE_AA);
   cv::line(img, f.px(0, -1.1 * vmax), f.px(0, 1.1 * vmax), kGrey, 1, cv::LINE_AA);
@@ -581,8 +533,7 @@ Image renderPolarView(const Atlas& a, const ReportOptions& opt) {
     for (std::size_t j = 0; j < ns; ++j) {
       const bool ok = a.push(i, j).feasible > 0;
       const double v = a.speeds[j];
-      cv::circle(img, f.px(v * dx, v * dy), ok ? 4 : 2, ok ? kRed : kBlue, cv::FILLED,
-                 cv::LINE_AA);
+      cv::circle(img, f.px(v * dx, v * dy), ok ? 4 : 2, ok ? kRed : kBlue, cv::FILLED, cv::LINE_AA);
     }
   }
   cv::circle(img, o, 4, kBlack, cv::FILLED, cv::LINE_AA);
@@ -614,4 +565,13 @@ Image renderPolarView(const Atlas& a, const ReportOptions& opt) {
   return out;
 }
 
+}  // namespace opencv
 }  // namespace footholds::pipeline
+
+extern "C" const footholds::pipeline::detail::ReportBackend* footholds_report_backend() {
+  using namespace footholds::pipeline;
+  static const detail::ReportBackend backend{detail::kReportAbi, opencv::imageThreads,
+                                             opencv::sideView,   opencv::topView,
+                                             opencv::atlasView,  opencv::polarView};
+  return &backend;
+}

@@ -26,7 +26,11 @@ target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_VERSION="${PROJECT_VE
 
 # footholds_cloud_module(TARGET FILE [objects...]): the cloud commands as a loadable module.
 function(footholds_cloud_module target file)
-  add_library(${target} MODULE cloud.cpp ${ARGN})
+  # report_dispatch.cpp ahead of the pipeline library: the images' OpenCV is loaded on demand.
+  add_library(${target} MODULE cloud.cpp ${PROJECT_SOURCE_DIR}/pipeline/report_dispatch.cpp
+                               ${ARGN})
+  target_compile_definitions(${target} PRIVATE FOOTHOLDS_REPORT_MODULE)
+  target_link_libraries(${target} PRIVATE ${CMAKE_DL_LIBS})
   set_target_properties(${target} PROPERTIES PREFIX "" OUTPUT_NAME ${file} SUFFIX ".so"
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
@@ -52,6 +56,21 @@ if(FOOTHOLDS_CLOUD_MODULE)
     footholds_cloud_module(footholds_cloud footholds-cloud)
     set(FOOTHOLDS_CLOUD_MODULES footholds_cloud)
   endif()
+  # The images' renderers, loaded by the cloud modules when a run writes images.
+  # (no_bag.cpp ahead of the perception library, as in footholds-cloud.so: no ROS library.)
+  if(TARGET footholds_perception_no_bag)
+    add_library(footholds_report_module MODULE report_module.cpp
+                $<TARGET_OBJECTS:footholds_perception_no_bag>)
+  else()
+    add_library(footholds_report_module MODULE report_module.cpp)
+  endif()
+  set_target_properties(footholds_report_module PROPERTIES PREFIX "" OUTPUT_NAME footholds-report
+    SUFFIX ".so" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
+  target_compile_options(footholds_report_module PRIVATE -Wall -Wextra -Wpedantic)
+  target_link_libraries(footholds_report_module PRIVATE footholds_report)
+  target_link_options(footholds_report_module PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
+  install(TARGETS footholds_report_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/footholds)
+  list(APPEND FOOTHOLDS_CLOUD_MODULES footholds_report_module)
 else()
   target_sources(footholds_cli PRIVATE cloud.cpp)
   target_compile_definitions(footholds_cli PRIVATE FOOTHOLDS_CLOUD_LINKED)

@@ -1,12 +1,17 @@
 // The cloud commands (slice, run, batch): the footholds-cloud.so module (tools/cloud.h).
 #include "tools/cloud.h"
 
+#include <malloc.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <ostream>
 #include <tuple>
 
@@ -211,7 +216,12 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
   req.sensor_origin = args.origin();
   req.bag = args.bag();
   if (req.bag && args.message) req.bag->message = args.message;
-  const pipeline::RunResult r = pipeline::runPipeline(req);
+  // The last result outlives the command: the process exits without tearing it down (its
+  // occupancy map alone takes milliseconds to free); the next run of a loop frees it.
+  static std::unique_ptr<pipeline::RunResult> last;
+  last.reset();
+  last = std::make_unique<pipeline::RunResult>(pipeline::runPipeline(req));
+  const pipeline::RunResult& r = *last;
   pipeline::writeRunOutputs(args.out, req, r);
   if (outcome) {
     pipeline::recordOutcome(r, outcome);
@@ -227,7 +237,7 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
     err << "footholds:   load     " << fmtMs(p.timings.load_ms) << ": " << p.format << ", "
         << p.points << " points\n";
     err << "footholds:   frame    " << fmtMs(p.timings.frame_ms) << ": " << p.frame.source << ", "
-        << p.frame.zero_points << " invalid (0, 0, 0) returns, strip half-width " << p.half_width
+        << c.zero_points << " invalid (0, 0, 0) returns, strip half-width " << p.half_width
         << " m with " << p.strip_points << " points\n";
     if (p.filtered)
       err << "footholds:   filter   " << fmtMs(p.timings.filter_ms) << ": finite " << c.finite
@@ -347,6 +357,26 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   return s.failed > 0 ? 4 : 0;
 }
 
+/// The heap on transparent huge pages: a run allocates thousands of small blocks (OctoMap's
+/// nodes, the filters' working sets), megabytes of fresh memory whose first touch costs more
+/// than the work on it where 4 KiB faults are slow. The heap grows 64 MiB at a time, and
+/// that extent is advised (the process's own heap: this is the CLI, not the library).
+/// FOOTHOLDS_HUGE_PAGES=0 leaves the allocator alone.
+void adviseHeap() {
+  const char* env = std::getenv("FOOTHOLDS_HUGE_PAGES");
+  if (env && std::string(env) == "0") return;
+  constexpr std::size_t kPad = std::size_t{64} << 20;
+  if (mallopt(M_TOP_PAD, static_cast<int>(kPad)) != 1) return;
+  // Grow the heap now (blocks below the mmap threshold come from it), then advise it.
+  void* a = std::malloc(96 << 10);
+  void* b = std::malloc(96 << 10);
+  const auto top = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  std::free(b);
+  std::free(a);
+  const std::uintptr_t page = 4096, begin = (top - kPad) & ~(page - 1);
+  if (top > kPad) (void)::madvise(reinterpret_cast<void*>(begin), top - begin, MADV_HUGEPAGE);
+}
+
 }  // namespace
 
 }  // namespace footholds::tools
@@ -356,6 +386,7 @@ extern "C" {
 __attribute__((visibility("default"))) int footholds_cloud_main(
     const footholds::tools::CloudCommand& command, std::ostream& err) {
   using footholds::tools::CloudCommand;
+  footholds::tools::adviseHeap();
   switch (command.kind) {
     case CloudCommand::Kind::kSlice:
       return footholds::tools::runSlice(command.cloud, err);

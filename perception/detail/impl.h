@@ -8,6 +8,8 @@
 #include <pcl/point_types.h>
 #include <sys/stat.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -28,6 +30,14 @@ struct PointCloud::Impl {
 struct OccupancyMap::Impl {
   std::unique_ptr<octomap::OcTree> tree;
 };
+
+/// Advises transparent huge pages for a large buffer before its first touch: on machines where
+/// a fault on a fresh 4 KiB page costs microseconds, filling megabytes of them costs more than
+/// reading the file (point_cloud.cpp).
+void adviseHugePages(const void* data, std::size_t bytes);
+
+/// A cloud of `n` points, width x height (or n x 1), its storage advised onto huge pages.
+PclCloud::Ptr newCloud(std::size_t n, std::uint32_t width = 0, std::uint32_t height = 1);
 
 inline PointCloud wrap(PclCloud::Ptr c) {
   auto impl = std::make_shared<PointCloud::Impl>();

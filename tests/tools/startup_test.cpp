@@ -95,6 +95,15 @@ TEST_F(Startup, RunLoadsTheCloudModuleButNoVtkQtOrRos) {
     EXPECT_NE(h.find("libpcl_common"), std::string::npos) << h;  // the module's own
     const std::regex forbidden("^lib(vtk|Qt|rosbag|roscpp|python|pcl_io\\.).*");
     for (const std::string& l : libs) EXPECT_FALSE(std::regex_match(l, forbidden)) << l << extra;
+    // OpenCV (some 15 ms to load) only for the images, from their own module.
+    const bool images = extra.empty();
+    EXPECT_EQ(libs.count("footholds-report.so"), images ? 1u : 0u) << extra;
+    EXPECT_EQ(h.find("libopencv_"), images ? h.find("libopencv_") : std::string::npos) << h;
+    if (images) EXPECT_NE(h.find("libopencv_imgproc"), std::string::npos) << h;
+    if (images) {
+      EXPECT_TRUE(std::ifstream(dir_ + "/r/report.png").good());
+      EXPECT_TRUE(std::ifstream(dir_ + "/r/topdown.png").good());
+    }
   }
 }
 
