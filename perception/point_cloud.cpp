@@ -753,6 +753,17 @@ std::vector<Point3f> PointCloud::points() const {
   return out;
 }
 
+std::size_t PointCloud::copy(std::size_t from, std::size_t n, Point3f* out) const {
+  const PclCloud& c = *impl_->cloud;
+  if (from >= c.size()) return 0;
+  n = std::min(n, c.size() - from);
+  for (std::size_t i = 0; i < n; ++i) {
+    const pcl::PointXYZ& p = c[from + i];
+    out[i] = {p.x, p.y, p.z};
+  }
+  return n;
+}
+
 double OccupancyMap::resolution() const { return impl_->tree->getResolution(); }
 std::size_t OccupancyMap::leafCount() const { return impl_->tree->getNumLeafNodes(); }
 

@@ -33,6 +33,9 @@ class PointCloud {
   [[nodiscard]] bool empty() const { return size() == 0; }
   [[nodiscard]] Point3f at(std::size_t i) const;
   [[nodiscard]] std::vector<Point3f> points() const;
+  /// Copies points [from, from + n) (clipped to the cloud) into `out`; returns how many.
+  /// Reading a large cloud a chunk at a time needs no copy of all of it.
+  std::size_t copy(std::size_t from, std::size_t n, Point3f* out) const;
 
   struct Impl;
   [[nodiscard]] const Impl& impl() const { return *impl_; }
@@ -71,7 +74,7 @@ struct LoadedInput {
   std::size_t points = 0;  ///< points in the file (0 for a map)
   std::optional<PointCloud> cloud;
   std::optional<OccupancyMap> map;
-  std::optional<double> bag_time;         ///< the message's time since the bag's start [s]
+  std::optional<double> bag_time;          ///< the message's time since the bag's start [s]
   std::optional<std::size_t> bag_message;  ///< its index on the topic
   std::string frame_id;                    ///< a bag message's header.frame_id
   std::optional<double> stamp;             ///< ... and its header.stamp [s since the epoch]

@@ -1,5 +1,10 @@
 #include "pipeline/batch.h"
 
+#include <poll.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -154,6 +159,69 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
   }
   o.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return o;
+}
+
+/// A worker process's report of one row, one line: "start K" when it takes row K, then
+/// "done K <outcome>" (tab-separated fields).
+std::string outcomeLine(std::size_t k, const RunOutcome& o) {
+  auto clean = [](std::string t) {
+    for (char& c : t)
+      if (c == '\t' || c == '\n' || c == '\r') c = ' ';
+    return t.empty() ? std::string("-") : t;
+  };
+  auto num = [](double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return std::string(b);
+  };
+  auto vec = [&](const std::optional<perception::Vec3>& v) {
+    return v ? num(v->x) + "," + num(v->y) + "," + num(v->z) : std::string("-");
+  };
+  return "done\t" + std::to_string(k) + "\t" + clean(o.status) + "\t" + clean(o.error) + "\t" +
+         std::to_string(o.candidates) + "\t" + std::to_string(o.feasible) + "\t" + num(o.ms) +
+         "\t" + (o.stamp ? num(*o.stamp) : "-") + "\t" + vec(o.com) + "\t" + vec(o.vel) + "\n";
+}
+
+/// Reads outcomeLine's fields back; false when the line is not one.
+bool parseOutcome(const std::string& line, std::size_t* k, RunOutcome* o) {
+  std::vector<std::string> f;
+  std::size_t a = 0;
+  for (std::size_t b; (b = line.find('\t', a)) != std::string::npos; a = b + 1)
+    f.push_back(line.substr(a, b - a));
+  f.push_back(line.substr(a));
+  if (f.size() != 10 || f[0] != "done") return false;
+  auto dash = [](const std::string& t) { return t == "-" ? std::string() : t; };
+  auto vec = [](const std::string& t) -> std::optional<perception::Vec3> {
+    perception::Vec3 v;
+    if (t == "-" || std::sscanf(t.c_str(), "%lf,%lf,%lf", &v.x, &v.y, &v.z) != 3)
+      return std::nullopt;
+    return v;
+  };
+  try {
+    *k = std::stoul(f[1]);
+    o->status = dash(f[2]);
+    o->error = dash(f[3]);
+    o->candidates = std::stoi(f[4]);
+    o->feasible = std::stoi(f[5]);
+    o->ms = std::stod(f[6]);
+    if (f[7] != "-") o->stamp = std::stod(f[7]);
+    o->com = vec(f[8]);
+    o->vel = vec(f[9]);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+
+/// Writes all of `text` to fd (a pipe); false if the reader is gone.
+bool writeAll(int fd, const std::string& text) {
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
 }
 
 }  // namespace
@@ -431,8 +499,110 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
       progress << buf << std::flush;
     }
   };
+  if (opt.processes && workers > 1) {
+    // Worker processes: they take rows from one counter in shared memory and report each
+    // row on their pipe; the progress and the outcomes are this process's.
+    void* shared = ::mmap(nullptr, sizeof(std::atomic<std::size_t>), PROT_READ | PROT_WRITE,
+                          MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (shared == MAP_FAILED) throw Error(ErrorKind::kInternal, "batch: no shared memory");
+    auto* counter = new (shared) std::atomic<std::size_t>(0);
+    struct Worker {
+      pid_t pid = -1;
+      int fd = -1;
+      std::string buffer;
+      std::optional<std::size_t> current;  ///< the row it took and has not reported
+    };
+    std::vector<Worker> ws(static_cast<std::size_t>(workers));
+    progress.flush();
+    for (Worker& w : ws) {
+      int fds[2];
+      if (::pipe(fds) != 0) break;
+      const pid_t pid = ::fork();
+      if (pid == 0) {  // the worker
+        ::close(fds[0]);
+        for (std::size_t k; (k = counter->fetch_add(1)) < todo.size();) {
+          if (!writeAll(fds[1], "start\t" + std::to_string(k) + "\n")) ::_exit(1);
+          const RunOutcome o = runOne(*rows[todo[k]], opt.out, opt.no_images);
+          if (!writeAll(fds[1], outcomeLine(k, o))) ::_exit(1);
+        }
+        ::_exit(0);  // no destructors, no atexit: the parent owns everything
+      }
+      ::close(fds[1]);
+      if (pid < 0) {
+        ::close(fds[0]);
+        break;
+      }
+      w.pid = pid, w.fd = fds[0];
+    }
+    auto finish = [&](std::size_t k, RunOutcome o) {
+      const std::size_t i = todo[k];
+      o.id = rows[i]->id;
+      sum.runs[i] = std::move(o);
+      ++done;
+      failed += sum.runs[i].status == "failed";
+      report(false);
+    };
+    std::vector<bool> reported(todo.size(), false);
+    for (;;) {
+      std::vector<pollfd> pfds;
+      std::vector<Worker*> who;
+      for (Worker& w : ws)
+        if (w.fd >= 0) pfds.push_back({w.fd, POLLIN, 0}), who.push_back(&w);
+      if (pfds.empty()) break;
+      if (::poll(pfds.data(), pfds.size(), -1) < 0 && errno != EINTR) break;
+      for (std::size_t j = 0; j < pfds.size(); ++j) {
+        if (!(pfds[j].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+        Worker& w = *who[j];
+        char b[4096];
+        const ssize_t n = ::read(w.fd, b, sizeof b);
+        if (n < 0 && errno == EINTR) continue;
+        if (n > 0) {
+          w.buffer.append(b, static_cast<std::size_t>(n));
+          for (std::size_t nl; (nl = w.buffer.find('\n')) != std::string::npos;) {
+            const std::string line = w.buffer.substr(0, nl);
+            w.buffer.erase(0, nl + 1);
+            std::size_t k = 0;
+            RunOutcome o;
+            if (line.rfind("start\t", 0) == 0) {
+              w.current = std::stoul(line.substr(6));
+            } else if (parseOutcome(line, &k, &o) && k < todo.size() && !reported[k]) {
+              reported[k] = true;
+              w.current.reset();
+              const std::lock_guard<std::mutex> lock(mu);
+              finish(k, std::move(o));
+            }
+          }
+          continue;
+        }
+        // The worker is done, or died: a row it took and did not report failed with it.
+        ::close(w.fd);
+        w.fd = -1;
+        int status = 0;
+        ::waitpid(w.pid, &status, 0);
+        if (w.current && *w.current < todo.size() && !reported[*w.current]) {
+          reported[*w.current] = true;
+          RunOutcome o;
+          o.status = "failed";
+          o.error =
+              WIFSIGNALED(status)
+                  ? "the worker process died (signal " + std::to_string(WTERMSIG(status)) + ")"
+                  : "the worker process exited " + std::to_string(WEXITSTATUS(status)) +
+                        " during the run";
+          const std::lock_guard<std::mutex> lock(mu);
+          finish(*w.current, std::move(o));
+        }
+      }
+    }
+    ::munmap(shared, sizeof(std::atomic<std::size_t>));
+    // Rows no worker took (every fork failed): run them here.
+    for (std::size_t k = 0; k < todo.size(); ++k)
+      if (!reported[k]) {
+        const std::lock_guard<std::mutex> lock(mu);
+        finish(k, runOne(*rows[todo[k]], opt.out, opt.no_images));
+      }
+  }
   std::vector<std::thread> pool;
-  for (int w = 0; w < workers; ++w) {
+  for (int w = 0; w < (opt.processes && workers > 1 ? 0 : workers); ++w) {
     pool.emplace_back([&] {
       for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
         const std::size_t i = todo[k];

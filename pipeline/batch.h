@@ -42,14 +42,18 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
 std::vector<ManifestRow> loadManifest(const std::string& path);
 
 struct BatchOptions {
-  std::string out;       ///< output directory
-  int jobs = 0;          ///< workers; 0 = all cores
-  bool resume = false;   ///< skip runs whose outputs are complete
-  int shard = 0;         ///< run only rows with index % shards == shard
+  std::string out;      ///< output directory
+  int jobs = 0;         ///< workers; 0 = all cores
+  bool resume = false;  ///< skip runs whose outputs are complete
+  int shard = 0;        ///< run only rows with index % shards == shard
   int shards = 1;
   bool progress_bar = false;  ///< a live bar (a terminal) instead of one line per run
   bool quiet = false;
   bool no_images = false;  ///< every run writes footholds.json only (report.images: false)
+  /// With more than one worker: each worker a process of its own (forked when the batch
+  /// starts, before any thread), instead of a thread of this one. A run that crashes its
+  /// process then fails alone; the others go on.
+  bool processes = false;
 };
 
 /// Parses "K/N" with 0 <= K < N. @throws Error (usage).

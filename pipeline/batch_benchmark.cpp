@@ -1,7 +1,12 @@
 // Batch throughput: 20 synthetic clouds (the generator's scenes at several yaws) run with 1
 // and with 2 workers; prints runs per second and the speed-up, both measured in this run.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -33,20 +38,70 @@ int main(int argc, char** argv) {
              << 1.5 * d.second << ",0," << o.x << ',' << o.y << ',' << o.z << '\n';
   }
   const auto rows = pipeline::parseManifest(manifest.str(), "benchmark", "/");
-  double t[3] = {0, 0, 0};
-  for (int jobs : {1, 2}) {
-    pipeline::BatchOptions opt;
-    opt.out = dir + "/out" + std::to_string(jobs);
-    opt.jobs = jobs;
-    opt.quiet = true;
+  // 1 worker, then 2 as threads of this process and as processes; the CPU time (user, system)
+  // against the wall time says whether the workers ran or waited.
+  struct Mode {
+    const char* name;
+    int jobs;
+    bool processes;
+    double wall = 0, user = 0, sys = 0;
+  } modes[] = {{"1 worker", 1, false}, {"2 threads", 2, false}, {"2 processes", 2, true}};
+  auto cpu = [] {
+    rusage self{}, kids{};
+    ::getrusage(RUSAGE_SELF, &self);
+    ::getrusage(RUSAGE_CHILDREN, &kids);
+    auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * t.tv_usec; };
+    return std::make_pair(s(self.ru_utime) + s(kids.ru_utime), s(self.ru_stime) + s(kids.ru_stime));
+  };
+  // Each mode twice, in turn, the faster kept: the first batch in a process also pays for
+  // growing its heap, which would flatter the modes after it.
+  for (int rep = 0; rep < 2; ++rep)
+    for (Mode& m : modes) {
+      pipeline::BatchOptions opt;
+      opt.out = dir + "/out-" + std::to_string(m.jobs) + (m.processes ? "p" : "t");
+      opt.jobs = m.jobs;
+      opt.processes = m.processes;
+      opt.quiet = true;
+      const auto c0 = cpu();
+      const auto t0 = std::chrono::steady_clock::now();
+      const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, std::cerr);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto c1 = cpu();
+      if (rep == 0 || wall < m.wall)
+        m.wall = wall, m.user = c1.first - c0.first, m.sys = c1.second - c0.second;
+      if (s.failed) std::fprintf(stderr, "batch_benchmark: %d runs failed\n", s.failed);
+    }
+  // The machine's own ceiling: the 1-worker batch twice at once, as two independent processes
+  // (nothing shared but the machine): twice the work in this wall time.
+  double both = 0;
+  {
     const auto t0 = std::chrono::steady_clock::now();
-    const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, std::cerr);
-    t[jobs] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (s.failed) std::fprintf(stderr, "batch_benchmark: %d runs failed\n", s.failed);
+    pid_t kids[2];
+    for (int k = 0; k < 2; ++k) {
+      kids[k] = ::fork();
+      if (kids[k] == 0) {
+        pipeline::BatchOptions opt;
+        opt.out = dir + "/ceiling" + std::to_string(k);
+        opt.jobs = 1;
+        opt.quiet = true;
+        (void)pipeline::runBatch(rows, opt, std::cerr);
+        std::_Exit(0);
+      }
+    }
+    for (pid_t k : kids) ::waitpid(k, nullptr, 0);
+    both = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  std::printf(
-      "%d synthetic clouds: 1 worker %.2f s (%.1f runs/s), 2 workers %.2f s (%.1f runs/s): "
-      "speed-up %.2fx\n",
-      n, t[1], n / t[1], t[2], n / t[2], t[1] / t[2]);
+  std::printf("%d synthetic clouds (images on):\n", n);
+  for (const Mode& m : modes)
+    std::printf(
+        "  %-12s %6.2f s  %5.1f runs/s  speed-up %.2fx  CPU %.0f%% (user %.2f s, system %.2f s)\n",
+        m.name, m.wall, n / m.wall, modes[0].wall / m.wall, 100.0 * (m.user + m.sys) / m.wall,
+        m.user, m.sys);
+  std::printf("  %-12s %6.2f s for twice the work: the machine's ceiling for 2 workers %.2fx\n",
+              "2 x 1 worker", both, 2.0 * modes[0].wall / both);
+  double load[3] = {0, 0, 0};
+  if (::getloadavg(load, 3) > 0)
+    std::printf("machine load average: %.2f %.2f %.2f\n", load[0], load[1], load[2]);
   return 0;
 }

@@ -123,39 +123,68 @@ void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items)
 
 /// The points a top view shows: the cloud as loaded, or a map's occupied voxel centres;
 /// finite only.
-std::vector<perception::Point3f> viewPoints(const perception::PerceptionResult& p) {
-  std::vector<perception::Point3f> pts;
+/// Calls f(point) for each finite point of the views: the input cloud's, read a chunk at a
+/// time (a large cloud is not copied), else the map's occupied voxel centres.
+template <class F>
+void forEachViewPoint(const perception::PerceptionResult& p, F&& f) {
+  auto visit = [&f](const perception::Point3f* pts, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(pts[i].x) && std::isfinite(pts[i].y) && std::isfinite(pts[i].z)) f(pts[i]);
+  };
   if (p.input) {
-    pts = p.input->points();
+    std::vector<perception::Point3f> chunk(4096);
+    for (std::size_t from = 0, n; (n = p.input->copy(from, chunk.size(), chunk.data())) > 0;
+         from += n)
+      visit(chunk.data(), n);
   } else if (p.map) {
-    pts = p.map->occupiedCenters();
+    const std::vector<perception::Point3f> centres = p.map->occupiedCenters();
+    visit(centres.data(), centres.size());
   }
-  pts.erase(std::remove_if(pts.begin(), pts.end(),
-                           [](const perception::Point3f& q) {
-                             return !std::isfinite(q.x) || !std::isfinite(q.y) ||
-                                    !std::isfinite(q.z);
-                           }),
-            pts.end());
-  return pts;
+}
+
+/// The heights a view's colour scale is taken from: every one up to 4M points, else every
+/// k-th (the percentiles of a large cloud without a copy of all its heights).
+class HeightSample {
+ public:
+  explicit HeightSample(std::size_t total)
+      : stride_(std::max<std::size_t>(
+            1, total / (std::size_t{1} << 22) + (total % (1u << 22) ? 1 : 0))) {
+    zs_.reserve(std::min<std::size_t>(total, std::size_t{1} << 22));
+  }
+  void add(float z) {
+    if (seen_++ % stride_ == 0) zs_.push_back(z);
+  }
+  std::vector<float> take() { return std::move(zs_); }
+
+ private:
+  std::size_t stride_, seen_ = 0;
+  std::vector<float> zs_;
+};
+
+std::size_t viewPointCount(const perception::PerceptionResult& p) {
+  return p.input ? p.input->size() : p.map ? p.map->leafCount() : 0;
 }
 
 /// Height map of the plot: the highest point per pixel, splatted over about 2 cm
 /// (-infinity where nothing was seen).
-cv::Mat splatHeights(const std::vector<perception::Point3f>& pts, const Frame& f,
-                     const cv::Rect& plot) {
+/// The highest point of each pixel of the plot, each point a disc of 1 cm; `points(g)` calls
+/// g(point) for each point to draw.
+template <class Points>
+cv::Mat splatHeights(Points&& points, const Frame& f, const cv::Rect& plot) {
   cv::Mat height(plot.height, plot.width, CV_32F,
                  cv::Scalar(-std::numeric_limits<float>::infinity()));
   const int r_px = std::max(0, static_cast<int>(std::lround(0.01 * f.k)));
-  for (const auto& p : pts) {
+  points([&](const perception::Point3f& p) {
     const cv::Point q = f.px(p.x, p.y);
-    for (int du = -r_px; du <= r_px; ++du)
-      for (int dv = -r_px; dv <= r_px; ++dv) {
-        const int u = q.x + du - plot.x, v = q.y + dv - plot.y;
-        if (u < 0 || v < 0 || u >= plot.width || v >= plot.height) continue;
-        float& h = height.at<float>(v, u);
-        h = std::max(h, p.z);
-      }
-  }
+    const int u0 = std::max(q.x - r_px - plot.x, 0),
+              u1 = std::min(q.x + r_px - plot.x, plot.width - 1);
+    const int v0 = std::max(q.y - r_px - plot.y, 0),
+              v1 = std::min(q.y + r_px - plot.y, plot.height - 1);
+    for (int v = v0; v <= v1; ++v) {
+      float* row = height.ptr<float>(v);
+      for (int u = u0; u <= u1; ++u) row[u] = std::max(row[u], p.z);
+    }
+  });
   return height;
 }
 
@@ -163,8 +192,13 @@ cv::Mat splatHeights(const std::vector<perception::Point3f>& pts, const Frame& f
 std::pair<double, double> heightRange(std::vector<float> zs) {
   double z_lo = 0.0, z_hi = 1.0;
   if (!zs.empty()) {
-    std::sort(zs.begin(), zs.end());
-    z_lo = zs[zs.size() / 50], z_hi = zs[zs.size() - 1 - zs.size() / 50];
+    // The 2nd and 98th percentiles: two selections, not a sort of every height.
+    const std::size_t lo = zs.size() / 50, hi = zs.size() - 1 - zs.size() / 50;
+    std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(lo), zs.end());
+    z_lo = zs[lo];
+    std::nth_element(zs.begin() + static_cast<std::ptrdiff_t>(lo),
+                     zs.begin() + static_cast<std::ptrdiff_t>(hi), zs.end());
+    z_hi = zs[hi];
     if (z_hi <= z_lo) z_hi = z_lo + 0.1;
   }
   return {z_lo, z_hi};
@@ -284,23 +318,25 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
 
 Image topView(const RunResult& r, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
-  const std::vector<perception::Point3f> pts = viewPoints(r.perception);
   const perception::PushPlane& plane = r.plane;
   const perception::FilterOptions& fo = r.perception_options.filter;
   const perception::Vec3 tip = plane.toWorld(fo.crop_radius, 0.0);
   const perception::Vec3 tail = plane.toWorld(-fo.crop_behind, 0.0);
   double x0 = std::min({tip.x, tail.x}), x1 = std::max({tip.x, tail.x});
   double y0 = std::min({tip.y, tail.y}), y1 = std::max({tip.y, tail.y});
-  std::vector<float> zs;
-  for (const auto& p : pts) {
+  HeightSample zs(viewPointCount(r.perception));
+  std::size_t shown = 0;
+  forEachViewPoint(r.perception, [&](const perception::Point3f& p) {
+    ++shown;
     x0 = std::min<double>(x0, p.x), x1 = std::max<double>(x1, p.x);
     y0 = std::min<double>(y0, p.y), y1 = std::max<double>(y1, p.y);
-    zs.push_back(p.z);
-  }
+    zs.add(p.z);
+  });
   const cv::Rect plot(80, 50, opt.width - 190, opt.height - 110);
   const Frame f = fit(x0 - 0.1, x1 + 0.1, y0 - 0.1, y1 + 0.1, plot);
-  const auto [z_lo, z_hi] = heightRange(std::move(zs));
-  const cv::Mat height = splatHeights(pts, f, plot);
+  const auto [z_lo, z_hi] = heightRange(zs.take());
+  const cv::Mat height =
+      splatHeights([&](auto&& g) { forEachViewPoint(r.perception, g); }, f, plot);
   cv::Mat grey(plot.height, plot.width, CV_8U), mask(plot.height, plot.width, CV_8U);
   for (int v = 0; v < plot.height; ++v)
     for (int u = 0; u < plot.width; ++u) {
@@ -349,7 +385,7 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
     }
   cv::putText(img,
               "top view, coloured by height | push direction (" + fmt("%.2f", plane.dx()) + ", " +
-                  fmt("%.2f", plane.dy()) + ") | " + std::to_string(pts.size()) + " points",
+                  fmt("%.2f", plane.dy()) + ") | " + std::to_string(shown) + " points",
               {plot.x, 30}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
   Image out;
   out.width = opt.width, out.height = opt.height, out.px_per_m = f.k, out.u0 = f.u0, out.v0 = f.v0;
@@ -419,20 +455,21 @@ Image atlasView(const Atlas& a, const ReportOptions& opt) {
     x0 = r.origin_x, x1 = r.origin_x + r.width * r.resolution;
     y0 = r.origin_y, y1 = r.origin_y + r.height * r.resolution;
   }
-  std::vector<perception::Point3f> pts = viewPoints(a.perception);
-  pts.erase(std::remove_if(pts.begin(), pts.end(),
-                           [&](const perception::Point3f& p) {
-                             return p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1;
-                           }),
-            pts.end());
-  std::vector<float> zs;
-  zs.reserve(pts.size());
-  for (const auto& p : pts) zs.push_back(p.z);
+  // The points inside the atlas's area.
+  auto in_area = [&](auto&& g) {
+    forEachViewPoint(a.perception, [&](const perception::Point3f& p) {
+      if (!(p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1)) g(p);
+    });
+  };
+  std::size_t n_inside = 0;
+  in_area([&](const perception::Point3f&) { ++n_inside; });
+  HeightSample zs(n_inside);
+  in_area([&](const perception::Point3f& p) { zs.add(p.z); });
   const cv::Rect plot(80, 50, opt.width - 380, opt.height - 110);
   const Frame f = fit(x0, x1, y0, y1, plot);
-  const auto [z_lo, z_hi] = heightRange(std::move(zs));
+  const auto [z_lo, z_hi] = heightRange(zs.take());
   // The mapped area in grey, lighter higher.
-  const cv::Mat height = splatHeights(pts, f, plot);
+  const cv::Mat height = splatHeights(in_area, f, plot);
   for (int v = 0; v < plot.height; ++v)
     for (int u = 0; u < plot.width; ++u) {
       const float h = height.at<float>(v, u);

@@ -1,5 +1,7 @@
 #include "pipeline/run.h"
 
+#include <sched.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -17,6 +19,14 @@
 
 namespace footholds::pipeline {
 namespace {
+
+/// The CPUs this process may run on (a second thread on one CPU only costs).
+int usableCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return 1;
+  return CPU_COUNT(&set);
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -170,12 +180,18 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
   r.capture_ms = msSince(t0);
 
   if (!req.config.report.images) return r;  // footholds.json only
-  // The two images are independent: render them side by side.
+  // The two images are independent: render them side by side (one after the other in a
+  // batch, whose workers are the parallelism).
   t0 = Clock::now();
-  auto top =
-      std::async(std::launch::async, [&r, &req] { return renderTopView(r, req.config.report); });
-  r.side = renderSideView(r, req.config.report);
-  r.top = top.get();
+  if (req.parallel_report && usableCpus() > 1) {
+    auto top =
+        std::async(std::launch::async, [&r, &req] { return renderTopView(r, req.config.report); });
+    r.side = renderSideView(r, req.config.report);
+    r.top = top.get();
+  } else {
+    r.side = renderSideView(r, req.config.report);
+    r.top = renderTopView(r, req.config.report);
+  }
   r.report_ms = msSince(t0);
   return r;
 }

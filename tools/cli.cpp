@@ -66,7 +66,8 @@ void addInputFlags(CLI::App* app, CloudArgs& a) {
 /// The flags of slice and run: the input's, and the push (--vel, --direction).
 void addCloudFlags(CLI::App* app, CloudArgs& a) {
   addInputFlags(app, a);
-  app->add_option("--vel", a.vel, "CoM velocity [m/s] (required; with --fixed-frame: the push, added)")
+  app->add_option("--vel", a.vel,
+                  "CoM velocity [m/s] (required; with --fixed-frame: the push, added)")
       ->type_name("VX,VY,VZ");
   app->add_option("--direction", a.direction, "Push direction (default: the horizontal velocity)")
       ->type_name("DX,DY");
@@ -267,9 +268,9 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   atlas->add_option("--speeds", aa.speeds, "Push speeds [m/s]: MIN:MAX:STEP, or one speed")
       ->type_name("MIN:MAX:STEP")
       ->required();
-  CLI::Option* ndirs = atlas->add_option(
-      "--directions", aa.directions,
-      "N push directions evenly spaced from +x counter-clockwise (default 36)");
+  CLI::Option* ndirs =
+      atlas->add_option("--directions", aa.directions,
+                        "N push directions evenly spaced from +x counter-clockwise (default 36)");
   CLI::Option* dlist =
       atlas->add_option("--direction-list", aa.direction_list, "The push directions, listed")
           ->type_name("DX,DY;DX,DY;...");
@@ -277,9 +278,10 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   atlas->add_option("--vz", aa.vz, "The CoM's vertical velocity, for every push [m/s] (default 0)");
   atlas->add_option("--raster-resolution", aa.raster_resolution,
                     "Cell edge of the raster layers [m] (atlas.raster_resolution, default 0.02)");
-  atlas->add_option("--out", at.out,
-                    "Output directory: atlas.json, raster.json + raster_*.png, atlas.ply, "
-                    "atlas.png, polar.png")
+  atlas
+      ->add_option("--out", at.out,
+                   "Output directory: atlas.json, raster.json + raster_*.png, atlas.ply, "
+                   "atlas.png, polar.png")
       ->required();
   atlas->add_flag("--verbose,-v", atc.verbose, "Also print each stage's details");
   bool atlas_no_images = false;
@@ -308,6 +310,9 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   batch->add_option("--shard", ba.shard, "Run only every N-th row starting at K (K/N, 0-based)");
   batch->add_flag("--quiet,-q", ba.quiet, "No progress and no summary line");
   batch->add_flag("--no-images", ba.no_images, "Every run writes footholds.json only");
+  batch->add_flag("--processes", ba.processes,
+                  "Each worker a process of its own (default: threads of this process); a run "
+                  "that crashes its worker then fails alone");
 
   TerrainArgs te;
   CLI::App* terrain = app.add_subcommand(

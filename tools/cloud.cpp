@@ -345,6 +345,7 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   opt.resume = args.resume;
   opt.quiet = args.quiet;
   opt.no_images = args.no_images;
+  opt.processes = args.processes;
   opt.progress_bar = ::isatty(2) != 0;
   if (!args.shard.empty()) std::tie(opt.shard, opt.shards) = pipeline::parseShard(args.shard);
   const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, err);

@@ -46,14 +46,15 @@ struct BatchArgs {
   std::string manifest, out, shard;
   int jobs = 0;
   bool resume = false, quiet = false, no_images = false;
+  bool processes = false;  ///< --processes: each worker a process of its own
 };
 
 /// The atlas's own flags (its input flags are in CloudArgs; --vel and --direction unused).
 struct AtlasArgs {
-  std::string speeds;          ///< --speeds MIN:MAX:STEP
-  int directions = 36;         ///< --directions N
-  std::string direction_list;  ///< --direction-list DX,DY;...
-  double vz = 0.0;             ///< --vz
+  std::string speeds;                       ///< --speeds MIN:MAX:STEP
+  int directions = 36;                      ///< --directions N
+  std::string direction_list;               ///< --direction-list DX,DY;...
+  double vz = 0.0;                          ///< --vz
   std::optional<double> raster_resolution;  ///< --raster-resolution (atlas.raster_resolution)
 };
 

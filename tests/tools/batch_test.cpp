@@ -107,6 +107,69 @@ TEST_F(Batch, OneBadRunNeverStopsTheOthers) {
   EXPECT_NE(err.find("footholds: batch: 4 runs: 2 ok"), std::string::npos) << err;
 }
 
+TEST_F(Batch, WorkerProcessesGiveWhatThreadsGiveAndACrashFailsOneRun) {
+  const std::vector<std::string> rows = {"good1," + kStairsRow,
+                                         "missing,/no/such.pcd,0,0,1,1,0,0,,,",
+                                         "good2," + kStairs + ",2.0,0.85,1.5,1.5,0,0,,,",
+                                         "good3," + kStairs + ",1.8,0.85,1.5,1.2,0,0,,,"};
+  std::string err;
+  EXPECT_EQ(cli("batch " + manifest(rows) + " --out " + dir_ + "/t -j 2 -q", &err), 4) << err;
+  EXPECT_EQ(cli("batch " + manifest(rows) + " --out " + dir_ + "/p -j 2 --processes -q", &err), 4)
+      << err;
+  auto noTimes = [](std::vector<std::vector<std::string>> csv) {
+    for (auto& r : csv) r.erase(r.begin() + 5);  // time_ms
+    return csv;
+  };
+  EXPECT_EQ(noTimes(readCsv(dir_ + "/p/summary.csv")), noTimes(readCsv(dir_ + "/t/summary.csv")));
+  for (const char* run : {"good1", "good2", "good3"}) {
+    expectComplete(dir_ + "/p/" + run);
+    EXPECT_EQ(slurp(dir_ + "/p/" + run + "/report.png"), slurp(dir_ + "/t/" + run + "/report.png"));
+  }
+
+  // A run that takes its worker down (here: killed while it waits to read its config, a
+  // FIFO nobody writes) fails alone: the other worker runs the other rows.
+  const std::string fifo = dir_ + "/stuck.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string m = dir_ + "/stuck.csv";
+  std::ofstream(m) << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,config\n"
+                   << "stuck," << kStairs << ",1.6,0.85,1.5,1.2,0,0," << fifo << "\n"
+                   << "good1," << kStairs << ",1.6,0.85,1.5,1.2,0,0,\n"
+                   << "good2," << kStairs << ",2.0,0.85,1.5,1.5,0,0,\n";
+  const pid_t batch = ::fork();
+  if (batch == 0) {
+    const std::string cmd = std::string(FOOTHOLDS_CLI) + " batch " + m + " --out " + dir_ +
+                            "/k -j 2 --processes -q 2>" + dir_ + "/k.err";
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Once both good runs are written, the one worker left is the stuck one.
+  bool written = false;
+  for (int i = 0; i < 400 && !written; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    written = exists(dir_ + "/k/good1/footholds.json") && exists(dir_ + "/k/good2/footholds.json");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the other worker exits
+  std::istringstream kids(
+      slurp("/proc/" + std::to_string(batch) + "/task/" + std::to_string(batch) + "/children"));
+  pid_t stuck = -1;
+  for (pid_t k; kids >> k;) ::kill(k, SIGKILL), stuck = k;
+  if (!written) ::kill(batch, SIGKILL);
+  ASSERT_TRUE(written) << "the good runs were not written";
+  EXPECT_GT(stuck, 0) << "no worker left";
+  int status = 0;
+  ASSERT_EQ(::waitpid(batch, &status, 0), batch);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4) << slurp(dir_ + "/k.err");
+  const auto csv = readCsv(dir_ + "/k/summary.csv");
+  ASSERT_EQ(csv.size(), 4u);
+  EXPECT_EQ(csv[1][0], "stuck");
+  EXPECT_EQ(csv[1][1], "failed");
+  EXPECT_NE(csv[1][2].find("the worker process died (signal 9)"), std::string::npos) << csv[1][2];
+  EXPECT_EQ(csv[2][1], "ok");
+  EXPECT_EQ(csv[3][1], "ok");
+  expectComplete(dir_ + "/k/good1");
+  expectComplete(dir_ + "/k/good2");
+}
+
 TEST_F(Batch, ResumeAfterKill9CompletesEveryRun) {
   std::vector<std::string> rows;
   for (int i = 0; i < 8; ++i) rows.push_back("r" + std::to_string(i) + "," + kStairsRow);
