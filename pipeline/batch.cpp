@@ -637,6 +637,89 @@ void recordOutcome(const RunResult& r, RunOutcome* o) {
   o->vel = r.plane.velocity();
 }
 
+BatchSummary mergeBatchShards(const std::vector<ManifestRow>& rows, const std::string& dir) {
+  auto bad = [&](const std::string& what) {
+    throw Error(ErrorKind::kInput, "batch --merge: " + what);
+  };
+  // The shard files, and N.
+  std::map<long, std::string> shards;
+  long n = -1;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    long k = 0, of = 0;
+    char tail[8] = {};
+    if (std::sscanf(name.c_str(), "summary-%ld-of-%ld.cs%1s", &k, &of, tail) != 3 ||
+        std::string(tail) != "v" ||
+        name != "summary-" + std::to_string(k) + "-of-" + std::to_string(of) + ".csv")
+      continue;
+    if (of < 1 || k < 0 || k >= of) bad("'" + name + "' is not a shard file of a valid K-of-N");
+    if (n >= 0 && of != n)
+      bad("the shards disagree: '" + name + "' is of " + std::to_string(of) + ", another of " +
+          std::to_string(n));
+    n = of;
+    shards[k] = e.path().string();
+  }
+  if (ec) bad("cannot read '" + dir + "': " + ec.message());
+  if (n < 0) bad("no shard summaries (summary-K-of-N.csv) in '" + dir + "'");
+  for (long k = 0; k < n; ++k)
+    if (!shards.count(k))
+      bad("shard " + std::to_string(k) + " of " + std::to_string(n) + " is missing (no " + dir +
+          "/summary-" + std::to_string(k) + "-of-" + std::to_string(n) + ".csv)");
+  // Each shard's outcomes by run.
+  const std::string header =
+      "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z";
+  std::vector<std::map<std::string, RunOutcome>> by_shard(static_cast<std::size_t>(n));
+  for (const auto& [k, path] : shards) {
+    std::istringstream in(readFile(path));
+    std::string line;
+    if (!std::getline(in, line) || (line.empty() ? line : line.substr(0, header.size())) != header)
+      bad("'" + path + "' is not a batch summary (its header is not footholds batch's)");
+    for (std::size_t no = 2; std::getline(in, line); ++no) {
+      if (line.empty()) continue;
+      const std::vector<std::string> f = splitCsv(line);
+      auto where = [&] { return "'" + path + "' line " + std::to_string(no); };
+      if (f.size() != 13) bad(where() + " has " + std::to_string(f.size()) + " fields, not 13");
+      RunOutcome o;
+      o.id = f[0], o.status = f[1], o.error = f[2];
+      try {
+        o.feasible = std::stoi(f[3]);
+        o.candidates = std::stoi(f[4]);
+        o.ms = f[5].empty() ? 0.0 : std::stod(f[5]);
+        if (!f[6].empty()) o.stamp = std::stod(f[6]);
+        for (int v = 0; v < 2; ++v) {
+          const std::size_t at = 7 + 3 * static_cast<std::size_t>(v);
+          if (f[at].empty()) continue;
+          const perception::Vec3 x{std::stod(f[at]), std::stod(f[at + 1]), std::stod(f[at + 2])};
+          (v == 0 ? o.com : o.vel) = x;
+        }
+      } catch (const std::exception&) {
+        bad(where() + " holds a field that is not a number");
+      }
+      if (o.status != "ok" && o.status != "failed" && o.status != "resumed")
+        bad(where() + ": unknown status '" + o.status.substr(0, 24) + "'");
+      if (!by_shard[static_cast<std::size_t>(k)].emplace(o.id, o).second)
+        bad(where() + ": run '" + o.id.substr(0, 64) + "' appears twice");
+    }
+  }
+  BatchSummary sum;
+  for (const ManifestRow& r : rows) {
+    const auto k = static_cast<std::size_t>(r.index % static_cast<std::size_t>(n));
+    auto it = by_shard[k].find(r.id);
+    if (it == by_shard[k].end())
+      bad("run '" + r.id + "' (manifest line " + std::to_string(r.line) +
+          ") is missing from shard " + std::to_string(k) + " of " + std::to_string(n));
+    sum.runs.push_back(it->second);
+    by_shard[k].erase(it);
+  }
+  for (std::size_t k = 0; k < by_shard.size(); ++k)
+    if (!by_shard[k].empty())
+      bad("shard " + std::to_string(k) + " holds run '" + by_shard[k].begin()->first.substr(0, 64) +
+          "', which is not in the manifest (a different manifest?)");
+  writeBatchIndex(dir, "", sum);
+  return sum;
+}
+
 void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSummary& sum) {
   sum.ok = sum.failed = sum.resumed = 0;
   for (const RunOutcome& o : sum.runs) {

@@ -84,6 +84,13 @@ bool runIsComplete(const std::string& dir, RunOutcome* outcome = nullptr);
 /// Runs the shard's rows on `jobs` workers. Writes summary.csv (run, status, error, feasible,
 /// candidates, time_ms) and index.html into opt.out (with a -K-of-N suffix for shards).
 /// Progress goes to `progress`.
+/// Combines the shards of a batch (DIR/summary-K-of-N.csv, K = 0 .. N-1, written by runBatch
+/// with --shard K/N into one DIR) into DIR/summary.csv and DIR/index.html, as the unsharded
+/// batch writes them: the rows in manifest order, each from its own shard. @throws Error
+/// (input) when a shard is missing, the shards disagree on N, or a row is missing, repeated
+/// or not the manifest's.
+BatchSummary mergeBatchShards(const std::vector<ManifestRow>& rows, const std::string& dir);
+
 /// A successful run's outcome: status ok, its counts, stamp and state (not its time).
 void recordOutcome(const RunResult& r, RunOutcome* o);
 

@@ -167,6 +167,15 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   set_tests_properties(install.find_package_footholds PROPERTIES TIMEOUT 300)
 endif()
 
+# The README's Slurm array on a single-node Slurm cluster started by the test, then
+# `footholds batch --merge` (skipped, exit 77, without slurm-wlm and munge or root).
+if(FOOTHOLDS_CLOUD_MODULE)
+  add_test(NAME slurm.array_shards_merge
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh
+                   $<TARGET_FILE:footholds> ${PROJECT_SOURCE_DIR}/datasets/real)
+  set_tests_properties(slurm.array_shards_merge PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
+endif()
+
 # A clone stands on its own: no tracked file names a path outside the repository.
 add_test(NAME repo.no_outside_paths
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/no_outside_paths.sh ${PROJECT_SOURCE_DIR})

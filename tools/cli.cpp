@@ -310,6 +310,9 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   batch->add_option("--shard", ba.shard, "Run only every N-th row starting at K (K/N, 0-based)");
   batch->add_flag("--quiet,-q", ba.quiet, "No progress and no summary line");
   batch->add_flag("--no-images", ba.no_images, "Every run writes footholds.json only");
+  batch->add_flag("--merge", ba.merge,
+                  "Run nothing: combine the shards' summary-K-of-N.csv in --out into summary.csv "
+                  "and index.html, as one unsharded batch writes them");
   batch->add_flag("--processes", ba.processes,
                   "Each worker a process of its own (default: threads of this process); a run "
                   "that crashes its worker then fails alone");

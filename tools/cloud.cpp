@@ -338,7 +338,17 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
 }
 
 int runBatchCommand(const BatchArgs& args, std::ostream& err) {
+  if (args.merge && (!args.shard.empty() || args.resume))
+    throw Error(ErrorKind::kUsage, "batch --merge runs nothing: it takes no --shard or --resume");
   const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
+  if (args.merge) {
+    const pipeline::BatchSummary s = pipeline::mergeBatchShards(rows, args.out);
+    if (!args.quiet)
+      err << "footholds: batch --merge: " << s.runs.size() << " runs: " << s.ok << " ok, "
+          << s.resumed << " already complete, " << s.failed << " failed -> " << s.index_html
+          << "\n";
+    return s.failed > 0 ? 4 : 0;
+  }
   pipeline::BatchOptions opt;
   opt.out = args.out;
   opt.jobs = args.jobs;

@@ -47,6 +47,7 @@ struct BatchArgs {
   int jobs = 0;
   bool resume = false, quiet = false, no_images = false;
   bool processes = false;  ///< --processes: each worker a process of its own
+  bool merge = false;      ///< --merge: combine the shards' summaries, run nothing
 };
 
 /// The atlas's own flags (its input flags are in CloudArgs; --vel and --direction unused).

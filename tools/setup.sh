@@ -29,6 +29,7 @@ packages=(
   librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev libtf2-dev libtf2-msgs-dev
   libnav-msgs-dev pybind11-dev python3-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev
+  slurm-wlm munge  # the tests' single-node Slurm cluster (tests/slurm)
 )
 
 start=$SECONDS

@@ -11,6 +11,18 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
 
+# The installed CLI, where it finds its modules (lib/footholds): a run with images loads the
+# image module too.
+if(EXISTS ${WORK_DIR}/prefix/bin/footholds AND STAIRS)
+  execute_process(COMMAND ${WORK_DIR}/prefix/bin/footholds run ${STAIRS} --com 1.6,0.85,1.5
+                          --vel 1.2,0,0 --out ${WORK_DIR}/cli_run -q
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS ${WORK_DIR}/cli_run/report.png
+     OR NOT EXISTS ${WORK_DIR}/cli_run/topdown.png)
+    message(FATAL_ERROR "the installed footholds did not write its images (${rc}): ${err}")
+  endif()
+endif()
+
 # The Python module, where Debian's python3 looks under the prefix, importable from there.
 if(PYTHON AND PYTHON_DIR)
   file(GLOB py_modules ${WORK_DIR}/prefix/${PYTHON_DIR}/footholds*.so)

@@ -228,6 +228,49 @@ TEST_F(Batch, ShardsCoverEveryRunExactlyOnce) {
   }
 }
 
+TEST_F(Batch, MergeCombinesTheShardsAsTheUnshardedBatchWritesThem) {
+  std::vector<std::string> rows;
+  for (int i = 0; i < 7; ++i)
+    rows.push_back("," + (i == 3 ? std::string("/no/such.pcd") : kStairs) + ",1.6,0.85,1.5," +
+                   std::to_string(0.8 + 0.1 * i) + ",0,0,,,");
+  const std::string m = manifest(rows);
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(cli("batch " + m + " --out " + dir_ + "/out -q --no-images --shard " +
+                  std::to_string(k) + "/3"),
+              4 * (k == 0));  // row 3 is in shard 0
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/whole -q --no-images"), 4);
+  std::string err;
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/out --merge", &err), 4) << err;
+  EXPECT_NE(err.find("footholds: batch --merge: 7 runs: 6 ok, 0 already complete, 1 failed"),
+            std::string::npos)
+      << err;
+  auto noTimes = [](std::vector<std::vector<std::string>> csv) {
+    for (auto& r : csv) r.erase(r.begin() + 5);  // time_ms
+    return csv;
+  };
+  EXPECT_EQ(noTimes(readCsv(dir_ + "/out/summary.csv")),
+            noTimes(readCsv(dir_ + "/whole/summary.csv")));
+  EXPECT_EQ(slurp(dir_ + "/out/index.html"), slurp(dir_ + "/whole/index.html"));
+
+  // What cannot be merged is one error line (exit 3), and no summary is written.
+  std::remove((dir_ + "/out/summary.csv").c_str());
+  std::remove((dir_ + "/out/summary-1-of-3.csv").c_str());
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/out --merge", &err), 3);
+  EXPECT_EQ(err, "footholds: error: batch --merge: shard 1 of 3 is missing (no " + dir_ +
+                     "/out/summary-1-of-3.csv)\n");
+  EXPECT_FALSE(exists(dir_ + "/out/summary.csv"));
+  std::ofstream(dir_ + "/out/summary-1-of-3.csv")
+      << slurp(dir_ + "/out/summary-0-of-3.csv");  // shard 0's rows again
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/out --merge", &err), 3);
+  EXPECT_NE(err.find("is missing from shard 1 of 3"), std::string::npos) << err;
+  EXPECT_EQ(cli("batch " + manifest({rows[0]}) + " --out " + dir_ + "/out --merge", &err), 3);
+  EXPECT_NE(err.find("not in the manifest"), std::string::npos) << err;
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/whole --merge", &err), 3);
+  EXPECT_NE(err.find("no shard summaries"), std::string::npos) << err;
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/out --merge --shard 0/3", &err), 2);
+  EXPECT_NE(err.find("takes no --shard"), std::string::npos) << err;
+}
+
 TEST_F(Batch, ManifestErrorsNameTheLine) {
   std::string err;
   std::ofstream(dir_ + "/a.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,speed\n";
