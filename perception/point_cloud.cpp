@@ -528,20 +528,36 @@ std::string showCount(long double v) {
   return b;
 }
 
+/// A PLY header as checkPlyStructure read it.
+struct PlyLayout {
+  std::string format;
+  std::uint64_t data_offset = 0;
+  struct Property {
+    std::string name, type;
+    int size = 0;  ///< bytes of a scalar (of the count, for a list)
+    bool list = false;
+  };
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    unsigned long long min_bytes = 0;  // per element, binary
+    std::vector<Property> properties;
+  };
+  std::vector<Element> elements;
+};
+
 /// Checks a PLY header against the data behind it before PCL reads the file: PCL allocates
 /// whatever the header declares, and hangs or crashes on absurd or truncated files.
-void checkPlyStructure(const std::string& path) {
+PlyLayout checkPlyStructure(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) bad(path, std::strerror(errno));
   std::string line;
   if (!std::getline(in, line) || (line != "ply" && line != "ply\r"))
     bad(path, "not a PLY file (no 'ply' magic line)");
-  std::string format;
-  struct Element {
-    unsigned long long count = 0;
-    unsigned long long min_bytes = 0;  // per element, binary
-  };
-  std::vector<Element> elements;
+  PlyLayout layout;
+  std::string& format = layout.format;
+  using Element = PlyLayout::Element;
+  std::vector<Element>& elements = layout.elements;
   auto scalarSize = [](const std::string& t) -> int {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
@@ -563,6 +579,7 @@ void checkPlyStructure(const std::string& path) {
       std::string name, count;
       ls >> name >> count;
       Element e;
+      e.name = name;
       try {
         std::size_t used = 0;
         if (count.empty() || !std::isdigit(static_cast<unsigned char>(count[0]))) throw 0;
@@ -576,10 +593,17 @@ void checkPlyStructure(const std::string& path) {
       if (elements.empty()) bad(path, "malformed PLY header: property before any element");
       std::string type;
       ls >> type;
-      if (type == "list") ls >> type;  // the count type: at least that many bytes
+      PlyLayout::Property prop;
+      prop.list = type == "list";
+      if (prop.list) ls >> type;  // the count type: at least that many bytes
       const int sz = scalarSize(type);
       if (sz == 0) bad(path, "malformed PLY header: unknown property type '" + shown(type) + "'");
       elements.back().min_bytes += static_cast<unsigned long long>(sz);
+      std::string item;
+      if (prop.list) ls >> item;  // the item type
+      ls >> prop.name;
+      prop.type = type, prop.size = sz;
+      elements.back().properties.push_back(prop);
     } else if (key == "end_header") {
       end = true;
       break;
@@ -611,6 +635,54 @@ void checkPlyStructure(const std::string& path) {
     bad(path, "truncated: the header declares at least " + showCount(need) + " bytes of data, " +
                   std::to_string(remaining) + " present");
   }
+  layout.data_offset = offset;
+  return layout;
+}
+
+/// The common PLY, read directly: binary little-endian, the vertex element and every element
+/// before it of fixed-size records (no lists), x, y, z float32. The records are read a few
+/// hundred KiB at a time, as a binary PCD is. nullptr for any other file (PCL's parser reads
+/// those).
+PclCloud::Ptr readSimplePly(const std::string& path, const PlyLayout& l) {
+  if (l.format != "binary_little_endian") return nullptr;
+  std::uint64_t offset = l.data_offset;
+  for (const PlyLayout::Element& e : l.elements) {
+    std::size_t rec = 0;
+    std::array<long, 3> at{-1, -1, -1};
+    for (const PlyLayout::Property& p : e.properties) {
+      if (p.list) return nullptr;
+      const int k = p.name == "x" ? 0 : p.name == "y" ? 1 : p.name == "z" ? 2 : -1;
+      if (k >= 0) {
+        if (at[static_cast<std::size_t>(k)] >= 0 || (p.type != "float" && p.type != "float32"))
+          return nullptr;
+        at[static_cast<std::size_t>(k)] = static_cast<long>(rec);
+      }
+      rec += static_cast<std::size_t>(p.size);
+    }
+    if (e.name != "vertex") {
+      offset += static_cast<std::uint64_t>(e.count) * rec;  // checked against the file size
+      continue;
+    }
+    if (e.count == 0 || at[0] < 0 || at[1] < 0 || at[2] < 0 || rec == 0) return nullptr;
+    const auto n = static_cast<std::size_t>(e.count);
+    PclCloud::Ptr c = newCloud(n);
+    Fd fd(path);
+    if (fd.fd < 0) bad(path, std::strerror(errno));
+    const std::size_t per = std::max<std::size_t>(1, (std::size_t{256} << 10) / rec);
+    std::vector<char> buf(per * rec);
+    for (std::size_t i = 0; i < n;) {
+      const std::size_t k = std::min(per, n - i);
+      if (!preadAll(fd.fd, buf.data(), k * rec, offset + static_cast<std::uint64_t>(i) * rec))
+        bad(path, "truncated: fewer vertices than the header declares");
+      for (std::size_t j = 0; j < k; ++j, ++i) {
+        const char* r = buf.data() + j * rec;
+        pcl::PointXYZ& p = (*c)[i];
+        p.x = floatAt(r + at[0]), p.y = floatAt(r + at[1]), p.z = floatAt(r + at[2]);
+      }
+    }
+    return c;
+  }
+  return nullptr;  // no vertex element: PCL's parser says what is wrong
 }
 
 /// The PLY scalar types a vertex x, y or z may be declared with; only float32 is read.
@@ -629,7 +701,15 @@ void refuseOtherXyzType(pcl::io::ply::ply_parser::scalar_property_definition_cal
 /// A PLY file's vertices (x, y, z float32) with the PLY parser of PCL's libpcl_io_ply (ASCII
 /// and binary of either byte order); the rest of the file is parsed and ignored.
 LoadedInput loadPly(const std::string& path) {
-  checkPlyStructure(path);
+  const PlyLayout layout = checkPlyStructure(path);
+  if (PclCloud::Ptr simple = readSimplePly(path, layout)) {
+    LoadedInput in;
+    in.path = path;
+    in.format = "ply";
+    in.points = simple->size();
+    in.cloud = wrap(simple);
+    return in;
+  }
   namespace ply = pcl::io::ply;
   ply::ply_parser parser;
   std::string error;

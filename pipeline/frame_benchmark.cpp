@@ -297,9 +297,18 @@ int main(int argc, char** argv) {
           {"--com", "0,0,1", "--vel", "1.5,0,0", "--sensor-origin", "-1,0,1.5"});
     }
 
+  // The machine's cost of a process at all: /bin/true started and reaped the same way.
+  std::vector<double> trivial;
+  for (int i = 0; i < std::max(3, reps); ++i) {
+    char t[] = "/bin/true";
+    char* targv[] = {t, nullptr};
+    trivial.push_back(spawnAndWait(targv).wall_ms);
+  }
   std::printf(
       "one core (%d); each run a fresh `footholds run --no-images` process; medians of %d\n", core,
       reps);
+  std::printf("a trivial process (/bin/true) takes %.2f ms here: part of every `whole`\n",
+              median(trivial));
   std::printf("%-12s %9s %7s | %6s %5s | %7s %5s | %7s %5s | %6s %6s %6s\n", "cloud", "points",
               "floor", "load", "x", "f+o+s", "x", "whole", "x", "faults", "RSS MB", "Mpt/s");
   bool failed = false;

@@ -111,6 +111,58 @@ TEST_F(Loader, AsciiPly) {
   EXPECT_FLOAT_EQ(in.cloud->at(1).z, 0.5f);
 }
 
+TEST_F(Loader, BinaryPlyReadDirectlyEqualsPclsParser) {
+  // The same vertices, properties in an odd order among others, an element before them and
+  // faces after: binary little-endian (read directly), ascii and a vertex element with a list
+  // (both read by PCL's parser).
+  const int n = 300;
+  std::vector<std::array<float, 3>> xyz;
+  for (int i = 0; i < n; ++i)
+    xyz.push_back({0.01f * i - 1.3f, std::sin(0.1f * i), 1e-3f * i * i - 7.0f});
+  auto header = [&](const std::string& format, bool list) {
+    return "ply\nformat " + format + " 1.0\ncomment made by the loader test\nelement camera 1\n" +
+           "property float fx\nproperty uchar id\nelement vertex " + std::to_string(n) +
+           "\nproperty uchar red\nproperty float z\nproperty double t\nproperty float x\n" +
+           (list ? "property list uchar int idx\n" : "") +
+           "property float y\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  };
+  auto binary = [&](bool list) {
+    std::string b = header("binary_little_endian", list);
+    auto put = [&b](const auto& v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); };
+    put(525.0f), put(static_cast<unsigned char>(3));
+    for (int i = 0; i < n; ++i) {
+      put(static_cast<unsigned char>(i % 256)), put(xyz[i][2]), put(0.5 * i), put(xyz[i][0]);
+      if (list) put(static_cast<unsigned char>(1)), put(i);
+      put(xyz[i][1]);
+    }
+    put(static_cast<unsigned char>(3)), put(0), put(1), put(2);
+    return b;
+  };
+  std::ostringstream a;
+  a << header("ascii", false) << "525 3\n";
+  a.precision(9);
+  for (int i = 0; i < n; ++i)
+    a << i % 256 << ' ' << xyz[i][2] << ' ' << 0.5 * i << ' ' << xyz[i][0] << ' ' << xyz[i][1]
+      << '\n';
+  a << "3 0 1 2\n";
+  const LoadedInput direct = loadInput(write("direct.ply", binary(false)));
+  const LoadedInput listed = loadInput(write("listed.ply", binary(true)));
+  const LoadedInput text = loadInput(write("text.ply", a.str()));
+  for (const LoadedInput* in : {&direct, &listed, &text}) {
+    ASSERT_EQ(in->cloud->size(), static_cast<std::size_t>(n));
+    EXPECT_EQ(in->format, "ply");
+    for (int i = 0; i < n; ++i) {
+      const Point3f p = in->cloud->at(static_cast<std::size_t>(i));
+      ASSERT_EQ(p.x, xyz[i][0]) << i;
+      ASSERT_EQ(p.y, xyz[i][1]) << i;
+      ASSERT_EQ(p.z, xyz[i][2]) << i;
+    }
+  }
+  // Truncated inside the vertices: an input error either way.
+  const std::string b = binary(false);
+  expectInputError(write("cut.ply", b.substr(0, b.size() - 2000)), "truncated");
+}
+
 TEST_F(Loader, TruncatedBinaryPcd) {
   std::vector<Point3f> pts(5000, Point3f{1.f, 2.f, 3.f});
   const std::string p = dir_ + "/t.pcd";
