@@ -392,6 +392,26 @@ float floatAt(const char* p) {
   return v;
 }
 
+/// Fills `c` from fixed-size records of `rec` bytes at `offset` of the file, x, y, z float32
+/// (little-endian) at byte offsets `at` in each: whole records, a few hundred KiB at a time,
+/// into one small buffer (no copy of the file). `truncated`: the error if the file ends first.
+void readRecords(const std::string& path, int fd, std::uint64_t offset, std::size_t rec,
+                 const std::array<std::uint64_t, 3>& at, PclCloud* c, const char* truncated) {
+  const std::size_t n = c->size();
+  const std::size_t per = std::max<std::size_t>(1, (std::size_t{256} << 10) / rec);
+  std::vector<char> buf(per * rec);
+  for (std::size_t i = 0; i < n;) {
+    const std::size_t k = std::min(per, n - i);
+    if (!preadAll(fd, buf.data(), k * rec, offset + static_cast<std::uint64_t>(i) * rec))
+      bad(path, truncated);
+    for (std::size_t j = 0; j < k; ++j, ++i) {
+      const char* r = buf.data() + j * rec;
+      pcl::PointXYZ& p = (*c)[i];
+      p.x = floatAt(r + at[0]), p.y = floatAt(r + at[1]), p.z = floatAt(r + at[2]);
+    }
+  }
+}
+
 /// The point data of a PCD file whose header `h` was read and checked by readPcdHeader.
 PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
   const std::array<std::uint64_t, 3> at = xyzFields(path, h);
@@ -471,20 +491,8 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
   }
   const std::size_t rec = static_cast<std::size_t>(h.point_size);
   if (h.data == "binary") {
-    // Whole records, a few hundred KiB at a time, into one small buffer: no copy of the file.
-    const std::size_t per = std::max<std::size_t>(1, (std::size_t{256} << 10) / rec);
-    std::vector<char> buf(per * rec);
-    for (std::size_t i = 0; i < n;) {
-      const std::size_t k = std::min(per, n - i);
-      if (!preadAll(fd.fd, buf.data(), k * rec,
-                    h.data_offset + static_cast<std::uint64_t>(i) * rec))
-        bad(path, "truncated: the point data ends early");
-      for (std::size_t j = 0; j < k; ++j, ++i) {
-        const char* r = buf.data() + j * rec;
-        pcl::PointXYZ& p = (*c)[i];
-        p.x = floatAt(r + at[0]), p.y = floatAt(r + at[1]), p.z = floatAt(r + at[2]);
-      }
-    }
+    readRecords(path, fd.fd, h.data_offset, rec, {at[0], at[1], at[2]}, c.get(),
+                "truncated: the point data ends early");
     return c;
   }
   // binary_compressed: two uint32 (compressed and raw size), then LZF data (liblzf).
@@ -668,18 +676,10 @@ PclCloud::Ptr readSimplePly(const std::string& path, const PlyLayout& l) {
     PclCloud::Ptr c = newCloud(n);
     Fd fd(path);
     if (fd.fd < 0) bad(path, std::strerror(errno));
-    const std::size_t per = std::max<std::size_t>(1, (std::size_t{256} << 10) / rec);
-    std::vector<char> buf(per * rec);
-    for (std::size_t i = 0; i < n;) {
-      const std::size_t k = std::min(per, n - i);
-      if (!preadAll(fd.fd, buf.data(), k * rec, offset + static_cast<std::uint64_t>(i) * rec))
-        bad(path, "truncated: fewer vertices than the header declares");
-      for (std::size_t j = 0; j < k; ++j, ++i) {
-        const char* r = buf.data() + j * rec;
-        pcl::PointXYZ& p = (*c)[i];
-        p.x = floatAt(r + at[0]), p.y = floatAt(r + at[1]), p.z = floatAt(r + at[2]);
-      }
-    }
+    readRecords(path, fd.fd, offset, rec,
+                {static_cast<std::uint64_t>(at[0]), static_cast<std::uint64_t>(at[1]),
+                 static_cast<std::uint64_t>(at[2])},
+                c.get(), "truncated: fewer vertices than the header declares");
     return c;
   }
   return nullptr;  // no vertex element: PCL's parser says what is wrong
@@ -698,18 +698,20 @@ void refuseOtherXyzType(pcl::io::ply::ply_parser::scalar_property_definition_cal
   };
 }
 
+LoadedInput plyInput(const std::string& path, PclCloud::Ptr cloud) {
+  LoadedInput in;
+  in.path = path;
+  in.format = "ply";
+  in.points = cloud->size();
+  in.cloud = wrap(std::move(cloud));
+  return in;
+}
+
 /// A PLY file's vertices (x, y, z float32) with the PLY parser of PCL's libpcl_io_ply (ASCII
 /// and binary of either byte order); the rest of the file is parsed and ignored.
 LoadedInput loadPly(const std::string& path) {
   const PlyLayout layout = checkPlyStructure(path);
-  if (PclCloud::Ptr simple = readSimplePly(path, layout)) {
-    LoadedInput in;
-    in.path = path;
-    in.format = "ply";
-    in.points = simple->size();
-    in.cloud = wrap(simple);
-    return in;
-  }
+  if (PclCloud::Ptr simple = readSimplePly(path, layout)) return plyInput(path, simple);
   namespace ply = pcl::io::ply;
   ply::ply_parser parser;
   std::string error;
@@ -760,12 +762,7 @@ LoadedInput loadPly(const std::string& path) {
   cloud->width = static_cast<std::uint32_t>(cloud->size());
   cloud->height = 1;
   cloud->is_dense = false;
-  LoadedInput in;
-  in.path = path;
-  in.format = "ply";
-  in.points = cloud->size();
-  in.cloud = wrap(cloud);
-  return in;
+  return plyInput(path, cloud);
 }
 
 LoadedInput loadOctomap(const std::string& path, const std::string& ext) {

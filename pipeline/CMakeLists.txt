@@ -3,24 +3,25 @@ find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PNG REQUIRED)  # the images' encoder (libpng: no imgcodecs at run time)
 
+# footholds_pipeline_part(TARGET SOURCES...): a static library inside the pipeline component.
+function(footholds_pipeline_part target)
+  add_library(${target} STATIC ${ARGN})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+  footholds_export(pipeline ${target})
+endfunction()
+
 # PNG encoding (libpng), for the images and the atlas's raster layers.
-add_library(footholds_png STATIC png.cpp)
-set_target_properties(footholds_png PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF)
-target_compile_features(footholds_png PUBLIC cxx_std_17)
-target_compile_options(footholds_png PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+footholds_pipeline_part(footholds_png png.cpp)
 target_link_libraries(footholds_png PUBLIC footholds::perception footholds::capture PNG::PNG)
-footholds_export(pipeline footholds_png)
 
 # The image renderers (OpenCV): linked into programs that link the pipeline library, loaded
 # on demand by the CLI's cloud module from footholds-report.so (report_backend.h).
-add_library(footholds_report STATIC report.cpp)
-set_target_properties(footholds_report PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_EXTENSIONS OFF)
-target_compile_features(footholds_report PUBLIC cxx_std_17)
-target_compile_options(footholds_report PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+footholds_pipeline_part(footholds_report report.cpp)
 target_link_libraries(footholds_report PUBLIC footholds::perception footholds::capture
                       PRIVATE footholds_png ${OpenCV_LIBS})
 target_include_directories(footholds_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-footholds_export(pipeline footholds_report)
 
 footholds_library(pipeline
   SOURCES atlas.cpp batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp perception_json.cpp
@@ -44,27 +45,24 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
 endif()
 
 if(FOOTHOLDS_BUILD_BENCHMARKS)
-  add_executable(atlas_benchmark atlas_benchmark.cpp)
-  target_link_libraries(atlas_benchmark PRIVATE footholds::pipeline footholds_scenes)
-  target_compile_definitions(atlas_benchmark PRIVATE
-    FOOTHOLDS_REAL_DATA="${PROJECT_SOURCE_DIR}/datasets/real"
-    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>")
-  add_dependencies(atlas_benchmark footholds)
-  if(BUILD_TESTING)
-    add_test(NAME benchmark.atlas_smoke COMMAND atlas_benchmark --quick)
-  endif()
-  # A frame to footholds on one core, each run a fresh CLI process, against the plain-read floor.
-  find_package(liblzf REQUIRED)  # the benchmark writes the frame as binary_compressed too
-  add_executable(frame_benchmark frame_benchmark.cpp)
-  target_link_libraries(frame_benchmark PRIVATE footholds::pipeline footholds_scenes
-                        nlohmann_json::nlohmann_json liblzf::liblzf)
-  target_compile_definitions(frame_benchmark PRIVATE
-    FOOTHOLDS_REAL_DATA="${PROJECT_SOURCE_DIR}/datasets/real"
-    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>")
-  add_dependencies(frame_benchmark footholds)
-  if(BUILD_TESTING)
-    add_test(NAME benchmark.frame_smoke COMMAND frame_benchmark --quick)
-  endif()
+  # Benchmarks that also run the CLI (each a fresh process) beside the library.
+  function(footholds_cli_benchmark name)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE footholds::pipeline footholds_scenes ${ARGN})
+    target_compile_definitions(${name} PRIVATE
+      FOOTHOLDS_REAL_DATA="${PROJECT_SOURCE_DIR}/datasets/real"
+      FOOTHOLDS_CLI="$<TARGET_FILE:footholds>")
+    add_dependencies(${name} footholds)
+    if(BUILD_TESTING)
+      string(REPLACE "_benchmark" "" short ${name})
+      add_test(NAME benchmark.${short}_smoke COMMAND ${name} --quick)
+    endif()
+  endfunction()
+  footholds_cli_benchmark(atlas_benchmark)
+  # A frame to footholds on one core, each run a fresh CLI process, against the plain-read floor
+  # (it writes the frame as binary_compressed too: liblzf).
+  find_package(liblzf REQUIRED)
+  footholds_cli_benchmark(frame_benchmark nlohmann_json::nlohmann_json liblzf::liblzf)
   add_executable(batch_benchmark batch_benchmark.cpp)
   target_link_libraries(batch_benchmark PRIVATE footholds::pipeline footholds_scenes)
   if(BUILD_TESTING)
