@@ -23,6 +23,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -282,6 +283,9 @@ PcdHeader readPcdHeader(const std::string& path) {
       (!counts.empty() && counts.size() != fields.size()))
     bad(path, "malformed PCD header: FIELDS, SIZE, TYPE and COUNT do not match");
   if (width < 0) bad(path, "malformed PCD header: no WIDTH");
+  // PCL keeps WIDTH and HEIGHT as 32-bit counts: beyond that the product could overflow.
+  if (width > 0xffffffffLL || height > 0xffffffffLL)
+    bad(path, "malformed PCD header: WIDTH or HEIGHT beyond 4294967295");
   if (points < 0) points = width * height;
   if (points != width * height)
     bad(path, "malformed PCD header: POINTS " + std::to_string(points) + " is not WIDTH x HEIGHT");
@@ -324,6 +328,14 @@ PcdHeader readPcdHeader(const std::string& path) {
     }
   }
   const auto offset = static_cast<std::uint64_t>(in.tellg());
+  // Every point takes a byte at least (a line of ASCII, a record of binary): a count beyond
+  // the file is truncated, before anything is sized by it (or by a product that overflows).
+  if (data != "binary_compressed" && static_cast<std::uint64_t>(points) > file_size - offset)
+    bad(path, "truncated: the header declares " + std::to_string(points) + " points but only " +
+                  std::to_string(file_size - offset) + " bytes of data follow");
+  if (point_size > 0 && static_cast<std::uint64_t>(points) > UINT64_MAX / point_size)
+    bad(path, "malformed PCD header: " + std::to_string(points) + " points of " +
+                  std::to_string(point_size) + " bytes overflow");
   const std::uint64_t expected = static_cast<std::uint64_t>(points) * point_size;
   if (data == "binary" && file_size - offset < expected)
     bad(path, "truncated: the header declares " + std::to_string(points) + " points (" +
@@ -417,11 +429,14 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
   const std::array<std::uint64_t, 3> at = xyzFields(path, h);
   const std::size_t n = static_cast<std::size_t>(h.points);
   if (n == 0) bad(path, "the cloud is empty (0 points)");
-  PclCloud::Ptr c =
-      newCloud(n, static_cast<std::uint32_t>(h.width), static_cast<std::uint32_t>(h.height));
+  // The cloud is made once the data is known to hold it (compressed: once it decompressed).
+  auto make = [&] {
+    return newCloud(n, static_cast<std::uint32_t>(h.width), static_cast<std::uint32_t>(h.height));
+  };
   Fd fd(path);
   if (fd.fd < 0) bad(path, std::strerror(errno));
   if (h.data == "ascii") {
+    PclCloud::Ptr c = make();
     // Lines in place in a buffer read a MiB at a time (grown for a longer line); each line's
     // values are split and the x, y, z ones converted by from_chars.
     std::vector<char> buf(std::size_t{1} << 20);
@@ -491,6 +506,7 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
   }
   const std::size_t rec = static_cast<std::size_t>(h.point_size);
   if (h.data == "binary") {
+    PclCloud::Ptr c = make();
     readRecords(path, fd.fd, h.data_offset, rec, {at[0], at[1], at[2]}, c.get(),
                 "truncated: the point data ends early");
     return c;
@@ -505,6 +521,7 @@ PclCloud::Ptr readPcdData(const std::string& path, const PcdHeader& h) {
   if (got != data.size())
     bad(path, "corrupt: the compressed data does not decompress to the declared " +
                   std::to_string(n) + " points");
+  PclCloud::Ptr c = make();
   for (std::size_t i = 0; i < n; ++i) {
     pcl::PointXYZ& p = (*c)[i];
     p.x = floatAt(data.data() + at[0] + 4 * i);
@@ -765,7 +782,89 @@ LoadedInput loadPly(const std::string& path) {
   return plyInput(path, cloud);
 }
 
+/// The resolutions a map file may have [m]: OctoMap's keys span 2^16 voxels, so 1e-4 m maps
+/// 6.5 m and 100 m maps 6,500 km; beyond them lie garbage headers, whose keys overflow.
+constexpr double kMinMapResolution = 1e-4, kMaxMapResolution = 100.0;
+
+/// Checks an OctoMap file before OctoMap reads it: its header (id, size, res within range),
+/// and its tree, walked without recursion: every node within the file, no node deeper than the
+/// 16 levels of OctoMap's keys (OctoMap's reader recurses without a bound, and a deep file
+/// overflows its stack). .bt: 2 bytes a node, 2 bits a child (11: an inner child, read next);
+/// .ot: a 4-byte value and a byte of child bits a node, every child read next.
+void checkOctomapStructure(const std::string& path, const std::string& ext) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) bad(path, std::strerror(errno));
+  std::string line;
+  const std::string magic = ext == "bt" ? "# Octomap OcTree binary file" : "# Octomap OcTree file";
+  if (!std::getline(in, line) || line.rfind(magic, 0) != 0)
+    bad(path, std::string("not a valid OctoMap ") + (ext == "bt" ? "binary (.bt)" : "(.ot)") +
+                  " file (no '" + magic + "' line)");
+  std::string id;
+  double res = std::numeric_limits<double>::quiet_NaN();
+  bool data = false;
+  for (int n = 0; n < 100 && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "data") {
+      data = true;
+      break;
+    }
+    if (key == "id") ls >> id;
+    if (key == "res" && !(ls >> res)) res = std::numeric_limits<double>::quiet_NaN();
+  }
+  if (!data) bad(path, "malformed OctoMap header: no 'data' line");
+  if (ext == "ot" && id != "OcTree")
+    bad(path, "the .ot file holds a map type other than OcTree ('" + shown(id) + "')");
+  if (!(res >= kMinMapResolution && res <= kMaxMapResolution)) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", res);
+    bad(path, std::string("malformed OctoMap header: res must be in [1e-4, 100] m (got ") + got +
+                  ")");
+  }
+  const auto start = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0, std::ios::end);
+  const std::uint64_t end = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(static_cast<std::streamoff>(start));
+  std::vector<char> bytes(static_cast<std::size_t>(end - start));
+  if (!bytes.empty() && !in.read(bytes.data(), static_cast<std::streamsize>(bytes.size())))
+    bad(path, "cannot read its tree data");
+  constexpr int kLeafDepth = 16;  // OctoMap's tree depth: nodes at depth 16 have no children
+  std::size_t pos = 0;
+  auto truncated = [&] { bad(path, "truncated: the tree data ends inside a node"); };
+  auto deep = [&] { bad(path, "corrupt: the tree is deeper than OctoMap's 16 levels"); };
+  // Depths of the nodes still to read, in the reader's order (a stack: each node's children
+  // come before its later siblings).
+  std::vector<int> todo{0};
+  while (!todo.empty()) {
+    const int depth = todo.back();
+    todo.pop_back();
+    if (ext == "bt") {
+      if (pos + 2 > bytes.size()) truncated();
+      const auto lo = static_cast<unsigned char>(bytes[pos]),
+                 hi = static_cast<unsigned char>(bytes[pos + 1]);
+      pos += 2;
+      int inner = 0;
+      for (int i = 0; i < 8; ++i)
+        inner += ((i < 4 ? lo >> (2 * i) : hi >> (2 * (i - 4))) & 3u) == 3u ? 1 : 0;
+      if (inner && depth + 1 >= kLeafDepth) deep();
+      for (int c = 0; c < inner; ++c) todo.push_back(depth + 1);
+    } else {
+      if (pos + 5 > bytes.size()) truncated();
+      const auto children = static_cast<unsigned char>(bytes[pos + 4]);
+      pos += 5;
+      if (children && depth >= kLeafDepth) deep();
+      for (int i = 0; i < 8; ++i)
+        if (children & (1u << i)) todo.push_back(depth + 1);
+    }
+    if (todo.size() > 8 * (kLeafDepth + 1)) deep();  // cannot happen in a tree of 16 levels
+  }
+}
+
 LoadedInput loadOctomap(const std::string& path, const std::string& ext) {
+  checkOctomapStructure(path, ext);
   std::unique_ptr<octomap::OcTree> tree;
   if (ext == "bt") {
     std::ifstream f(path, std::ios::binary);

@@ -723,13 +723,24 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
       visit(c.x(), c.y(), c.z());
       return;
     }
-    // A pruned leaf: visit its voxels of the map resolution.
-    const int n = static_cast<int>(std::lround(size / res));
+    // A pruned leaf: visit its voxels of the map resolution, those inside the strip's box
+    // only (a leaf of a coarse level spans up to 2^15 voxels a side).
+    const long n = std::lround(size / res);
     const double o = -0.5 * size + 0.5 * res;
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        for (int m = 0; m < n; ++m)
-          visit(c.x() + o + i * res, c.y() + o + j * res, c.z() + o + m * res);
+    auto range = [&](double centre, double lo, double hi) {
+      const double first = centre + o;
+      const long a = std::max(0L, static_cast<long>(std::floor((lo - res - first) / res)));
+      const long b = std::min(n - 1, static_cast<long>(std::ceil((hi + res - first) / res)));
+      return std::make_pair(a, b);
+    };
+    const auto [i0, i1] = range(c.x(), min_x, max_x);
+    const auto [j0, j1] = range(c.y(), min_y, max_y);
+    const auto [m0, m1] = range(c.z(), z_lo, z_hi);
+    for (long i = i0; i <= i1; ++i)
+      for (long j = j0; j <= j1; ++j)
+        for (long m = m0; m <= m1; ++m)
+          visit(c.x() + o + static_cast<double>(i) * res, c.y() + o + static_cast<double>(j) * res,
+                c.z() + o + static_cast<double>(m) * res);
   };
   if (leaves) {
     // The same voxels in the same order: every voxel visit() keeps lies inside the box.

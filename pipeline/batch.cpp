@@ -405,17 +405,27 @@ std::vector<ManifestRow> loadManifest(const std::string& path) {
 }
 
 std::pair<int, int> parseShard(const std::string& text) {
-  int k = -1, n = -1;
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 0 || k >= n)
-    throw Error(ErrorKind::kUsage, "--shard expects K/N with 0 <= K < N (got '" + text + "')");
-  return {k, n};
+  // Digits only, each number at most 1,000,000 (sscanf's %d overflows silently).
+  auto number = [](const std::string& t, long* out) {
+    if (t.empty() || t.size() > 7 || t.find_first_not_of("0123456789") != std::string::npos)
+      return false;
+    *out = std::stol(t);
+    return *out <= 1000000;
+  };
+  const std::size_t slash = text.find('/');
+  long k = -1, n = -1;
+  if (slash == std::string::npos || !number(text.substr(0, slash), &k) ||
+      !number(text.substr(slash + 1), &n) || n < 1 || k >= n)
+    throw Error(ErrorKind::kUsage, "--shard expects K/N with 0 <= K < N <= 1000000 (got '" +
+                                       text.substr(0, 40) + "')");
+  return {static_cast<int>(k), static_cast<int>(n)};
 }
 
 bool runIsComplete(const std::string& dir, RunOutcome* outcome) {
   std::error_code ec;
   try {
-    const nlohmann::json m = nlohmann::json::parse(readFile(dir + "/footholds.json"));
+    const nlohmann::json m =
+        nlohmann::json::parse(readFile(dir + "/footholds.json", std::size_t{4} << 30));
     if (m.value("schema", "") != "footholds.map/1") return false;
     // The images too, unless the run was made without them.
     const bool images = !(m.contains("report") && m["report"].value("images", true) == false);

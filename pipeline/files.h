@@ -2,13 +2,18 @@
 // Error naming the file; outputs appear whole or not at all (write to a temporary, then rename).
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 namespace footholds::pipeline {
 
-/// The whole content of a regular file. @throws Error (input) naming the file: missing,
-/// a directory, unreadable.
-std::string readFile(const std::string& path);
+/// The most a text input (configuration, manifest, problem, profile) may hold: 256 MiB.
+inline constexpr std::size_t kTextInputLimit = std::size_t{256} << 20;
+
+/// The whole content of a file (or a pipe). @throws Error (input) naming the file: missing,
+/// a directory, unreadable, or longer than `limit` bytes (a device such as /dev/zero, or an
+/// endless stream, is refused at that point, not read forever).
+std::string readFile(const std::string& path, std::size_t limit = kTextInputLimit);
 
 /// Writes `content` to `path` atomically: a temporary file in the same directory, flushed,
 /// then renamed over `path`. On failure nothing is left behind. @throws Error (input).

@@ -32,18 +32,27 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-/// A tick step (1, 2 or 5 times a power of ten) giving at least `min_px` between ticks.
+/// A tick step (1, 2 or 5 times a power of ten) giving at least `min_px` between ticks, at
+/// any scale.
 double tickStep(double px_per_m, double min_px) {
-  for (double p = 1e-3; p < 1e4; p *= 10.0)
-    for (double m : {1.0, 2.0, 5.0})
-      if (m * p * px_per_m >= min_px) return m * p;
-  return 1e4;
+  const double want = min_px / std::max(px_per_m, 1e-300);
+  const double p = std::pow(10.0, std::floor(std::log10(std::max(want, 1e-300))));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * p >= want) return m * p;
+  return 10.0 * p;
 }
+
+/// At most this many ticks per axis, whatever the extent (the step gives about 20).
+constexpr long kMaxTicks = 200;
 
 struct Frame {
   double k = 1.0, u0 = 0.0, v0 = 0.0;
+  /// The pixel of (a, b); far outside the image it is clamped (OpenCV clips what it draws).
   [[nodiscard]] cv::Point px(double a, double b) const {
-    return {static_cast<int>(std::lround(u0 + k * a)), static_cast<int>(std::lround(v0 - k * b))};
+    auto pixel = [](double v) {
+      return static_cast<int>(std::lround(std::isnan(v) ? -1e6 : std::clamp(v, -1e6, 1e6)));
+    };
+    return {pixel(u0 + k * a), pixel(v0 - k * b)};
   }
 };
 
@@ -63,7 +72,9 @@ void axes(cv::Mat& img, const Frame& f, const cv::Rect& plot, const std::string&
   const std::string tf = "%." + std::to_string(prec) + "f";
   const double a0 = (plot.x - f.u0) / f.k, a1 = (plot.x + plot.width - f.u0) / f.k;
   const double b0 = (f.v0 - plot.y - plot.height) / f.k, b1 = (f.v0 - plot.y) / f.k;
-  for (double a = std::ceil(a0 / step) * step; a <= a1; a += step) {
+  const double first_a = std::ceil(a0 / step);
+  for (long i = 0; i < kMaxTicks && (first_a + static_cast<double>(i)) * step <= a1; ++i) {
+    const double a = (first_a + static_cast<double>(i)) * step;
     const int u = f.px(a, 0).x;
     cv::line(img, {u, plot.y}, {u, plot.y + plot.height}, kLightGrey, 1);
     cv::line(img, {u, plot.y + plot.height}, {u, plot.y + plot.height + 5}, kBlack, 1);
@@ -71,7 +82,9 @@ void axes(cv::Mat& img, const Frame& f, const cv::Rect& plot, const std::string&
     cv::putText(img, t, {u - 4 * static_cast<int>(t.size()), plot.y + plot.height + 20}, kFont,
                 0.45, kBlack, 1, cv::LINE_AA);
   }
-  for (double b = std::ceil(b0 / step) * step; b <= b1; b += step) {
+  const double first_b = std::ceil(b0 / step);
+  for (long i = 0; i < kMaxTicks && (first_b + static_cast<double>(i)) * step <= b1; ++i) {
+    const double b = (first_b + static_cast<double>(i)) * step;
     const int v = f.px(0, b).y;
     cv::line(img, {plot.x, v}, {plot.x + plot.width, v}, kLightGrey, 1);
     cv::line(img, {plot.x - 5, v}, {plot.x, v}, kBlack, 1);
@@ -160,6 +173,30 @@ class HeightSample {
   std::size_t stride_, seen_ = 0;
   std::vector<float> zs_;
 };
+
+/// The extent of values: their minimum and maximum, leaving out values beyond the 0.5th and
+/// 99.5th percentiles by more than the span between these percentiles (far outliers).
+/// {+inf, -inf} for none.
+std::pair<double, double> robustExtent(std::vector<float> v) {
+  if (v.empty())
+    return {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
+  const double lo_all = *mn, hi_all = *mx;
+  const std::size_t lo = v.size() / 200, hi = v.size() - 1 - v.size() / 200;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
+  const double p_lo = v[lo];
+  std::nth_element(v.begin() + static_cast<std::ptrdiff_t>(lo),
+                   v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
+  const double p_hi = v[hi];
+  const double span = std::max(p_hi - p_lo, 1.0);
+  if (lo_all >= p_lo - span && hi_all <= p_hi + span) return {lo_all, hi_all};
+  // The extent of the values within the limits: the points without the far ones.
+  double lo_in = p_lo, hi_in = p_hi;
+  for (const float x : v)
+    if (x >= p_lo - span && x <= p_hi + span)
+      lo_in = std::min<double>(lo_in, x), hi_in = std::max<double>(hi_in, x);
+  return {lo_in, hi_in};
+}
 
 std::size_t viewPointCount(const perception::PerceptionResult& p) {
   return p.input ? p.input->size() : p.map ? p.map->leafCount() : 0;
@@ -324,14 +361,18 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
   const perception::Vec3 tail = plane.toWorld(-fo.crop_behind, 0.0);
   double x0 = std::min({tip.x, tail.x}), x1 = std::max({tip.x, tail.x});
   double y0 = std::min({tip.y, tail.y}), y1 = std::max({tip.y, tail.y});
-  HeightSample zs(viewPointCount(r.perception));
+  HeightSample xs(viewPointCount(r.perception)), ys(viewPointCount(r.perception)),
+      zs(viewPointCount(r.perception));
   std::size_t shown = 0;
   forEachViewPoint(r.perception, [&](const perception::Point3f& p) {
     ++shown;
-    x0 = std::min<double>(x0, p.x), x1 = std::max<double>(x1, p.x);
-    y0 = std::min<double>(y0, p.y), y1 = std::max<double>(y1, p.y);
-    zs.add(p.z);
+    xs.add(p.x), ys.add(p.y), zs.add(p.z);
   });
+  // The points' extent, robust: a few far returns (a reflection, a sensor glitch at 1e10 m)
+  // must not shrink the mapped area to a dot.
+  const auto [px0, px1] = robustExtent(xs.take());
+  const auto [py0, py1] = robustExtent(ys.take());
+  x0 = std::min(x0, px0), x1 = std::max(x1, px1), y0 = std::min(y0, py0), y1 = std::max(y1, py1);
   const cv::Rect plot(80, 50, opt.width - 190, opt.height - 110);
   const Frame f = fit(x0 - 0.1, x1 + 0.1, y0 - 0.1, y1 + 0.1, plot);
   const auto [z_lo, z_hi] = heightRange(zs.take());

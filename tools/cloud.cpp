@@ -340,6 +340,8 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
 int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   if (args.merge && (!args.shard.empty() || args.resume))
     throw Error(ErrorKind::kUsage, "batch --merge runs nothing: it takes no --shard or --resume");
+  std::pair<int, int> shard{0, 1};  // a usage error before the manifest is read
+  if (!args.shard.empty()) shard = pipeline::parseShard(args.shard);
   const std::vector<pipeline::ManifestRow> rows = pipeline::loadManifest(args.manifest);
   if (args.merge) {
     const pipeline::BatchSummary s = pipeline::mergeBatchShards(rows, args.out);
@@ -357,7 +359,7 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   opt.no_images = args.no_images;
   opt.processes = args.processes;
   opt.progress_bar = ::isatty(2) != 0;
-  if (!args.shard.empty()) std::tie(opt.shard, opt.shards) = pipeline::parseShard(args.shard);
+  std::tie(opt.shard, opt.shards) = shard;
   const pipeline::BatchSummary s = pipeline::runBatch(rows, opt, err);
   if (!args.quiet) {
     char t[32];

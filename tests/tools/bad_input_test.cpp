@@ -5,10 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "test_support.h"
@@ -93,6 +95,42 @@ TEST(BadInputs, UnreadableFile) {
   std::string err, out;
   EXPECT_EQ(run("run " + f + " --com 0,0,1 --vel 1,0,0 --out " + dir + "/o2", dir, err, out), 3);
   EXPECT_NE(err.find("Permission denied"), std::string::npos) << err;
+  removeTree(dir);
+}
+
+TEST(BadInputs, EndlessTextInputsAreRefusedNotReadForever) {
+  // /dev/zero as a configuration, a manifest, a capture problem or a profile: one error line,
+  // exit 3, within seconds (once it read 256 MiB), nothing written.
+  const std::string dir = makeTempDir("footholds_endless_");
+  const std::string out = dir + "/out";
+  for (const std::string& cmd :
+       {"run " + kStairs + " --com 1.6,0.85,1.5 --vel 1,0,0 --config /dev/zero --out " + out,
+        "batch /dev/zero --out " + out, "capture /dev/zero --output " + out + "/r.json",
+        "terrain /dev/zero --out " + out + "/t.json"}) {
+    std::string err, stdout_text;
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(run(cmd, dir, err, stdout_text), 3) << cmd << ": " << err;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0)
+        << cmd;
+    EXPECT_EQ(err,
+              "footholds: error: cannot read '/dev/zero': longer than 256 MiB (is it a "
+              "device or an endless stream?)\n")
+        << cmd;
+    EXPECT_TRUE(absentOrEmpty(out)) << cmd;
+  }
+  // A pipe that ends is read as a file is (a shell's process substitution).
+  const std::string fifo = dir + "/config.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] { std::ofstream(fifo) << "report: {images: false}\n"; });
+  std::string err, stdout_text;
+  EXPECT_EQ(run("run " + kStairs + " --com 1.6,0.85,1.5 --vel 1.2,0,0 --config " + fifo +
+                    " -q --out " + out,
+                dir, err, stdout_text),
+            0)
+      << err;
+  writer.join();
+  EXPECT_TRUE(footholds::testing::exists(out + "/footholds.json"));
+  EXPECT_FALSE(footholds::testing::exists(out + "/report.png"));
   removeTree(dir);
 }
 

@@ -285,6 +285,15 @@ TEST_F(Batch, ManifestErrorsNameTheLine) {
       << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\nx.pcd,0,0,1,1,0,0\n";
   EXPECT_EQ(cli("batch " + dir_ + "/c.csv --out " + dir_ + "/o --shard 3/3", &err), 2);
   EXPECT_NE(err.find("--shard"), std::string::npos);
+  // Numbers that overflow an int, signs, spaces, extra text: usage errors, not wrapped shards,
+  // and before the manifest is read.
+  for (const char* bad : {"1/4294967299", "0/99999999999", "4294967296/4294967297", "-1/3", "+1/3",
+                          "1/ 3", "1/3x", "1/0", "/3", "1/"}) {
+    EXPECT_EQ(cli("batch " + dir_ + "/none.csv --out " + dir_ + "/o --shard '" + bad + "'", &err),
+              2)
+        << bad;
+    EXPECT_EQ(err.rfind("footholds: error: --shard expects K/N", 0), 0u) << bad << ": " << err;
+  }
   EXPECT_EQ(cli("batch " + dir_ + "/none.csv --out " + dir_ + "/o", &err), 3);
 }
 

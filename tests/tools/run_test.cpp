@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "perception/point_cloud.h"
 #include "test_support.h"
@@ -205,6 +207,32 @@ TEST_F(Run, RealStairs) {
   EXPECT_LT(m["capture"]["summary"]["feasible"].get<int>(),
             m["capture"]["summary"]["candidates"].get<int>());
   checkOnTheCloud(m, cloud);
+}
+
+TEST_F(Run, FarReturnsKeepTheTopViewReadableAndChangeNothingElse) {
+  // The real stairs plus a few returns 1e10 to 1e21 m away (a glitch, a reflection): the run
+  // takes its usual time (the axes once looped over every tick of 1e21 m), its footholds are
+  // those without them, and the top view still maps the stairs at their usual scale.
+  const std::string stairs = kReal + "/ori_entrance_stairs_06.pcd";
+  const std::string flags = "--com 1.6,0.85,1.5 --vel 1.2,0,0 --sensor-origin -0.029,-0.006,0.988";
+  const json plain = runAndCheck(stairs, flags);
+  std::vector<footholds::perception::Point3f> pts =
+      footholds::perception::loadInput(stairs).cloud->points();
+  for (const footholds::perception::Point3f& p : {footholds::perception::Point3f{1e10f, 0.f, 0.f},
+                                                  {1e21f, 0.f, 0.f},
+                                                  {-1e15f, 3e12f, 2.f},
+                                                  {0.f, -1e20f, -1e19f}})
+    pts.push_back(p);
+  const std::string far = dir_ + "/far.pcd";
+  footholds::perception::savePcd(footholds::perception::PointCloud(pts), far);
+  const auto t0 = std::chrono::steady_clock::now();
+  const json m = runAndCheck(far, flags);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+  EXPECT_EQ(m["capture"]["candidates"], plain["capture"]["candidates"]);
+  EXPECT_EQ(m["terrain"], plain["terrain"]);
+  const double k = m["report"]["top_view"]["px_per_m"],
+               k0 = plain["report"]["top_view"]["px_per_m"];
+  EXPECT_NEAR(k, k0, 0.02 * k0);
 }
 
 TEST_F(Run, RealStairsAtAYawAndAnotherImageSize) {
