@@ -680,7 +680,9 @@ BatchSummary mergeBatchShards(const std::vector<ManifestRow>& rows, const std::s
   const std::string header =
       "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z";
   std::vector<std::map<std::string, RunOutcome>> by_shard(static_cast<std::size_t>(n));
-  for (const auto& [k, path] : shards) {
+  for (const auto& shard : shards) {
+    const long k = shard.first;
+    const std::string& path = shard.second;  // (a lambda below names it: no structured binding)
     std::istringstream in(readFile(path));
     std::string line;
     if (!std::getline(in, line) || (line.empty() ? line : line.substr(0, header.size())) != header)

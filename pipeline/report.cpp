@@ -174,12 +174,17 @@ class HeightSample {
   std::vector<float> zs_;
 };
 
-/// The extent of values: their minimum and maximum, leaving out values beyond the 0.5th and
-/// 99.5th percentiles by more than the span between these percentiles (far outliers).
-/// {+inf, -inf} for none.
-std::pair<double, double> robustExtent(std::vector<float> v) {
-  if (v.empty())
-    return {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+/// Limits outside which a value is a far outlier: beyond the 0.5th or 99.5th percentile by
+/// more than the span between them (at least 1 m). `outside`: whether some value is.
+struct Limits {
+  double lo = -std::numeric_limits<double>::infinity(),
+         hi = std::numeric_limits<double>::infinity();
+  bool outside = false;
+  [[nodiscard]] bool contains(double v) const { return v >= lo && v <= hi; }
+};
+Limits outlierLimits(std::vector<float> v) {
+  Limits l;
+  if (v.empty()) return l;
   const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
   const double lo_all = *mn, hi_all = *mx;
   const std::size_t lo = v.size() / 200, hi = v.size() - 1 - v.size() / 200;
@@ -189,13 +194,9 @@ std::pair<double, double> robustExtent(std::vector<float> v) {
                    v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
   const double p_hi = v[hi];
   const double span = std::max(p_hi - p_lo, 1.0);
-  if (lo_all >= p_lo - span && hi_all <= p_hi + span) return {lo_all, hi_all};
-  // The extent of the values within the limits: the points without the far ones.
-  double lo_in = p_lo, hi_in = p_hi;
-  for (const float x : v)
-    if (x >= p_lo - span && x <= p_hi + span)
-      lo_in = std::min<double>(lo_in, x), hi_in = std::max<double>(hi_in, x);
-  return {lo_in, hi_in};
+  l.lo = p_lo - span, l.hi = p_hi + span;
+  l.outside = lo_all < l.lo || hi_all > l.hi;
+  return l;
 }
 
 std::size_t viewPointCount(const perception::PerceptionResult& p) {
@@ -364,15 +365,24 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
   HeightSample xs(viewPointCount(r.perception)), ys(viewPointCount(r.perception)),
       zs(viewPointCount(r.perception));
   std::size_t shown = 0;
+  double px0 = x0, px1 = x1, py0 = y0, py1 = y1;
   forEachViewPoint(r.perception, [&](const perception::Point3f& p) {
     ++shown;
     xs.add(p.x), ys.add(p.y), zs.add(p.z);
+    px0 = std::min<double>(px0, p.x), px1 = std::max<double>(px1, p.x);
+    py0 = std::min<double>(py0, p.y), py1 = std::max<double>(py1, p.y);
   });
   // The points' extent, robust: a few far returns (a reflection, a sensor glitch at 1e10 m)
-  // must not shrink the mapped area to a dot.
-  const auto [px0, px1] = robustExtent(xs.take());
-  const auto [py0, py1] = robustExtent(ys.take());
-  x0 = std::min(x0, px0), x1 = std::max(x1, px1), y0 = std::min(y0, py0), y1 = std::max(y1, py1);
+  // must not shrink the mapped area to a dot. With far ones, the extent of the others.
+  const Limits lx = outlierLimits(xs.take()), ly = outlierLimits(ys.take());
+  if (lx.outside || ly.outside)
+    forEachViewPoint(r.perception, [&](const perception::Point3f& p) {
+      if (!lx.contains(p.x) || !ly.contains(p.y)) return;
+      x0 = std::min<double>(x0, p.x), x1 = std::max<double>(x1, p.x);
+      y0 = std::min<double>(y0, p.y), y1 = std::max<double>(y1, p.y);
+    });
+  else
+    x0 = px0, x1 = px1, y0 = py0, y1 = py1;
   const cv::Rect plot(80, 50, opt.width - 190, opt.height - 110);
   const Frame f = fit(x0 - 0.1, x1 + 0.1, y0 - 0.1, y1 + 0.1, plot);
   const auto [z_lo, z_hi] = heightRange(zs.take());
