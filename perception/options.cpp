@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 #include "common/error.h"
 
@@ -42,9 +43,9 @@ void FilterOptions::validate() const {
                         std::to_string(outlier_neighbors) + ")");
   positive(outlier_stddev, 100.0, "perception.outlier_stddev");
   inRange(veil_angle, 0.0, 45.0, "perception.veil_angle");
-  FOOTHOLDS_REQUIRE(min_support >= 0 && min_support <= 4,
-                    "perception.min_support must be in [0, 4] (got " +
-                        std::to_string(min_support) + ")");
+  FOOTHOLDS_REQUIRE(
+      min_support >= 0 && min_support <= 4,
+      "perception.min_support must be in [0, 4] (got " + std::to_string(min_support) + ")");
   FOOTHOLDS_REQUIRE(min_points_per_voxel >= 1 && min_points_per_voxel <= 10000,
                     "perception.min_points_per_voxel must be in [1, 10000] (got " +
                         std::to_string(min_points_per_voxel) + ")");
@@ -70,9 +71,9 @@ void SliceOptions::validate() const {
   inRange(max_gap, 0.0, 100.0, "slice.max_gap");
   inRange(edge_min_height, 0.005, 10.0, "slice.edge_min_height");
   inRange(max_half_width, 0.0, 10.0, "slice.max_half_width");
-  FOOTHOLDS_REQUIRE(min_points >= 0 && min_points <= 100000000,
-                    "slice.min_points must be in [0, 1e8] (got " + std::to_string(min_points) +
-                        ")");
+  FOOTHOLDS_REQUIRE(
+      min_points >= 0 && min_points <= 100000000,
+      "slice.min_points must be in [0, 1e8] (got " + std::to_string(min_points) + ")");
 }
 
 void FrameOptions::validate() const {
@@ -104,6 +105,19 @@ void PerceptionOptions::validate() const {
   filter.validate();
   octomap.validate();
   slice.validate();
+  // The corridor must fit the occupancy map (16-bit keys: +-32767 voxels) even with the CoM
+  // at the map's centre; where the CoM stands is checked by the run.
+  const double limit = 32767.0 * octomap.resolution - 2.0 * octomap.resolution;
+  const double m = filter.crop_margin;
+  for (const auto& [v, key] :
+       {std::pair<double, const char*>{filter.crop_radius + m, "perception.crop_radius"},
+        {filter.crop_behind + m, "perception.crop_behind"},
+        {filter.crop_depth + m, "perception.crop_depth"},
+        {std::max(slice.half_width, slice.max_half_width) + m, "slice.max_half_width"}})
+    FOOTHOLDS_REQUIRE(v <= limit, std::string(key) + " (with perception.crop_margin) reaches " +
+                                      show(v) + " m, beyond the " + show(limit) +
+                                      " m an occupancy map holds at octomap.resolution " +
+                                      show(octomap.resolution) + " m");
 }
 
 }  // namespace footholds::perception

@@ -1,6 +1,7 @@
 #include "perception/perception.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <utility>
 #include <vector>
@@ -12,6 +13,36 @@ namespace {
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// OctoMap's keys are 16 bits a coordinate: a map holds [-32768 res, 32767 res] on each axis.
+/// The corridors a run crops, fuses and slices (every strip width it may widen to), and the
+/// sensor origin its rays start from, must lie inside, with a voxel to spare. @throws Error
+/// (usage) naming what lies outside.
+void checkMapRange(const std::vector<PushPlane>& planes, const PerceptionOptions& o,
+                   const std::optional<Vec3>& origin, double res) {
+  const double limit = 32767.0 * res - 2.0 * res;
+  const FilterOptions& f = o.filter;
+  const double m = f.crop_margin;
+  const double w = std::max(o.slice.half_width, o.slice.max_half_width) + m;
+  auto check = [&](double x, double y, double z, const char* what) {
+    if (std::fabs(x) <= limit && std::fabs(y) <= limit && std::fabs(z) <= limit) return;
+    char b[480];
+    std::snprintf(b, sizeof b,
+                  "%s reaches (%.3f, %.3f, %.3f) m, beyond the +-%.2f m an occupancy map holds "
+                  "at %.3g m resolution (octomap.resolution): give the cloud and --com in a frame "
+                  "near the robot (--pose), or shorten perception.crop_radius, crop_behind and "
+                  "crop_depth",
+                  what, x, y, z, limit, res);
+    throw Error(ErrorKind::kUsage, b);
+  };
+  for (const PushPlane& p : planes)
+    for (double s : {-f.crop_behind - m, f.crop_radius + m})
+      for (double l : {-w, w})
+        for (double z : {p.com().z - f.crop_depth - m, p.com().z + m})
+          check(p.com().x + s * p.dx() - l * p.dy(), p.com().y + s * p.dy() + l * p.dx(), z,
+                "the push-plane corridor");
+  if (origin && o.octomap.ray_casting) check(origin->x, origin->y, origin->z, "the sensor origin");
 }
 
 }  // namespace
@@ -62,6 +93,8 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
   r.stamp = in.stamp;
   std::vector<SliceOptions> slices(planes.size(), options.slice);
   auto t0 = std::chrono::steady_clock::now();
+  checkMapRange(planes, options, sensor_origin,
+                in.cloud ? options.octomap.resolution : in.map->resolution());
   if (in.cloud) {
     const FilterOptions& f = options.filter;
     r.input = in.cloud;

@@ -134,4 +134,19 @@ TEST(BadInputs, EndlessTextInputsAreRefusedNotReadForever) {
   removeTree(dir);
 }
 
+TEST(BadInputs, AMapOfHugePrunedLeavesSlicesInTime) {
+  // 61 bytes: the root's 8 children occupied leaves of 655 m a side. The slice once visited
+  // each leaf's (2^15)^3 voxels; now only those in the strip.
+  const std::string dir = makeTempDir("footholds_leaves_");
+  std::string err, stdout_text;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code =
+      run("run " + kCorpus + "/huge_leaves.bt --com 0.2,0,1 --vel 1,0,0 -q --out " + dir + "/out",
+          dir, err, stdout_text);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
+  EXPECT_EQ(code, 0) << err;
+  EXPECT_TRUE(exists(dir + "/out/footholds.json")) << err;
+  removeTree(dir);
+}
+
 }  // namespace

@@ -1,0 +1,1 @@
+perception: {crop_behind: 700}
