@@ -249,6 +249,12 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
       "the shooting method would take up to " + show(total * opt.shooting.max_iterations) +
           " shots on this grid (more than 5e6): use a coarser resolution, fewer "
           "shooting.max_iterations, or the exact method");
+  const double steps = total * opt.shooting.max_iterations * opt.shooting.horizon / opt.shooting.dt;
+  FOOTHOLDS_REQUIRE(opt.method == Method::kExact || steps <= kMaxShootingSteps,
+                    "the shooting method would take up to " + show(steps) +
+                        " integration steps on this grid (more than 2.5e10): use a coarser "
+                        "shooting.dt or resolution, fewer shooting.max_iterations, or the exact "
+                        "method");
   const bool exact = opt.method == Method::kExact;
   for (const TerrainSegment& seg : terrain.segments()) {
     if (seg.vertical) continue;

@@ -51,8 +51,11 @@ struct Candidate {
 
 inline constexpr double kMaxCoordinate = 1e6;  ///< [m] positions, terrain coordinates
 inline constexpr double kMaxSpeed = 1e4;       ///< [m/s]
-/// The shooting method is refused when grid points x max_iterations exceed this (its work).
+/// The shooting method is refused when grid points x max_iterations exceed this (its work),
 inline constexpr double kMaxShootingShots = 5e6;
+/// ... or when its shots' integration steps could exceed this (shots x horizon / dt: at the
+/// default dt and horizon, what kMaxShootingShots allows; a finer dt needs fewer shots).
+inline constexpr double kMaxShootingSteps = 2.5e10;
 
 /// Throws a usage Error unless the state is finite and within +-kMaxCoordinate, +-kMaxSpeed.
 void validateState(const State& s);

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
-#include "common/error.h"
 #include "capture/exact.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 
@@ -18,10 +19,12 @@ void ShootingOptions::validate(const std::string& prefix) const {
   positive(position_tolerance, "position_tolerance");
   positive(velocity_tolerance, "velocity_tolerance");
   positive(horizon, "horizon");
-  FOOTHOLDS_REQUIRE(horizon / dt <= 1e8, prefix + "horizon / " + prefix +
-                                             "dt is more than 1e8 steps per shot (horizon " +
-                                             std::to_string(horizon) + ", dt " +
-                                             std::to_string(dt) + ")");
+  if (!(horizon / dt <= kMaxStepsPerShot)) {
+    char b[96];
+    std::snprintf(b, sizeof b, " (horizon %g, dt %g)", horizon, dt);
+    throw Error(ErrorKind::kUsage, prefix + "horizon / " + prefix +
+                                       "dt is more than 1e6 integration steps per shot" + b);
+  }
   FOOTHOLDS_REQUIRE(
       max_iterations >= 1 && max_iterations <= 10000,
       prefix + "max_iterations must be in [1, 10000] (got " + std::to_string(max_iterations) + ")");

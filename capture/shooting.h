@@ -11,6 +11,9 @@
 
 namespace footholds::capture {
 
+/// The most integration steps one shot may take (horizon / dt): a finer dt takes hours.
+inline constexpr double kMaxStepsPerShot = 1e6;
+
 /// Shooting parameters (problem file key "shooting"), with the documented defaults.
 struct ShootingOptions {
   double dt = 0.001;                  ///< RK4 step [s]
