@@ -244,8 +244,11 @@ PcdHeader readPcdHeader(const std::string& path) {
     };
     static const std::set<std::string> kKeys = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
                                                 "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    // The line's number, not its text: a path that names another file (a symlink to a
+    // secret) must not have its first bytes shown.
     if (!kKeys.count(key))
-      bad(path, "not a PCD file (unexpected header line starting '" + shown(key) + "')");
+      bad(path,
+          "not a PCD file (line " + std::to_string(header_lines) + " is not a PCD header line)");
     for (char ch : line)
       if (!std::isprint(static_cast<unsigned char>(ch)) && ch != '\t')
         bad(path, "malformed PCD header: the " + key + " line holds binary bytes");
@@ -274,7 +277,8 @@ PcdHeader readPcdHeader(const std::string& path) {
     else if (key == "DATA")
       data = vals.empty() ? "?" : vals[0];
     else
-      bad(path, "not a PCD file (unexpected header line starting '" + shown(key) + "')");
+      bad(path,
+          "not a PCD file (line " + std::to_string(header_lines) + " is not a PCD header line)");
   }
   if (data.empty()) bad(path, "not a PCD file (no DATA line)");
   if (data != "ascii" && data != "binary" && data != "binary_compressed")
@@ -633,7 +637,8 @@ PlyLayout checkPlyStructure(const std::string& path) {
       end = true;
       break;
     } else if (key != "comment" && key != "obj_info" && !key.empty()) {
-      bad(path, "malformed PLY header: unexpected line starting '" + shown(key) + "'");
+      bad(path,
+          "malformed PLY header: line " + std::to_string(n + 2) + " is not a PLY header line");
     }
   }
   if (!end) bad(path, "malformed PLY header: no end_header");
@@ -821,8 +826,8 @@ void checkOctomapStructure(const std::string& path, const std::string& ext) {
   if (!(res >= kMinMapResolution && res <= kMaxMapResolution)) {
     char got[32];
     std::snprintf(got, sizeof got, "%g", res);
-    bad(path, std::string("malformed OctoMap header: res must be in [1e-4, 100] m (got ") + got +
-                  ")");
+    bad(path,
+        std::string("malformed OctoMap header: res must be in [1e-4, 100] m (got ") + got + ")");
   }
   const auto start = static_cast<std::uint64_t>(in.tellg());
   in.seekg(0, std::ios::end);

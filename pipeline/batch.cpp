@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -368,10 +369,35 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     char id[32];
     std::snprintf(id, sizeof id, "run-%04zu", r.index);
     r.id = cell("name").empty() ? id : cell("name");
-    if (r.id.find_first_of("/\\") != std::string::npos || r.id == "." || r.id == "..")
-      fail("the name '" + r.id + "' is not a plain folder name");
-    if (ids.count(r.id)) fail("the name '" + r.id + "' is used twice");
-    ids[r.id] = lineno;
+    // A run's name is its folder, a cell of summary.csv and a link of index.html: a plain
+    // name, not the batch's own files, nothing a spreadsheet runs as a formula.
+    const std::string lower = lowerCase(r.id);
+    auto endsWith = [&](const char* tail) {
+      const std::size_t n = std::strlen(tail);
+      return lower.size() >= n && lower.compare(lower.size() - n, n, tail) == 0;
+    };
+    bool plain =
+        !r.id.empty() && r.id.size() <= 200 && r.id.find_first_of("/\\") == std::string::npos;
+    for (const char ch : r.id)
+      plain = plain && static_cast<unsigned char>(ch) >= 0x20 && ch != 0x7f;
+    if (!plain || r.id[0] == '.')
+      fail("the name '" + r.id.substr(0, 60) +
+           "' is not a plain folder name (at most 200 characters, no '/', '\\', control "
+           "characters or leading '.')");
+    if (std::strchr("=+-@", r.id[0]))
+      fail("the name '" + r.id.substr(0, 60) + "' starts with '" + r.id.substr(0, 1) +
+           "', which a spreadsheet reads as a formula");
+    if (endsWith(".csv") || endsWith(".html"))
+      fail("the name '" + r.id.substr(0, 60) +
+           "' ends in .csv or .html, as the batch's summary and index do");
+    auto claim = [&](const std::string& name) {
+      const auto it = ids.find(name);
+      if (it != ids.end())
+        fail("the name '" + name + "' is used twice (also by line " + std::to_string(it->second) +
+             "; a recording row's runs are named NAME-msg-NNNN)");
+      ids[name] = lineno;
+    };
+    claim(r.id);
     // A bag row without a time: one run per message of its topic (when the bag can be read;
     // otherwise the row stays one run, whose error is recorded when it runs).
     const std::string& c = r.request.cloud;
@@ -386,6 +412,7 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
         one.index = rows.size();
         std::snprintf(id, sizeof id, "-msg-%04zu", m.index);
         one.id = r.id + id;
+        claim(one.id);
         one.request.bag->message = m.index;
         rows.push_back(one);
       }
@@ -773,13 +800,15 @@ void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSum
         << "</td><td class=\"failed\">failed</td><td colspan=3 class=\"failed\">" << html(o.error)
         << "</td></tr>\n";
     } else {
-      h << "<tr><td><a href=\"" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
+      // "./": a name such as "javascript:..." stays a relative path, not a URL scheme.
+      h << "<tr><td><a href=\"./" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
         << "</td><td>" << o.feasible << " / " << o.candidates << "</td>";
       std::error_code png_ec;
       if (fs::exists(out + "/" + o.id + "/report.png", png_ec)) {
-        h << "<td><a href=\"" << id << "/report.png\"><img src=\"" << id
-          << "/report.png\" width=\"480\"></a></td><td><a href=\"" << id
-          << "/topdown.png\"><img src=\"" << id << "/topdown.png\" width=\"360\"></a></td></tr>\n";
+        h << "<td><a href=\"./" << id << "/report.png\"><img src=\"./" << id
+          << "/report.png\" width=\"480\"></a></td><td><a href=\"./" << id
+          << "/topdown.png\"><img src=\"./" << id
+          << "/topdown.png\" width=\"360\"></a></td></tr>\n";
       } else {
         h << "<td colspan=2>no images (report.images: false)</td></tr>\n";
       }

@@ -271,6 +271,50 @@ TEST_F(Batch, MergeCombinesTheShardsAsTheUnshardedBatchWritesThem) {
   EXPECT_NE(err.find("takes no --shard"), std::string::npos) << err;
 }
 
+TEST_F(Batch, NamesAreFoldersNotFormulasLinksOrTheBatchsOwnFiles) {
+  std::string err;
+  const std::string header = "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,topic\n";
+  const std::string good = "," + kStairs + ",1.6,0.85,1.5,1.2,0,0,\n";
+  for (const auto& [name, why] : std::vector<std::pair<std::string, std::string>>{
+           {"summary.csv", "ends in .csv or .html"},
+           {"index-0-of-2.html", "ends in .csv or .html"},
+           {"=2+5", "reads as a formula"},
+           {"+1", "reads as a formula"},
+           {"-x", "reads as a formula"},
+           {"@x", "reads as a formula"},
+           {".hidden", "not a plain folder name"},
+           {"a/b", "not a plain folder name"}}) {
+    std::ofstream(dir_ + "/n.csv") << header << name << good;
+    EXPECT_EQ(cli("batch " + dir_ + "/n.csv --out " + dir_ + "/o -q", &err), 2) << name;
+    EXPECT_NE(err.find(why), std::string::npos) << name << ": " << err;
+    EXPECT_EQ(err.find('\n'), err.size() - 1) << err;
+    EXPECT_FALSE(exists(dir_ + "/o/summary.csv")) << name;
+  }
+  // A recording row's runs (NAME-msg-NNNN) may not take an explicit row's name.
+  const std::string walk = std::string(FOOTHOLDS_SOURCE_DIR) + "/datasets/ros2/walk_zstd.mcap";
+  std::ofstream(dir_ + "/n.csv") << header << "scan," << walk
+                                 << ",0.4,0,1.0,1.2,0,0,/camera/points\n"
+                                 << "scan-msg-0001" << good;
+  EXPECT_EQ(cli("batch " + dir_ + "/n.csv --out " + dir_ + "/o -q", &err), 2);
+  EXPECT_NE(err.find("the name 'scan-msg-0001' is used twice (also by line 2"), std::string::npos)
+      << err;
+  // A name like a URL scheme is accepted, and its links stay relative paths.
+  std::ofstream(dir_ + "/n.csv") << header << "javascript:alert(document.domain)" << good;
+  EXPECT_EQ(cli("batch " + dir_ + "/n.csv --out " + dir_ + "/o -q --no-images", &err), 0) << err;
+  const std::string index = slurp(dir_ + "/o/index.html");
+  EXPECT_NE(index.find("href=\"./javascript:alert(document.domain)/footholds.json\""),
+            std::string::npos);
+  EXPECT_EQ(index.find("href=\"javascript:"), std::string::npos);
+  // A cloud that is a link to another file: its bytes are never shown.
+  ASSERT_EQ(::symlink("/etc/passwd", (dir_ + "/pw.pcd").c_str()), 0);
+  std::ofstream(dir_ + "/n.csv") << header << "pw," << dir_ << "/pw.pcd,0,0,1,1,0,0,\n";
+  EXPECT_EQ(cli("batch " + dir_ + "/n.csv --out " + dir_ + "/p -q", &err), 4) << err;
+  const std::string summary = slurp(dir_ + "/p/summary.csv");
+  EXPECT_NE(summary.find("not a PCD file (line 1 is not a PCD header line)"), std::string::npos)
+      << summary;
+  EXPECT_EQ(summary.find("root"), std::string::npos) << summary;
+}
+
 TEST_F(Batch, ManifestErrorsNameTheLine) {
   std::string err;
   std::ofstream(dir_ + "/a.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,speed\n";
