@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -136,6 +137,33 @@ std::string timePlot(const std::vector<RunOutcome>& runs) {
 }
 
 /// Runs one row into out/id; never throws (the error is the outcome).
+/// A run's record of its inputs, beside its outputs: the manifest row as written, and the size
+/// and modification time of its cloud and its configuration.
+constexpr const char* kInputsFile = ".footholds-inputs";
+
+std::string inputsStamp(const ManifestRow& row) {
+  std::string out = "row " + row.id + " " + row.signature + "\n";
+  for (const std::string& path : {row.request.cloud, row.config}) {
+    if (path.empty()) continue;
+    struct stat st {};
+    out += "file " + path + " ";
+    if (::stat(path.c_str(), &st) == 0)
+      out += std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) + "." +
+             std::to_string(st.st_mtim.tv_nsec);
+    out += "\n";
+  }
+  return out;
+}
+
+/// Whether the run in `dir` was made from this row's inputs as they are now.
+bool inputsUnchanged(const ManifestRow& row, const std::string& dir) {
+  try {
+    return readFile(dir + "/" + kInputsFile, 1 << 20) == inputsStamp(row);
+  } catch (const Error&) {
+    return false;
+  }
+}
+
 RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images) {
   RunOutcome o;
   o.id = row.id;
@@ -151,6 +179,8 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     std::error_code ec;
     fs::remove_all(dir, ec);  // an earlier, incomplete attempt
     writeRunOutputs(dir, req, r);
+    // Last: what the run was made from, which --resume compares (a run without it is redone).
+    writeFileAtomically(dir + "/" + kInputsFile, inputsStamp(row));
     recordOutcome(r, &o);
   } catch (const std::exception& e) {
     o.status = "failed";
@@ -248,6 +278,8 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
   std::map<std::string, std::size_t> ids;
   while (std::getline(in, line)) {
     ++lineno;
+    // A UTF-8 byte order mark (as spreadsheet programs write one) before the header.
+    if (lineno == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     std::vector<std::string> f = splitCsv(line);
@@ -289,6 +321,7 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
     ManifestRow r;
     r.index = rows.size();
     r.line = lineno;
+    r.signature = line;
     const std::string cloud = cell("cloud");
     if (cloud.empty()) fail("the cloud is empty");
     r.request.cloud = fs::path(cloud).is_absolute() ? cloud : (fs::path(base_dir) / cloud).string();
@@ -498,7 +531,8 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
   for (std::size_t i = 0; i < rows.size(); ++i) {
     RunOutcome o;
     o.id = rows[i]->id;
-    if (opt.resume && runIsComplete(opt.out + "/" + rows[i]->id, &o)) {
+    if (opt.resume && runIsComplete(opt.out + "/" + rows[i]->id, &o) &&
+        inputsUnchanged(*rows[i], opt.out + "/" + rows[i]->id)) {
       o.status = "resumed";
       sum.runs[i] = o;
     } else {

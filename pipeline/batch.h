@@ -20,6 +20,7 @@ struct ManifestRow {
   std::string id;         ///< sub-folder name: the `name` column, or run-NNNN
   RunRequest request;     ///< config left at the defaults when `config` is empty
   std::string config;     ///< configuration file of this run (loaded when it runs)
+  std::string signature;  ///< the manifest line as written (--resume compares it)
   /// The frame columns (pose_*, up_*, level), in place of the config's `frame` section.
   std::optional<perception::FrameOptions> frame;
 };

@@ -116,11 +116,14 @@ class Section {
   /// Call last: any key not read is unknown.
   void done() const {
     if (!node_ || !node_.IsMap()) return;
+    std::set<std::string> seen;
     for (const auto& kv : node_) {
       if (!kv.first.IsScalar())
         fail(name_.empty() ? "the configuration" : name_, "has a key that is not a name");
       const std::string k = kv.first.Scalar();
       if (!read_.count(k)) fail(full(k), "is not a known key");
+      // yaml-cpp keeps both of a repeated key and reads the first: say so instead.
+      if (!seen.insert(k).second) fail(full(k), "is given twice");
     }
   }
 

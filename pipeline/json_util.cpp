@@ -1,5 +1,9 @@
 #include "pipeline/json_util.h"
 
+#include <set>
+#include <string>
+#include <vector>
+
 #include "common/error.h"
 
 namespace footholds::pipeline {
@@ -7,8 +11,24 @@ namespace footholds::pipeline {
 using nlohmann::json;
 
 json parseJsonDocument(const std::string& text, const std::string& source) {
+  // A key given twice in one object: nlohmann keeps the last; refuse it instead (one object's
+  // keys per level of nesting).
+  std::vector<std::set<std::string>> keys;
+  std::string twice;
+  const json::parser_callback_t cb = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    if (event == json::parse_event_t::key && !keys.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second && twice.empty())
+      twice = parsed.get<std::string>();
+    return true;
+  };
   try {
-    return json::parse(text);
+    json j = json::parse(text, cb);
+    if (!twice.empty())
+      throw Error(ErrorKind::kInput, source + ": malformed JSON: the key \"" + twice.substr(0, 60) +
+                                         "\" is given twice in one object");
+    return j;
   } catch (const json::exception& e) {  // parse_error, and out_of_range for 1e999
     // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
     std::string what = e.what();

@@ -315,6 +315,39 @@ TEST_F(Batch, NamesAreFoldersNotFormulasLinksOrTheBatchsOwnFiles) {
   EXPECT_EQ(summary.find("root"), std::string::npos) << summary;
 }
 
+TEST_F(Batch, AByteOrderMarkIsReadAndResumeRedoesRunsWhoseInputsChanged) {
+  const std::string copy = dir_ + "/stairs.pcd";
+  ASSERT_EQ(std::system(("cp " + kStairs + " " + copy).c_str()), 0);
+  const std::string m = dir_ + "/bom.csv";
+  auto write = [&](const std::string& vel) {
+    std::ofstream(m) << "\xEF\xBB\xBFname,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z\n"
+                     << "a," << copy << ",1.6,0.85,1.5," << vel << ",0,0\n"
+                     << "b," << kStairs << ",1.8,0.85,1.5,1.2,0,0\n";
+  };
+  write("1.2");
+  std::string err;
+  ASSERT_EQ(cli("batch " + m + " --out " + dir_ + "/o --no-images -q", &err), 0) << err;
+  auto statuses = [&] {
+    const auto csv = readCsv(dir_ + "/o/summary.csv");
+    return csv.size() == 3 ? csv[1][1] + " " + csv[2][1] : std::string("?");
+  };
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/o --no-images -q --resume", &err), 0) << err;
+  EXPECT_EQ(statuses(), "resumed resumed");
+  // The row's cells changed: run a is done again, b is still complete.
+  write("1.5");
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/o --no-images -q --resume", &err), 0) << err;
+  EXPECT_EQ(statuses(), "ok resumed");
+  const json a = json::parse(slurp(dir_ + "/o/a/footholds.json"));
+  EXPECT_DOUBLE_EQ(a["push_plane"]["velocity"][0].get<double>(), 1.5);
+  // Its cloud changed (rewritten, a newer modification time): done again.
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(
+      std::system(("cp " + kStairs + " " + copy + ".new && mv " + copy + ".new " + copy).c_str()),
+      0);
+  EXPECT_EQ(cli("batch " + m + " --out " + dir_ + "/o --no-images -q --resume", &err), 0) << err;
+  EXPECT_EQ(statuses(), "ok resumed");
+}
+
 TEST_F(Batch, ManifestErrorsNameTheLine) {
   std::string err;
   std::ofstream(dir_ + "/a.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,speed\n";
