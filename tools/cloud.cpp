@@ -130,8 +130,8 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
   const std::optional<perception::BagQuery> bag = args.bag();
   const perception::PerceptionResult r = perception::runPerception(
       args.cloud, plane, origin, config.perception, "", bag ? &*bag : nullptr);
+  if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);  // first: it may fail
   pipeline::writeFileAtomically(args.out, pipeline::profileJson(plane, r, args.cloud));
-  if (!args.save_octomap.empty()) r.map->saveBinary(args.save_octomap);
   printWarnings(r.warnings, err);
   if (!args.quiet) {
     const double total =
@@ -153,8 +153,7 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   if (args.topic.empty())
     throw Error(ErrorKind::kUsage, "reading the recording '" + args.cloud + "' needs --topic");
   // Check the flags before the work.
-  const bool recorded = args.recording(args.loadConfig()).has_value();
-  if (!recorded) args.plane();
+  if (!args.recording(args.loadConfig()).has_value()) args.plane();
   const std::vector<perception::BagMessage> msgs =
       perception::listBagMessages(args.cloud, args.topic);
   std::size_t failed = 0;
@@ -167,13 +166,9 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
     one.message = m.index;
     pipeline::RunOutcome o;
     o.id = sub;
-    if (!recorded) {
-      runRunOne(one, verbose, err, &o);
-      sum.runs.push_back(o);
-      continue;
-    }
-    // The robot's state per message: a message the recording cannot place (no transform at
-    // its stamp) is an error for that message, not for the walk.
+    // A message that cannot be read or run (an empty cloud; with the robot's state, no
+    // transform at its stamp) is an error for that message, not for the recording: the others
+    // are run, and the exit code says some failed.
     try {
       runRunOne(one, verbose, err, &o);
     } catch (const Error& e) {
@@ -222,6 +217,8 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
   last.reset();
   last = std::make_unique<pipeline::RunResult>(pipeline::runPipeline(req));
   const pipeline::RunResult& r = *last;
+  // The map first: a run whose --save-octomap fails writes nothing else.
+  if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
   pipeline::writeRunOutputs(args.out, req, r);
   if (outcome) {
     pipeline::recordOutcome(r, outcome);
@@ -229,7 +226,6 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
             .count();
   }
-  if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
   printWarnings(r.warnings, err);
   if (verbose && !args.quiet) {
     const perception::PerceptionResult& p = r.perception;
@@ -300,8 +296,8 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
       throw Error(ErrorKind::kUsage, "--raster-resolution must be in [0.001, 1] m");
   }
   const pipeline::Atlas a = pipeline::buildAtlas(req);
-  pipeline::writeAtlasOutputs(args.out, req, a);
   if (!args.save_octomap.empty()) a.perception.map->saveBinary(args.save_octomap);
+  pipeline::writeAtlasOutputs(args.out, req, a);
   printAtlasWarnings(a, err);
   std::size_t captured = 0;
   for (const pipeline::AtlasPush& p : a.pushes) captured += p.feasible > 0 ? 1 : 0;

@@ -149,4 +149,24 @@ TEST(BadInputs, AMapOfHugePrunedLeavesSlicesInTime) {
   removeTree(dir);
 }
 
+TEST(BadInputs, AMapThatCannotBeSavedLeavesNoOtherOutput) {
+  // --save-octomap into a folder that does not exist: one error line, exit 3, and neither the
+  // map nor footholds.json, report.png or topdown.png (they were once written first).
+  const std::string dir = makeTempDir("footholds_save_");
+  for (const std::string& cmd :
+       {"run " + kStairs + " --com 1.6,0.85,1.5 --vel 1.2,0,0 --out " + dir + "/out",
+        "slice " + kStairs + " --com 1.6,0.85,1.5 --vel 1.2,0,0 --out " + dir + "/out/p.json",
+        "atlas " + kStairs + " --com 1.6,0.85,1.5 --speeds 1:1.5:0.5 --directions 4 --out " + dir +
+            "/out"}) {
+    std::string err, stdout_text;
+    EXPECT_EQ(run(cmd + " --save-octomap " + dir + "/missing/m.bt", dir, err, stdout_text), 3)
+        << cmd << ": " << err;
+    EXPECT_EQ(err, "footholds: error: cannot write '" + dir +
+                       "/missing/m.bt': No such file or directory\n")
+        << cmd;
+    EXPECT_TRUE(absentOrEmpty(dir + "/out")) << cmd;
+  }
+  removeTree(dir);
+}
+
 }  // namespace

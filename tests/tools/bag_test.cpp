@@ -80,6 +80,29 @@ TEST_F(Bag, RunMakesOneRunPerMessage) {
   EXPECT_FALSE(exists(out + "/msg-0003"));
 }
 
+TEST_F(Bag, AMessageThatFailsFailsAloneAndTheOthersRun) {
+  // The second of three messages holds no point: it fails, named, and the third still runs.
+  const std::string empty = dir_ + "/empty.pcd";
+  std::ofstream(empty) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                          "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n";
+  const std::string bag = dir_ + "/gap.bag";
+  ASSERT_EQ(std::system((std::string(FOOTHOLDS_WRITE_BAG) + " " + bag + " /points " + dir_ +
+                         "/flat.pcd " + empty + " " + dir_ + "/stairs_up.pcd")
+                            .c_str()),
+            0);
+  const std::string out = dir_ + "/gap";
+  std::string err;
+  EXPECT_EQ(cli("run " + bag + " --topic /points" + kPush + " --out " + out, &err), 4) << err;
+  EXPECT_NE(err.find("footholds: error: "), std::string::npos) << err;
+  EXPECT_NE(err.find("1 of 3 message(s) failed"), std::string::npos) << err;
+  EXPECT_TRUE(exists(out + "/msg-0000/footholds.json"));
+  EXPECT_FALSE(exists(out + "/msg-0001/footholds.json"));
+  EXPECT_TRUE(exists(out + "/msg-0002/footholds.json"));
+  const std::string summary = slurp(out + "/summary.csv");
+  EXPECT_NE(summary.find("msg-0001,failed,"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("msg-0002,ok,"), std::string::npos) << summary;
+}
+
 TEST_F(Bag, TimePicksTheNearestMessage) {
   const std::string out = dir_ + "/at_time";
   std::string err;
