@@ -82,12 +82,9 @@ TEST_F(Bag, RunMakesOneRunPerMessage) {
 
 TEST_F(Bag, AMessageThatFailsFailsAloneAndTheOthersRun) {
   // The second of three messages holds no point: it fails, named, and the third still runs.
-  const std::string empty = dir_ + "/empty.pcd";
-  std::ofstream(empty) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-                          "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n";
   const std::string bag = dir_ + "/gap.bag";
   ASSERT_EQ(std::system((std::string(FOOTHOLDS_WRITE_BAG) + " " + bag + " /points " + dir_ +
-                         "/flat.pcd " + empty + " " + dir_ + "/stairs_up.pcd")
+                         "/flat.pcd --empty " + dir_ + "/stairs_up.pcd")
                             .c_str()),
             0);
   const std::string out = dir_ + "/gap";

@@ -17,6 +17,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -138,17 +139,31 @@ int main(int argc, char** argv) {
     }
   }
   if (argc < 4) {
-    std::fprintf(stderr, "usage: write_test_bag OUT.bag TOPIC CLOUD.pcd [CLOUD.pcd ...]\n");
+    std::fprintf(stderr,
+                 "usage: write_test_bag OUT.bag TOPIC CLOUD.pcd|--empty [CLOUD.pcd|--empty ...]\n");
     return 2;
   }
   try {
     rosbag::Bag bag(argv[1], rosbag::bagmode::Write);
     const ros::Time start(1700000000, 0);
     for (int i = 3; i < argc; ++i) {
-      pcl::PointCloud<pcl::PointXYZ> cloud;
-      if (pcl::io::loadPCDFile(argv[i], cloud) < 0) return 3;
       sensor_msgs::PointCloud2 msg;
-      pcl::toROSMsg(cloud, msg);
+      if (std::strcmp(argv[i], "--empty") == 0) {
+        // A message with x, y, z and no point (PCL's own conversions index an empty cloud).
+        for (const char* name : {"x", "y", "z"}) {
+          sensor_msgs::PointField f;
+          f.name = name;
+          f.offset = static_cast<std::uint32_t>(4 * msg.fields.size());
+          f.datatype = sensor_msgs::PointField::FLOAT32;
+          f.count = 1;
+          msg.fields.push_back(f);
+        }
+        msg.height = 1, msg.width = 0, msg.point_step = 12, msg.row_step = 0;
+      } else {
+        pcl::PointCloud<pcl::PointXYZ> cloud;
+        if (pcl::io::loadPCDFile(argv[i], cloud) < 0) return 3;
+        pcl::toROSMsg(cloud, msg);
+      }
       msg.header.frame_id = "map";
       const ros::Time t = start + ros::Duration(0.5 * (i - 3));
       msg.header.stamp = t;
