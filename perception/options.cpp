@@ -107,7 +107,7 @@ void PerceptionOptions::validate() const {
   slice.validate();
   // The corridor must fit the occupancy map (16-bit keys: +-32767 voxels) even with the CoM
   // at the map's centre; where the CoM stands is checked by the run.
-  const double limit = 32767.0 * octomap.resolution - 2.0 * octomap.resolution;
+  const double limit = OctomapOptions::mapHalfExtent(octomap.resolution);
   const double m = filter.crop_margin;
   for (const auto& [v, key] :
        {std::pair<double, const char*>{filter.crop_radius + m, "perception.crop_radius"},

@@ -45,6 +45,9 @@ struct OctomapOptions {
   double clamping_max = 0.971;
 
   void validate() const;  ///< @throws Error (usage) naming `octomap.<key>`
+  /// How far from the origin a map of resolution `res` holds voxels on each axis (OctoMap's
+  /// keys are 16 bits: +-32767 voxels), less two voxels to spare [m].
+  static double mapHalfExtent(double res) { return 32767.0 * res - 2.0 * res; }
 };
 
 /// Slicing the map along the push plane (config `slice`).

@@ -21,7 +21,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 /// (usage) naming what lies outside.
 void checkMapRange(const std::vector<PushPlane>& planes, const PerceptionOptions& o,
                    const std::optional<Vec3>& origin, double res) {
-  const double limit = 32767.0 * res - 2.0 * res;
+  const double limit = OctomapOptions::mapHalfExtent(res);
   const FilterOptions& f = o.filter;
   const double m = f.crop_margin;
   const double w = std::max(o.slice.half_width, o.slice.max_half_width) + m;

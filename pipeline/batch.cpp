@@ -570,6 +570,15 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
       progress << buf << std::flush;
     }
   };
+  // The outcome of todo[k], from a worker thread or process (caller holds mu).
+  auto finish = [&](std::size_t k, RunOutcome o) {
+    const std::size_t i = todo[k];
+    o.id = rows[i]->id;
+    sum.runs[i] = std::move(o);
+    ++done;
+    failed += sum.runs[i].status == "failed";
+    report(false);
+  };
   if (opt.processes && workers > 1) {
     // Worker processes: they take rows from one counter in shared memory and report each
     // row on their pipe; the progress and the outcomes are this process's.
@@ -605,14 +614,6 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
       }
       w.pid = pid, w.fd = fds[0];
     }
-    auto finish = [&](std::size_t k, RunOutcome o) {
-      const std::size_t i = todo[k];
-      o.id = rows[i]->id;
-      sum.runs[i] = std::move(o);
-      ++done;
-      failed += sum.runs[i].status == "failed";
-      report(false);
-    };
     std::vector<bool> reported(todo.size(), false);
     for (;;) {
       std::vector<pollfd> pfds;
@@ -676,13 +677,9 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
   for (int w = 0; w < (opt.processes && workers > 1 ? 0 : workers); ++w) {
     pool.emplace_back([&] {
       for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
-        const std::size_t i = todo[k];
-        RunOutcome o = runOne(*rows[i], opt.out, opt.no_images);
-        std::lock_guard<std::mutex> lock(mu);
-        sum.runs[i] = std::move(o);
-        ++done;
-        failed += sum.runs[i].status == "failed";
-        report(false);
+        RunOutcome o = runOne(*rows[todo[k]], opt.out, opt.no_images);
+        const std::lock_guard<std::mutex> lock(mu);
+        finish(k, std::move(o));
       }
     });
   }
