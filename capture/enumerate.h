@@ -29,8 +29,9 @@ struct CaptureOptions {
   Limits limits;             ///< unset limits are not checked
   ShootingOptions shooting;  ///< used by Method::kShooting
   /// Refuse problems whose grid holds more candidate positions than this (a guard against
-  /// a resolution that would run for hours).
-  long max_grid_points = 20'000'000;
+  /// a resolution that would run for hours, or whose candidates would not fit in memory: 2e6
+  /// candidates are about 150 MB, and 460 MB of JSON, written a candidate at a time).
+  long max_grid_points = 2'000'000;
 
   /// Throws a usage Error naming the bad field.
   void validate() const;

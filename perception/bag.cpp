@@ -7,8 +7,11 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <mutex>
 #include <set>
+#include <vector>
 
 #include "common/error.h"
 #include "perception/detail/impl.h"
@@ -61,12 +64,94 @@ void forEachMessage(const std::string& path, const std::string& topic, Fn&& fn) 
 
 bool bagSupport() { return true; }
 
+namespace {
+
+/// Walks a serialized sensor_msgs/PointCloud2 (ROS 1: little-endian, uint32 lengths before
+/// strings and arrays) and refuses it when a length runs past its bytes.
+void checkSerializedCloud(const std::string& path, const std::string& what, const std::uint8_t* b,
+                          std::size_t n) {
+  std::size_t at = 0;
+  auto fail = [&](const char* field) {
+    badInput(path, what + " is not a valid sensor_msgs/PointCloud2: its " + field +
+                       " runs past its " + std::to_string(n) + " bytes");
+  };
+  auto skip = [&](std::size_t k, const char* field) {
+    if (k > n - at) fail(field);
+    at += k;
+  };
+  auto u32 = [&](const char* field) {
+    skip(4, field);
+    return static_cast<std::uint32_t>(b[at - 4]) | static_cast<std::uint32_t>(b[at - 3]) << 8 |
+           static_cast<std::uint32_t>(b[at - 2]) << 16 |
+           static_cast<std::uint32_t>(b[at - 1]) << 24;
+  };
+  skip(12, "header");  // seq, stamp
+  skip(u32("frame_id"), "frame_id");
+  skip(8, "height and width");
+  const std::uint32_t fields = u32("fields");
+  if (fields > (n - at) / 13) fail("fields");  // a field takes 13 bytes at least
+  for (std::uint32_t i = 0; i < fields; ++i) {
+    skip(u32("field name"), "field name");
+    skip(9, "field");
+  }
+  skip(9, "point and row steps");  // is_bigendian, point_step, row_step
+  skip(u32("data"), "data");
+  skip(1, "is_dense");
+}
+
+}  // namespace
+
+PointCloud detail::decodeRos1Cloud(const std::string& path, const std::string& what,
+                                   const std::uint8_t* bytes, std::size_t size,
+                                   Ros1CloudHeader* header) {
+  checkSerializedCloud(path, what, bytes, size);
+  sensor_msgs::PointCloud2 msg;
+  try {
+    ros::serialization::IStream in(const_cast<std::uint8_t*>(bytes),
+                                   static_cast<std::uint32_t>(size));
+    ros::serialization::deserialize(in, msg);
+  } catch (const ros::Exception& e) {
+    badInput(path, what + " cannot be read as a PointCloud2: " + e.what());
+  }
+  if (header) {
+    header->frame_id = msg.header.frame_id;
+    header->sec = msg.header.stamp.sec;
+    header->nsec = msg.header.stamp.nsec;
+    header->points = static_cast<std::size_t>(msg.width) * msg.height;
+  }
+  pcl::PCLPointCloud2 blob;
+  pcl_conversions::toPCL(msg, blob);
+  return detail::cloudFromBlob(path, blob);
+}
+
+namespace {
+
+/// A message's serialized bytes (rosbag's instantiate would deserialize them unchecked).
+std::vector<std::uint8_t> messageBytes(const rosbag::MessageInstance& m) {
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream out(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(out);
+  return bytes;
+}
+
+}  // namespace
+
 std::vector<BagMessage> detail::listRos1Messages(const std::string& path,
                                                  const std::string& topic) {
   std::vector<BagMessage> out;
   forEachMessage(path, topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {
-    const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
-    out.push_back({i, t, msg ? static_cast<std::size_t>(msg->width) * msg->height : 0});
+    // The points, from the fixed-size fields after the header's frame_id: width x height.
+    const std::vector<std::uint8_t> b = messageBytes(m);
+    std::size_t points = 0;
+    if (b.size() >= 16) {
+      std::uint32_t id = 0, hw[2] = {0, 0};
+      std::memcpy(&id, b.data() + 12, 4);
+      if (id <= b.size() - 16 && b.size() - 16 - id >= 8) {
+        std::memcpy(hw, b.data() + 16 + id, 8);
+        points = static_cast<std::size_t>(hw[0]) * hw[1];
+      }
+    }
+    out.push_back({i, t, points});
     return true;
   });
   return out;
@@ -89,17 +174,17 @@ LoadedInput loadBag(const std::string& path, const BagQuery& q) {
   bool found = false;
   forEachMessage(path, q.topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {
     if (i != want) return true;
-    const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
-    if (!msg) badInput(path, "message " + std::to_string(i) + " cannot be read as a PointCloud2");
-    pcl::PCLPointCloud2 blob;
-    pcl_conversions::toPCL(*msg, blob);
-    in.cloud = detail::cloudFromBlob(path, blob);
-    in.points = static_cast<std::size_t>(msg->width) * msg->height;
+    const std::vector<std::uint8_t> bytes = messageBytes(m);
+    detail::Ros1CloudHeader h;
+    in.cloud = detail::decodeRos1Cloud(path, "message " + std::to_string(i), bytes.data(),
+                                       bytes.size(), &h);
+    in.points = h.points;
     in.bag_time = t;
     in.bag_message = i;
-    in.frame_id = msg->header.frame_id;
-    in.stamp = msg->header.stamp.toSec();
-    in.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
+    in.frame_id = h.frame_id;
+    const ros::Time stamp(h.sec, h.nsec);
+    in.stamp = stamp.toSec();
+    in.stamp_ns = static_cast<std::int64_t>(stamp.toNSec());
     found = true;
     return false;
   });

@@ -10,6 +10,7 @@
 #include <future>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <system_error>
 #include <tuple>
 
@@ -169,6 +170,7 @@ void rasterize(Atlas& a) {
 void solvePushes(Atlas& a) {
   a.pushes.clear();
   a.pushes.reserve(a.directions.size() * a.speeds.size());
+  std::size_t total = 0;
   for (std::size_t i = 0; i < a.directions.size(); ++i) {
     const auto t0 = Clock::now();
     for (std::size_t j = 0; j < a.speeds.size(); ++j) {
@@ -176,6 +178,14 @@ void solvePushes(Atlas& a) {
       AtlasPush p;
       p.direction = static_cast<int>(i);
       p.speed = static_cast<int>(j);
+      total += rep.candidates.size();
+      if (total > kMaxAtlasCandidates)
+        throw Error(ErrorKind::kUsage, "the atlas would hold over " +
+                                           std::to_string(kMaxAtlasCandidates) + " candidates (" +
+                                           std::to_string(a.directions.size()) + " directions x " +
+                                           std::to_string(a.speeds.size()) +
+                                           " speeds): use fewer directions or speeds, or a coarser "
+                                           "capture.resolution");
       p.candidates = rep.candidates;
       p.straight_path = rep.straight_path;
       for (const capture::Candidate& c : p.candidates) p.feasible += c.feasible() ? 1 : 0;
@@ -413,7 +423,7 @@ Atlas buildAtlas(const AtlasRequest& req) {
   return buildAtlas(in, msSince(t0), req, req.config.report.images);
 }
 
-std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
+void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) {
   nlohmann::json doc;
   doc["schema"] = "footholds.atlas/1";
   doc["input"] = inputJson(a.perception, req.cloud, req.bag, req.sensor_origin);
@@ -441,29 +451,34 @@ std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
                     {"warnings", d.slice.warnings}});
   }
   doc["directions"] = std::move(dirs);
-  nlohmann::json pushes = nlohmann::json::array();
-  for (const AtlasPush& p : a.pushes) {
+  // The pushes: streamed, one at a time (writeStreamedJson below).
+  auto push = [&](std::size_t k) {
+    const AtlasPush& p = a.pushes[k];
     const AtlasDirection& d = a.directions[static_cast<std::size_t>(p.direction)];
     const perception::PushPlane plane = d.plane;
     const WorldMap world = [plane](double s, double z) {
       const perception::Vec3 w = plane.toWorld(s, z);
       return std::array<double, 3>{w.x, w.y, w.z};
     };
-    CaptureReport rep;
-    rep.candidates = p.candidates;
+    CaptureReport rep;  // the straight path: the candidates are the push's own, below
     rep.straight_path = p.straight_path;
     const double v = a.speeds[static_cast<std::size_t>(p.speed)];
-    nlohmann::json c = captureResultObject(a.problem(static_cast<std::size_t>(p.direction), v),
-                                           CaptureRequest{}, rep, &world);
-    pushes.push_back({{"direction_index", p.direction},
-                      {"direction", {plane.dx(), plane.dy()}},
-                      {"speed", v},
-                      {"state", c["state"]},
-                      {"candidates", std::move(c["candidates"])},
-                      {"straight_path", c["straight_path"]},
-                      {"summary", c["summary"]}});
-  }
-  doc["pushes"] = std::move(pushes);
+    const CaptureProblem problem = a.problem(static_cast<std::size_t>(p.direction), v);
+    const nlohmann::json c = captureResultObject(problem, CaptureRequest{}, rep, &world);
+    const bool shooting = problem.options.method == capture::Method::kShooting;
+    nlohmann::json cands = nlohmann::json::array();
+    for (const capture::Candidate& one : p.candidates)
+      cands.push_back(captureCandidateJson(one, shooting, &world));
+    return nlohmann::json{
+        {"direction_index", p.direction},
+        {"direction", {plane.dx(), plane.dy()}},
+        {"speed", v},
+        {"state", c["state"]},
+        {"candidates", std::move(cands)},
+        {"straight_path", c["straight_path"]},
+        {"summary", {{"candidates", p.candidates.size()}, {"feasible", p.feasible}}}};
+  };
+  doc["pushes"] = kStreamedArray;
   const AtlasRaster& r = a.raster;
   doc["raster"] = {{"header", "raster.json"},
                    {"origin", {r.origin_x, r.origin_y}},
@@ -483,13 +498,19 @@ std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
     doc["report"] = {
         {"images", true},
         {"atlas_view", imageJson(a.atlas_image, "atlas.png", "world: u = u0 + k x, v = v0 - k y")},
-        {"polar_view",
-         imageJson(a.polar_image, "polar.png",
-                   "speed: u = u0 + k v cos(angle), v = v0 - k v sin(angle)")}};
+        {"polar_view", imageJson(a.polar_image, "polar.png",
+                                 "speed: u = u0 + k v cos(angle), v = v0 - k v sin(angle)")}};
   } else {
     doc["report"] = {{"images", false}};
   }
-  return doc.dump() + "\n";
+  writeStreamedJson(out, doc, a.pushes.size(), push, -1);
+  out << "\n";
+}
+
+std::string atlasJson(const AtlasRequest& req, const Atlas& a) {
+  std::ostringstream out;
+  writeAtlasJson(out, req, a);
+  return out.str();
 }
 
 namespace {
@@ -563,27 +584,28 @@ std::string atlasPly(const Atlas& a) {
 }
 
 void writeAtlasOutputs(const std::string& dir, const AtlasRequest& req, const Atlas& a) {
-  makeOutputDirectory(dir);
-  const std::string json = atlasJson(req, a);  // before any file: nothing half-written
+  std::vector<OutputFile> files;
   const Layers l = quantizeLayers(a.raster);
   auto png = [&](const char* name, const Quantized& q) {
     const std::vector<unsigned char> bytes =
         encodeGray16(a.raster.width, a.raster.height, imageOrder(a.raster, q.cells));
-    writeFileAtomically(dir + "/" + name, std::string(bytes.begin(), bytes.end()));
+    files.push_back({name, std::string(bytes.begin(), bytes.end())});
   };
   png("raster_min_speed.png", l.min_speed);
   png("raster_max_speed.png", l.max_speed);
   png("raster_directions.png", l.directions);
   png("raster_elevation.png", l.elevation);
-  writeFileAtomically(dir + "/raster.json", rasterHeader(a.raster, l));
-  writeFileAtomically(dir + "/atlas.ply", atlasPly(a));
+  files.push_back({"raster.json", rasterHeader(a.raster, l)});
+  files.push_back({"atlas.ply", atlasPly(a)});
   if (!a.atlas_image.png.empty()) {
-    writeFileAtomically(dir + "/atlas.png",
-                        std::string(a.atlas_image.png.begin(), a.atlas_image.png.end()));
-    writeFileAtomically(dir + "/polar.png",
-                        std::string(a.polar_image.png.begin(), a.polar_image.png.end()));
+    files.push_back({"atlas.png", std::string(a.atlas_image.png.begin(), a.atlas_image.png.end())});
+    files.push_back({"polar.png", std::string(a.polar_image.png.begin(), a.polar_image.png.end())});
   }
-  writeFileAtomically(dir + "/atlas.json", json);  // last: its presence means complete
+  // Last: the set's marker; streamed, one push at a time.
+  OutputFile json{"atlas.json", {}, {}};
+  json.write = [&](std::ostream& out) { writeAtlasJson(out, req, a); };
+  files.push_back(std::move(json));
+  writeOutputSet(dir, files, {"atlas.png", "polar.png"});
 }
 
 }  // namespace footholds::pipeline

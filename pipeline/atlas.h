@@ -8,8 +8,10 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -153,6 +155,13 @@ Atlas buildAtlas(const AtlasRequest& request);
 /// The footholds.atlas/1 document (compact JSON, trailing newline).
 std::string atlasJson(const AtlasRequest& request, const Atlas& atlas);
 
+/// Writes atlasJson's bytes to `out`, one push at a time.
+void writeAtlasJson(std::ostream& out, const AtlasRequest& request, const Atlas& atlas);
+
+/// The most candidates an atlas holds over all its pushes (as one run's capture grid): about
+/// 150 MB of candidates, written one push at a time.
+inline constexpr std::size_t kMaxAtlasCandidates = 2'000'000;
+
 /// The raster header (footholds.raster/1, pretty JSON) for layer files named raster_<layer>.png.
 std::string rasterJson(const Atlas& atlas);
 
@@ -160,8 +169,9 @@ std::string rasterJson(const Atlas& atlas);
 std::string atlasPly(const Atlas& atlas);
 
 /// Writes atlas.json, raster.json, raster_{min_speed,max_speed,directions,elevation}.png,
-/// atlas.ply and (with images) atlas.png and polar.png into `dir`, each file whole;
-/// atlas.json last. @throws Error (input) when the directory is unusable.
+/// atlas.ply and (with images) atlas.png and polar.png into `dir` as one set (writeOutputSet):
+/// atlas.json last, nothing changed when a file cannot be written. @throws Error (input) when
+/// the directory is unusable or a file cannot be written.
 void writeAtlasOutputs(const std::string& dir, const AtlasRequest& request, const Atlas& atlas);
 
 }  // namespace footholds::pipeline

@@ -178,9 +178,8 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     const std::string dir = out + "/" + row.id;
     std::error_code ec;
     fs::remove_all(dir, ec);  // an earlier, incomplete attempt
-    writeRunOutputs(dir, req, r);
-    // Last: what the run was made from, which --resume compares (a run without it is redone).
-    writeFileAtomically(dir + "/" + kInputsFile, inputsStamp(row));
+    // With the set: what the run was made from, which --resume compares.
+    writeRunOutputs(dir, req, r, {{kInputsFile, inputsStamp(row)}});
     recordOutcome(r, &o);
   } catch (const std::exception& e) {
     o.status = "failed";

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "common/error.h"
 #include "pipeline/capture_json.h"
@@ -216,8 +217,24 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
   return r;
 }
 
+json captureCandidateJson(const capture::Candidate& c, bool shooting, const WorldMap* world) {
+  json v = json::array();
+  for (int i = 0; i < capture::kViolationCount; ++i)
+    if (c.violations & (1u << i)) v.push_back(capture::violationName(i));
+  json j = {{"x", c.x},       {"z", c.z}, {"polyline", c.polyline},     {"segment", c.segment},
+            {"a", c.a},       {"b", c.b}, {"com_height", c.com_height}, {"feasible", c.feasible()},
+            {"violations", v}};
+  if (shooting) j["iterations"] = c.iterations;
+  if (world) {
+    const std::array<double, 3> w = (*world)(c.x, c.z);
+    j["world"] = {w[0], w[1], w[2]};
+  }
+  return j;
+}
+
 nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureRequest& request,
-                                   const CaptureReport& report, const WorldMap* world) {
+                                   const CaptureReport& report, const WorldMap* world,
+                                   bool inline_candidates) {
   const capture::CaptureOptions& o = problem.options;
   const bool shooting = o.method == capture::Method::kShooting;
   json doc;
@@ -239,25 +256,16 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
                        {"max_iterations", s.max_iterations},
                        {"com_height_search", rangeJson(s.com_height_search)}};
   }
-  json cands = json::array();
-  int feasible = 0;
-  for (const capture::Candidate& c : report.candidates) {
-    json v = json::array();
-    for (int i = 0; i < capture::kViolationCount; ++i)
-      if (c.violations & (1u << i)) v.push_back(capture::violationName(i));
-    json j = {
-        {"x", c.x},       {"z", c.z}, {"polyline", c.polyline},     {"segment", c.segment},
-        {"a", c.a},       {"b", c.b}, {"com_height", c.com_height}, {"feasible", c.feasible()},
-        {"violations", v}};
-    if (shooting) j["iterations"] = c.iterations;
-    if (world) {
-      const std::array<double, 3> w = (*world)(c.x, c.z);
-      j["world"] = {w[0], w[1], w[2]};
-    }
-    feasible += c.feasible() ? 1 : 0;
-    cands.push_back(std::move(j));
+  std::size_t feasible = 0;
+  for (const capture::Candidate& c : report.candidates) feasible += c.feasible() ? 1 : 0;
+  if (inline_candidates) {
+    json cands = json::array();
+    for (const capture::Candidate& c : report.candidates)
+      cands.push_back(captureCandidateJson(c, shooting, world));
+    doc["candidates"] = std::move(cands);
+  } else {
+    doc["candidates"] = kStreamedArray;
   }
-  doc["candidates"] = std::move(cands);
   doc["straight_path"] = pointJson(report.straight_path, shooting);
   if (request.curvature) {
     doc["curvature"] = *request.curvature;
@@ -273,9 +281,20 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
   return doc;
 }
 
+void writeCaptureResult(std::ostream& out, const CaptureProblem& problem,
+                        const CaptureRequest& request, const CaptureReport& report) {
+  const bool shooting = problem.options.method == capture::Method::kShooting;
+  writeStreamedJson(
+      out, captureResultObject(problem, request, report, nullptr, false), report.candidates.size(),
+      [&](std::size_t i) { return captureCandidateJson(report.candidates[i], shooting, nullptr); });
+  out << "\n";
+}
+
 std::string captureResultJson(const CaptureProblem& problem, const CaptureRequest& request,
                               const CaptureReport& report) {
-  return captureResultObject(problem, request, report, nullptr).dump(2) + "\n";
+  std::ostringstream out;
+  writeCaptureResult(out, problem, request, report);
+  return out.str();
 }
 
 }  // namespace footholds::pipeline

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,11 @@ struct CaptureReport {
 };
 
 CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRequest& request);
+
+/// Writes the footholds.capture/1 document (pretty-printed JSON, trailing newline) to `out`,
+/// one candidate at a time: its memory does not grow with the candidates.
+void writeCaptureResult(std::ostream& out, const CaptureProblem& problem,
+                        const CaptureRequest& request, const CaptureReport& report);
 
 /// The footholds.capture/1 document (pretty-printed JSON, trailing newline).
 std::string captureResultJson(const CaptureProblem& problem, const CaptureRequest& request,

@@ -12,8 +12,15 @@ namespace footholds::pipeline {
 /// Maps a plane point (s, z) to world coordinates.
 using WorldMap = std::function<std::array<double, 3>(double s, double z)>;
 
+/// One candidate of footholds.capture/1; with `world`, also "world": [x, y, z].
+nlohmann::json captureCandidateJson(const capture::Candidate& c, bool shooting,
+                                    const WorldMap* world);
+
 /// The footholds.capture/1 content; with `world`, each candidate also has "world": [x, y, z].
+/// Without `inline_candidates`, "candidates" is kStreamedArray, for writeStreamedJson with
+/// captureCandidateJson (json_util.h).
 nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureRequest& request,
-                                   const CaptureReport& report, const WorldMap* world);
+                                   const CaptureReport& report, const WorldMap* world,
+                                   bool inline_candidates = true);
 
 }  // namespace footholds::pipeline

@@ -1,15 +1,22 @@
 #include "pipeline/files.h"
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <system_error>
+#include <thread>
 
 #include "common/error.h"
 #include "perception/atomic_file.h"
@@ -57,6 +64,156 @@ void writeFileAtomically(const std::string& path, const std::string& content) {
     out << content;
     out.flush();
     return static_cast<bool>(out);
+  });
+}
+
+namespace {
+
+[[noreturn]] void cannotWrite(const std::string& path, int err) {
+  throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + std::strerror(err));
+}
+
+/// Writes all of `content` to a new file `path`; returns 0 or the errno of the failure (a full
+/// disk may show only at close).
+int writeWhole(const std::string& path, const std::string& content) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) return errno;
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      return err;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return ::close(fd) == 0 ? 0 : errno;
+}
+
+/// Writes a file through a buffered stream; returns 0 or the errno of the failure.
+int writeStream(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  std::vector<char> buffer(std::size_t{1} << 20);
+  std::ofstream out;
+  out.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  errno = 0;
+  out.open(path, std::ios::binary | std::ios::trunc);
+  if (!out) return errno ? errno : EIO;
+  write(out);
+  out.flush();
+  if (!out) return errno ? errno : EIO;
+  out.close();
+  return out ? 0 : (errno ? errno : EIO);
+}
+
+/// The PID in a temporary's name NAME.tmp.PID for one of `names`, or 0 when it is not one.
+long temporaryPid(const std::string& name, const std::vector<std::string>& names) {
+  const auto at = name.rfind(".tmp.");
+  if (at == std::string::npos || at == 0 ||
+      std::find(names.begin(), names.end(), name.substr(0, at)) == names.end())
+    return 0;
+  long pid = 0;
+  std::size_t i = at + 5, digits = 0;
+  for (; i < name.size() && name[i] >= '0' && name[i] <= '9' && digits < 10; ++i, ++digits)
+    pid = pid * 10 + (name[i] - '0');
+  return digits > 0 && i == name.size() ? pid : 0;
+}
+
+/// Removes the temporaries of `names` left by processes that no longer run (a footholds
+/// process killed while writing into `dir`); no other file is touched.
+void removeStaleTemporaries(const std::string& dir, const std::vector<std::string>& names) {
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  std::vector<std::string> stale;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    const long pid = temporaryPid(name, names);
+    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      stale.push_back(name);
+  }
+  ::closedir(d);
+  for (const std::string& name : stale) ::unlink((dir + "/" + name).c_str());
+}
+
+/// An exclusive lock on the directory itself, released when this goes out of scope.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& dir) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0) cannotWrite(dir, errno);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      if (errno != EWOULDBLOCK && errno != EINTR) {
+        ::close(fd_);
+        cannotWrite(dir, errno);
+      }
+      if (std::chrono::steady_clock::now() > until) {
+        ::close(fd_);
+        throw Error(ErrorKind::kInput,
+                    "cannot write into '" + dir + "': another process has kept it locked for 60 s");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  ~DirectoryLock() { ::close(fd_); }  // closing releases the lock
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
+void writeOutputSet(const std::string& dir, const std::vector<OutputFile>& files,
+                    const std::vector<std::string>& set) {
+  makeOutputDirectory(dir);
+  const DirectoryLock lock(dir);
+  std::vector<std::string> names = set;
+  for (const OutputFile& f : files) names.push_back(f.name);
+  removeStaleTemporaries(dir, names);
+  const std::string suffix = ".tmp." + std::to_string(::getpid());
+  std::vector<std::string> written;
+  auto undo = [&] {
+    for (const std::string& t : written) ::unlink(t.c_str());
+  };
+  for (const OutputFile& f : files) {
+    const std::string tmp = dir + "/" + f.name + suffix;
+    written.push_back(tmp);
+    if (const int err = f.write ? writeStream(tmp, f.write) : writeWhole(tmp, f.content)) {
+      undo();
+      cannotWrite(dir + "/" + f.name, err);
+    }
+  }
+  if (files.empty()) return;
+  const std::string marker = dir + "/" + files.back().name;
+  if (::unlink(marker.c_str()) != 0 && errno != ENOENT) {
+    const int err = errno;
+    undo();
+    cannotWrite(marker, err);
+  }
+  for (const std::string& name : set) {
+    const bool ours = std::any_of(files.begin(), files.end(),
+                                  [&](const OutputFile& f) { return f.name == name; });
+    if (!ours) ::unlink((dir + "/" + name).c_str());
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string path = dir + "/" + files[i].name;
+    if (std::rename(written[i].c_str(), path.c_str()) != 0) {
+      const int err = errno;
+      undo();
+      cannotWrite(path, err);
+    }
+  }
+}
+
+void writeStreamAtomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write) {
+  perception::writeViaTemporary(path, [&](const std::string& tmp) {
+    const int err = writeStream(tmp, write);
+    errno = err;
+    return err == 0;
   });
 }
 

@@ -1,5 +1,6 @@
 #include "pipeline/json_util.h"
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,6 +39,42 @@ json parseJsonDocument(const std::string& text, const std::string& source) {
   }
 }
 
+void writeStreamedJson(std::ostream& out, const json& doc, std::size_t n,
+                       const std::function<json(std::size_t)>& item, int indent) {
+  FOOTHOLDS_CHECK(indent == 2 || indent == -1);
+  const std::string text = doc.dump(indent);
+  const std::string mark = json(kStreamedArray).dump();  // the quoted, escaped placeholder
+  const std::size_t at = text.find(mark);
+  FOOTHOLDS_CHECK(at != std::string::npos && text.find(mark, at + 1) == std::string::npos);
+  out.write(text.data(), static_cast<std::streamsize>(at));
+  if (n == 0) {
+    out << "[]";
+  } else if (indent < 0) {
+    out << '[';
+    for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << item(i).dump();
+    out << ']';
+  } else {
+    const std::size_t line = text.rfind('\n', at) + 1;  // 0 when on the first line
+    const std::size_t depth = text.find_first_not_of(' ', line) - line;
+    const std::string pad(depth + 2, ' ');
+    out << "[\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string one = item(i).dump(2);
+      out << pad;
+      for (std::size_t from = 0; from < one.size();) {  // each line of the item, indented
+        const std::size_t end = std::min(one.find('\n', from), one.size() - 1) + 1;
+        out.write(one.data() + from, static_cast<std::streamsize>(end - from));
+        if (end < one.size()) out << pad;
+        from = end;
+      }
+      out << (i + 1 < n ? ",\n" : "\n");
+    }
+    out << std::string(depth, ' ') << ']';
+  }
+  out.write(text.data() + at + mark.size(),
+            static_cast<std::streamsize>(text.size() - at - mark.size()));
+}
+
 json pushPlaneJson(const perception::PushPlane& p) {
   return {{"com", {p.com().x, p.com().y, p.com().z}},
           {"velocity", {p.velocity().x, p.velocity().y, p.velocity().z}},
@@ -45,8 +82,9 @@ json pushPlaneJson(const perception::PushPlane& p) {
 }
 
 json imageJson(const Image& im, const char* file, const char* frame) {
-  json j = {{"file", file},   {"width", im.width},       {"height", im.height},
-            {"frame", frame}, {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}}};
+  json j = {{"file", file},          {"width", im.width},       {"height", im.height},
+            {"frame", frame},        {"px_per_m", im.px_per_m}, {"origin_px", {im.u0, im.v0}},
+            {"bytes", im.png.size()}};
   if (!im.title.empty()) j["title"] = im.title;
   return j;
 }

@@ -1,8 +1,11 @@
 // Internal JSON helpers of the pipeline (nlohmann::json stays out of public headers).
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "capture/types.h"
@@ -12,6 +15,16 @@
 #include "terrain2d/simplify.h"
 
 namespace footholds::pipeline {
+
+/// The value that marks, in a document given to writeStreamedJson, where its array goes.
+inline constexpr const char* kStreamedArray = "\x01footholds-streamed-array";
+
+/// Writes `doc` as doc.dump(indent) would (2: pretty, -1: compact), with its one kStreamedArray
+/// value replaced by the array of `n` items `item(i)`, each made and written in turn (a large
+/// list of candidates is never held as JSON in memory). The bytes are those of dump(indent) of
+/// the whole document.
+void writeStreamedJson(std::ostream& out, const nlohmann::json& doc, std::size_t n,
+                       const std::function<nlohmann::json(std::size_t)>& item, int indent = 2);
 
 /// Parses JSON; a syntax error is an input Error naming `source` and the position.
 nlohmann::json parseJsonDocument(const std::string& text, const std::string& source);

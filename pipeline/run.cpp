@@ -8,6 +8,7 @@
 #include <future>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <system_error>
 
 #include "common/error.h"
@@ -196,7 +197,7 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
   return r;
 }
 
-std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
+void writeFootholdsMap(std::ostream& out, const RunRequest& req, const RunResult& r) {
   nlohmann::json doc;
   doc["schema"] = "footholds.map/1";
   doc["input"] = inputJson(r.perception, req.cloud, req.bag, req.sensor_origin);
@@ -231,7 +232,7 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
     const perception::Vec3 w = plane.toWorld(s, z);
     return std::array<double, 3>{w.x, w.y, w.z};
   };
-  doc["capture"] = captureResultObject(r.problem, CaptureRequest{}, r.capture, &world);
+  doc["capture"] = captureResultObject(r.problem, CaptureRequest{}, r.capture, &world, false);
   const perception::PerceptionTimings& t = r.perception.timings;
   doc["timings_ms"] = {{"load", t.load_ms},       {"frame", t.frame_ms},
                        {"filter", t.filter_ms},   {"octomap", t.octomap_ms},
@@ -245,17 +246,33 @@ std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
   } else {
     doc["report"] = {{"images", false}};
   }
-  return doc.dump(2) + "\n";
+  const bool shooting = r.problem.options.method == capture::Method::kShooting;
+  writeStreamedJson(out, doc, r.capture.candidates.size(), [&](std::size_t i) {
+    return captureCandidateJson(r.capture.candidates[i], shooting, &world);
+  });
+  out << "\n";
 }
 
-void writeRunOutputs(const std::string& dir, const RunRequest& req, const RunResult& r) {
-  makeOutputDirectory(dir);
-  const std::string json = footholdsMapJson(req, r);
+std::string footholdsMapJson(const RunRequest& req, const RunResult& r) {
+  std::ostringstream out;
+  writeFootholdsMap(out, req, r);
+  return out.str();
+}
+
+void writeRunOutputs(const std::string& dir, const RunRequest& req, const RunResult& r,
+                     const std::vector<std::pair<std::string, std::string>>& extra) {
+  std::vector<OutputFile> files;
   if (req.config.report.images) {
-    writeFileAtomically(dir + "/report.png", std::string(r.side.png.begin(), r.side.png.end()));
-    writeFileAtomically(dir + "/topdown.png", std::string(r.top.png.begin(), r.top.png.end()));
+    files.push_back({"report.png", std::string(r.side.png.begin(), r.side.png.end())});
+    files.push_back({"topdown.png", std::string(r.top.png.begin(), r.top.png.end())});
   }
-  writeFileAtomically(dir + "/footholds.json", json);  // last: its presence means complete
+  for (const auto& [name, content] : extra) files.push_back({name, content});
+  // Last: the set's marker; streamed, one candidate at a time.
+  OutputFile map{"footholds.json", {}, {}};
+  map.write = [&](std::ostream& out) { writeFootholdsMap(out, req, r); };
+  files.push_back(std::move(map));
+  // An earlier run's images do not stay beside a map made without them.
+  writeOutputSet(dir, files, {"report.png", "topdown.png"});
 }
 
 }  // namespace footholds::pipeline

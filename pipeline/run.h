@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -89,8 +90,16 @@ RunResult runPipeline(const perception::LoadedInput& input, double load_ms,
 /// The footholds.map/1 document.
 std::string footholdsMapJson(const RunRequest& request, const RunResult& result);
 
-/// Writes footholds.json, report.png and topdown.png into `dir` (created if missing), each
-/// file whole (write, then rename). @throws Error (input) when the directory is unusable.
-void writeRunOutputs(const std::string& dir, const RunRequest& request, const RunResult& result);
+/// Writes the footholds.map/1 document to `out`, one candidate at a time (footholdsMapJson's
+/// bytes, without holding them).
+void writeFootholdsMap(std::ostream& out, const RunRequest& request, const RunResult& result);
+
+/// Writes footholds.json, report.png and topdown.png (and the `extra` files, {name, content},
+/// before footholds.json) into `dir` (created if missing) as one set: the folder is locked while
+/// it is written, footholds.json comes last, an earlier run's images are removed when this run
+/// has none, and nothing changes when a file cannot be written (docs/INTERFACES.md, "Output
+/// folders"). @throws Error (input) when the directory is unusable or a file cannot be written.
+void writeRunOutputs(const std::string& dir, const RunRequest& request, const RunResult& result,
+                     const std::vector<std::pair<std::string, std::string>>& extra = {});
 
 }  // namespace footholds::pipeline

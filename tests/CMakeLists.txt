@@ -51,7 +51,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   target_link_libraries(terrain2d_tests PRIVATE footholds::terrain2d GTest::gtest_main)
   gtest_discover_tests(terrain2d_tests DISCOVERY_TIMEOUT 60)
 
-  add_executable(pipeline_tests pipeline/capture_io_test.cpp pipeline/config_test.cpp)
+  add_executable(pipeline_tests pipeline/capture_io_test.cpp pipeline/config_test.cpp
+                                pipeline/files_test.cpp)
   target_link_libraries(pipeline_tests PRIVATE footholds::pipeline GTest::gtest_main
     nlohmann_json::nlohmann_json)
   target_compile_definitions(pipeline_tests PRIVATE
@@ -90,7 +91,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp tools/bad_input_test.cpp
                            tools/atlas_cli_test.cpp
-                           tools/frames_test.cpp)
+                           tools/frames_test.cpp tools/outputs_test.cpp)
   target_link_libraries(run_tests PRIVATE footholds::perception GTest::gtest_main
                                           nlohmann_json::nlohmann_json ${OpenCV_LIBS})
   target_include_directories(run_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

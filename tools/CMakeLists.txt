@@ -15,7 +15,7 @@ target_link_libraries(footholds_args PUBLIC footholds::common)
 file(RELATIVE_PATH FOOTHOLDS_MODULE_DIR ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/footholds)
 
-add_library(footholds_cli STATIC cli.cpp)
+add_library(footholds_cli STATIC cli.cpp library_output.cpp)
 target_compile_features(footholds_cli PUBLIC cxx_std_17)
 target_compile_options(footholds_cli PRIVATE -Wall -Wextra -Wpedantic)
 target_include_directories(footholds_cli PUBLIC ${PROJECT_SOURCE_DIR})

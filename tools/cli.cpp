@@ -24,6 +24,7 @@
 #include "terrain2d/simplify.h"
 #include "tools/args.h"
 #include "tools/cloud.h"
+#include "tools/library_output.h"
 
 #ifdef FOOTHOLDS_CLOUD_LINKED
 extern "C" int footholds_cloud_main(const footholds::tools::CloudCommand& command,
@@ -87,7 +88,7 @@ std::string binaryDir() {
 /// (whose manifests may name bags), footholds-cloud.so otherwise (no ROS library loaded).
 /// Looked for beside the binary (a build tree), else where `cmake --install` puts it
 /// (FOOTHOLDS_MODULE_DIR, relative to the binary's folder).
-int runCloudCommand(const CloudCommand& command, std::ostream& err) {
+int runCloudModule(const CloudCommand& command, std::ostream& err) {
 #ifdef FOOTHOLDS_CLOUD_LINKED
   return footholds_cloud_main(command, err);  // FOOTHOLDS_CLOUD_MODULE=OFF: in the binary
 #endif
@@ -124,6 +125,32 @@ int runCloudCommand(const CloudCommand& command, std::ostream& err) {
   const auto main = reinterpret_cast<CloudMain>(::dlsym(module, kCloudMainSymbol));
   if (!main) throw Error(ErrorKind::kInternal, "the cloud module has no entry point");
   return main(command, err);  // the module stays loaded until exit
+}
+
+/// With --verbose: what the libraries printed (library_output.h), at most 50 lines.
+void listLibraryOutput(const CloudCommand& command, std::ostream& err) {
+  if (!command.verbose || command.cloud.quiet) return;
+  constexpr std::size_t kShown = 50;
+  const LibraryLines lib = libraryOutput(kShown);
+  if (lib.total == 0) return;
+  err << "footholds: the libraries printed " << lib.total << " line(s):\n";
+  for (const std::string& line : lib.first) err << "  " << line << "\n";
+  if (lib.total > lib.first.size())
+    err << "  ... and " << lib.total - lib.first.size() << " more\n";
+}
+
+/// A cloud command; with --verbose, then what the libraries printed (before the error line
+/// when it fails).
+int runCloudCommand(const CloudCommand& command, std::ostream& err) {
+  int code = 0;
+  try {
+    code = runCloudModule(command, err);
+  } catch (...) {
+    listLibraryOutput(command, err);
+    throw;
+  }
+  listLibraryOutput(command, err);
+  return code;
 }
 
 struct TerrainArgs {
@@ -178,11 +205,13 @@ int runCapture(const CaptureArgs& args, std::ostream& out, std::ostream& err) {
     request.target = capture::Point2{t[0], t[1]};
   }
   const pipeline::CaptureReport report = pipeline::solveCaptureProblem(problem, request);
-  const std::string doc = pipeline::captureResultJson(problem, request, report);
+  // Streamed, one candidate at a time: a fine grid's result is never held in memory.
   if (args.output.empty()) {
-    out << doc;
+    pipeline::writeCaptureResult(out, problem, request, report);
   } else {
-    pipeline::writeFileAtomically(args.output, doc);
+    pipeline::writeStreamAtomically(args.output, [&](std::ostream& o) {
+      pipeline::writeCaptureResult(o, problem, request, report);
+    });
   }
   if (!args.quiet) {
     int feasible = 0;
@@ -364,11 +393,11 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
     err << "footholds: error: no command given (see footholds --help)\n";
     return static_cast<int>(ErrorKind::kUsage);
   } catch (const Error& e) {
-    err << "footholds: error: " << oneLine(e.what()) << "\n";
+    err << "footholds: error: " << oneLine(e.what()) << libraryOutputNote() << "\n";
     return e.exitCode();
   } catch (const std::exception& e) {
     err << "footholds: error: internal error (a bug, please report it): " << oneLine(e.what())
-        << "\n";
+        << libraryOutputNote() << "\n";
     return static_cast<int>(ErrorKind::kInternal);
   }
 }

@@ -176,7 +176,7 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
       ++failed;
       o.status = "failed";
       o.error = oneLine(e.what());
-      err << "footholds: error: " << o.error << "\n";  // names the message
+      err << "footholds: error: " << sub << ": " << o.error << "\n";
     }
     sum.runs.push_back(o);
   }

@@ -63,6 +63,20 @@ namespace detail {
 /// A cloud from a PointCloud2 blob, checked (point_cloud.cpp). @throws Error (input).
 PointCloud cloudFromBlob(const std::string& path, const pcl::PCLPointCloud2& blob);
 
+/// The header of a ROS 1 sensor_msgs/PointCloud2 (decodeRos1Cloud).
+struct Ros1CloudHeader {
+  std::string frame_id;
+  std::uint32_t sec = 0, nsec = 0;
+  std::size_t points = 0;  ///< width x height
+};
+
+/// A ROS 1 sensor_msgs/PointCloud2 from its serialized bytes (bag.cpp): every length in it is
+/// checked against the bytes before ROS's deserializer, which sizes its vectors from them,
+/// reads it; then the cloud is checked as cloudFromBlob does. `what` names the message in an
+/// error. @throws Error (input).
+PointCloud decodeRos1Cloud(const std::string& path, const std::string& what,
+                           const std::uint8_t* bytes, std::size_t size, Ros1CloudHeader* header);
+
 /// What `build()` made of the file at `path`, kept while the file is unchanged (its size and
 /// modification time), for up to four files per call site: a run per message or a batch reads
 /// a recording's index once, not once per message.

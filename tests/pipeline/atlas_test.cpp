@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -356,6 +358,41 @@ TEST(Atlas, RequestsAreCheckedAndSpeedsParsed) {
   req = request(4, {1.0});
   req.config.atlas.raster_resolution = 0.0;
   EXPECT_THROW(buildAtlas(in, 0.0, req, false), Error);
+}
+
+TEST(Atlas, AnAtlasOfMoreCandidatesThanFitIsRefused) {
+  // Each push at 0.1 mm finds thousands of candidates on flat ground: 36 directions x 20
+  // speeds pass the 2e6 that an atlas holds.
+  const perception::LoadedInput in = gridCloud([](double, double) { return 0.0; }, 1.0);
+  Config c;
+  c.capture.resolution = 1e-4;
+  std::vector<double> speeds;
+  for (int i = 1; i <= 20; ++i) speeds.push_back(0.1 * i);
+  const AtlasRequest req = request(36, speeds, c);
+  try {
+    (void)buildAtlas(in, 0.0, req, false);
+    FAIL() << "an atlas over the candidate cap must be refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+    EXPECT_NE(std::string(e.what()).find("the atlas would hold over 2000000 candidates (36 "
+                                         "directions x 20 speeds)"),
+              std::string::npos)
+        << e.what();
+  }
+  // The JSON, streamed one push at a time, holds every push and candidate in order.
+  const AtlasRequest small = request(4, {0.7, 1.2});
+  const Atlas a = buildAtlas(in, 0.0, small, false);
+  std::ostringstream streamed;
+  writeAtlasJson(streamed, small, a);
+  const nlohmann::json doc = nlohmann::json::parse(streamed.str());
+  ASSERT_EQ(doc["pushes"].size(), a.pushes.size());
+  for (std::size_t k = 0; k < a.pushes.size(); ++k) {
+    const nlohmann::json& p = doc["pushes"][k];
+    ASSERT_EQ(p["candidates"].size(), a.pushes[k].candidates.size()) << k;
+    EXPECT_EQ(p["speed"].get<double>(), small.speeds[static_cast<std::size_t>(a.pushes[k].speed)]);
+    for (std::size_t i = 0; i < a.pushes[k].candidates.size(); ++i)
+      EXPECT_EQ(p["candidates"][i]["x"].get<double>(), a.pushes[k].candidates[i].x);
+  }
 }
 
 }  // namespace

@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
+#include "pipeline/capture_json.h"
+#include "pipeline/json_util.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -104,6 +108,66 @@ TEST(CaptureResult, DocumentEchoesWhatWasUsed) {
   for (const auto& c : doc["candidates"]) {
     EXPECT_EQ(c["feasible"].get<bool>(), c["violations"].empty());
     EXPECT_FALSE(c.contains("iterations"));
+  }
+}
+
+TEST(StreamedJson, WritesTheBytesOfTheWholeDocumentsDump) {
+  // The array at several depths, empty, of scalars and of nested objects: the streamed text is
+  // nlohmann's own dump(2) of the document with the array in place.
+  std::vector<nlohmann::json> items;
+  for (int i = 0; i < 5; ++i)
+    items.push_back({{"x", 0.1 * i},
+                     {"v", nlohmann::json::array({"edge", i})},
+                     {"o", {{"k", i}}},
+                     {"e", nlohmann::json::array()}});
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{5}}) {
+    for (int depth = 0; depth < 3; ++depth) {
+      nlohmann::json doc = {{"a", 1}, {"z", "last"}}, whole = doc;
+      nlohmann::json* at = &doc;
+      nlohmann::json* wat = &whole;
+      for (int d = 0; d < depth; ++d) at = &(*at)["inner"], wat = &(*wat)["inner"];
+      (*at)["list"] = kStreamedArray;
+      (*wat)["list"] = nlohmann::json::array();
+      for (std::size_t i = 0; i < n; ++i) (*wat)["list"].push_back(items[i]);
+      for (int indent : {2, -1}) {
+        std::ostringstream out;
+        writeStreamedJson(
+            out, doc, n, [&](std::size_t i) { return items[i]; }, indent);
+        EXPECT_EQ(out.str(), whole.dump(indent)) << "n " << n << ", depth " << depth;
+      }
+    }
+  }
+}
+
+TEST(CaptureResult, TheStreamedDocumentIsTheDumpOfTheWholeOne) {
+  for (const char* method : {"exact", "shooting"}) {
+    CaptureProblem p = parseCaptureProblem(
+        withField(R"("limits": {"com_height": [0.6, 1.0], "leg_length": [0.0, 1.2]})"), "p.json");
+    p.options.method = capture::parseMethod(method);
+    CaptureRequest req;
+    req.curvature = 0.0;
+    const CaptureReport r = solveCaptureProblem(p, req);
+    ASSERT_GT(r.candidates.size(), 3u);
+    EXPECT_EQ(captureResultJson(p, req, r),
+              captureResultObject(p, req, r, nullptr, true).dump(2) + "\n")
+        << method;
+  }
+}
+
+TEST(CaptureResult, AGridThatWouldNotFitIsRefusedAtOnce) {
+  // 3 m of terrain at 1 micrometre: 3e6 positions, over the 2e6 that fit.
+  const CaptureProblem p = parseCaptureProblem(
+      R"({"state": {"x": 0, "z": 0.95, "vx": 1, "vz": 0}, "terrain": [[[-1, 0], [3, 0]]],
+          "resolution": 0.000001})",
+      "p.json");
+  try {
+    (void)solveCaptureProblem(p, CaptureRequest{});
+    FAIL() << "a grid of 3e6 positions must be refused";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kUsage);
+    EXPECT_NE(std::string(e.what()).find("candidate positions on this terrain (more than 2000000)"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -46,8 +46,8 @@ class Bag : public ::testing::Test {
   }
   static void TearDownTestSuite() { removeTree(dir_); }
 
-  int cli(const std::string& args, std::string* err = nullptr) {
-    const footholds::testing::CliRun r = runFootholds(args, dir_);
+  int cli(const std::string& args, std::string* err = nullptr, const std::string& env = "") {
+    const footholds::testing::CliRun r = runFootholds(args, dir_, env);
     if (err) *err = r.err;
     return r.code;
   }
@@ -92,6 +92,7 @@ TEST_F(Bag, AMessageThatFailsFailsAloneAndTheOthersRun) {
   EXPECT_EQ(cli("run " + bag + " --topic /points" + kPush + " --out " + out, &err), 4) << err;
   EXPECT_NE(err.find("footholds: error: "), std::string::npos) << err;
   EXPECT_NE(err.find("1 of 3 message(s) failed"), std::string::npos) << err;
+  EXPECT_NE(err.find("footholds: error: msg-0001: cannot load"), std::string::npos) << err;
   EXPECT_TRUE(exists(out + "/msg-0000/footholds.json"));
   EXPECT_FALSE(exists(out + "/msg-0001/footholds.json"));
   EXPECT_TRUE(exists(out + "/msg-0002/footholds.json"));
@@ -173,6 +174,121 @@ TEST_F(Bag, BadBagsAreClearErrors) {
   EXPECT_NE(err.find("not a readable ROS bag"), std::string::npos) << err;
   EXPECT_EQ(err.find('\n'), err.size() - 1);
   EXPECT_FALSE(exists(out));
+}
+
+TEST_F(Bag, HostileCloudLayoutsAreRefusedBeforeAnyRead) {
+  // Each layout field is checked against the message's data (a row step of 2e9, a point step
+  // of 0 for 65536 x 65536 points, a field at byte 1e9 used to crash the reader), and x, y, z
+  // of another type than float32 are refused, never read as zeros.
+  struct Layout {
+    const char* kind;
+    const char* fragment;
+  };
+  for (const Layout& l :
+       {Layout{"row_step", "the row step 2000000000 does not fit 2 rows of 5 points in 120 bytes"},
+        Layout{"zero_step", "field 'x' lies beyond the point's 0 bytes"},
+        Layout{"zero_step_wide", "field 'x' lies beyond the point's 0 bytes"},
+        Layout{"far_offset", "field 'x' lies beyond the point's 12 bytes"},
+        Layout{"short_data", "truncated: 60 bytes of point data for 10 points"},
+        Layout{"float64", "field 'x' is not a single 32-bit float"},
+        Layout{"int32", "field 'x' is not a single 32-bit float"}}) {
+    const std::string bag = dir_ + "/layout_" + l.kind + ".bag";
+    ASSERT_EQ(std::system((std::string(FOOTHOLDS_WRITE_BAG) + " --layout " + l.kind + " " + bag +
+                           " /points")
+                              .c_str()),
+              0);
+    const std::string out = dir_ + "/layout_" + l.kind;
+    std::string err;
+    EXPECT_EQ(cli("run " + bag + " --topic /points --time 0" + kPush + " --out " + out, &err), 3)
+        << l.kind << ": " << err;
+    EXPECT_EQ(err.rfind("footholds: error: cannot load '" + bag + "': " + l.fragment, 0), 0u)
+        << l.kind << ": " << err;
+    EXPECT_EQ(err.find('\n'), err.size() - 1) << err;
+    EXPECT_TRUE(absentOrEmpty(out)) << l.kind;
+    // Over every message (no --time), the message fails alone and is named.
+    EXPECT_EQ(cli("run " + bag + " --topic /points" + kPush + " --out " + out, &err), 4) << err;
+    EXPECT_NE(err.find("footholds: error: msg-0000: cannot load '" + bag + "': " + l.fragment),
+              std::string::npos)
+        << err;
+  }
+}
+
+TEST_F(Bag, AMessageWhoseLengthsLieIsRefusedBeforeItIsRead) {
+  // ROS's deserializer sizes a vector from its length field before it checks the bytes: a data
+  // length of 4e9 in a 200-byte message would allocate 4 GB. The lengths are checked first.
+  const std::string bag = dir_ + "/lying.bag";
+  ASSERT_EQ(std::system(
+                (std::string(FOOTHOLDS_WRITE_BAG) + " --layout plain " + bag + " /points").c_str()),
+            0);
+  std::string err;
+  ASSERT_EQ(cli("run " + bag +
+                    " --topic /points --time 0 --com 0.5,0,1 --vel 1,0,0 --no-images "
+                    "-q --out " +
+                    dir_ + "/plain",
+                &err),
+            0)
+      << err;
+  std::string bytes = slurp(bag);
+  // point_step 12, row_step 120, then the data's length 120: made 0xF0000000.
+  const std::string steps("\x0c\0\0\0\x78\0\0\0\x78\0\0\0", 12);
+  const std::size_t at = bytes.find(steps);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(bytes.find(steps, at + 1), std::string::npos);
+  bytes.replace(at + 8, 4, std::string("\0\0\0\xf0", 4));
+  std::ofstream(bag, std::ios::binary) << bytes;
+  EXPECT_EQ(cli("run " + bag + " --topic /points --time 0 --com 0.5,0,1 --vel 1,0,0 --out " + dir_ +
+                    "/lying",
+                &err),
+            3);
+  EXPECT_EQ(err.rfind("footholds: error: cannot load '" + bag +
+                          "': message 0 is not a valid "
+                          "sensor_msgs/PointCloud2: its data runs past its ",
+                      0),
+            0u)
+      << err;
+  EXPECT_EQ(err.find('\n'), err.size() - 1) << err;
+  EXPECT_TRUE(absentOrEmpty(dir_ + "/lying"));
+}
+
+TEST_F(Bag, ALibrarysConsoleOutputIsFoldedIntoTheErrorLine) {
+  // rosbag prints three lines of its own for a connection header without '=': they join the
+  // one error line.
+  std::string full = slurp(bag_);
+  for (std::size_t at = 0; (at = full.find("md5sum=", at)) != std::string::npos; at += 7)
+    full[at + 6] = 'X';
+  std::ofstream(dir_ + "/header.bag", std::ios::binary) << full;
+  std::string err;
+  EXPECT_EQ(cli("run " + dir_ + "/header.bag --topic /points --time 0" + kPush + " --out " + dir_ +
+                    "/header",
+                &err),
+            3);
+  EXPECT_EQ(err.rfind("footholds: error: cannot load '" + dir_ +
+                          "/header.bag': not a readable "
+                          "ROS bag: Error reading connection header (library output: ",
+                      0),
+            0u)
+      << err;
+  EXPECT_NE(err.find("invalid TCPROS header"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), err.size() - 1) << err;
+  EXPECT_TRUE(absentOrEmpty(dir_ + "/header"));
+  // --verbose lists the lines themselves, before the error line.
+  EXPECT_EQ(cli("run " + dir_ + "/header.bag --topic /points --time 0 --verbose" + kPush +
+                    " --out " + dir_ + "/header",
+                &err),
+            3);
+  EXPECT_NE(err.find("footholds: the libraries printed 2 line(s):\n  Error:   Received an invalid "
+                     "TCPROS header."),
+            std::string::npos)
+      << err;
+  EXPECT_LT(err.find("footholds: the libraries printed"), err.find("footholds: error: ")) << err;
+  // FOOTHOLDS_LIBRARY_OUTPUT=stderr lets them through as the library wrote them.
+  EXPECT_EQ(cli("run " + dir_ + "/header.bag --topic /points --time 0" + kPush + " --out " + dir_ +
+                    "/header",
+                &err, "FOOTHOLDS_LIBRARY_OUTPUT=stderr "),
+            3);
+  EXPECT_NE(err.find("invalid TCPROS header"), std::string::npos) << err;
+  EXPECT_LT(err.find("invalid TCPROS header"), err.find("footholds: error: ")) << err;
+  EXPECT_EQ(err.find("(library output:"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -44,11 +44,13 @@ struct CliRun {
   std::string out, err;
 };
 
-/// Runs `footholds ARGS` (the binary under test), its output captured in files in `scratch`.
-inline CliRun runFootholds(const std::string& args, const std::string& scratch) {
+/// Runs `footholds ARGS` (the binary under test), its output captured in files in `scratch`;
+/// `env` ("NAME=VALUE "...) is put before the command.
+inline CliRun runFootholds(const std::string& args, const std::string& scratch,
+                           const std::string& env = "") {
   const std::string o = scratch + "/stdout", e = scratch + "/stderr";
   const int st =
-      std::system((std::string(FOOTHOLDS_CLI) + " " + args + " >" + o + " 2>" + e).c_str());
+      std::system((env + std::string(FOOTHOLDS_CLI) + " " + args + " >" + o + " 2>" + e).c_str());
   CliRun r;
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
   r.out = slurp(o);

@@ -248,7 +248,8 @@ TEST_F(WalkErrors, AMessageWithoutTransformsFailsAloneTheOthersRun) {
   EXPECT_TRUE(exists(out + "/msg-0000/footholds.json"));
   EXPECT_TRUE(exists(out + "/msg-0001/footholds.json"));
   EXPECT_FALSE(exists(out + "/msg-0002"));
-  EXPECT_NE(err.find("footholds: error: cannot place '" + dir_ + "/walk_short_tf.bag' message 2: "),
+  EXPECT_NE(err.find("footholds: error: msg-0002: cannot place '" + dir_ +
+                     "/walk_short_tf.bag' message 2: "),
             std::string::npos)
       << err;
   EXPECT_NE(err.find("no transform from 'camera_link' to 'odom'"), std::string::npos) << err;

@@ -2,6 +2,11 @@
 //   write_test_bag OUT.bag TOPIC CLOUD.pcd [CLOUD.pcd ...]
 // Each cloud becomes one sensor_msgs/PointCloud2 message on TOPIC, 0.5 s apart; a
 // std_msgs/String message on /chatter is added too (a topic of another type).
+//   write_test_bag --layout KIND OUT.bag TOPIC
+// One PointCloud2 message of 10 points whose layout is hostile: row_step (2e9, 2 rows),
+// zero_step (point_step 0, 65536 x 65536 points), zero_step_wide (point_step 0, width 4e9),
+// far_offset (x at byte 1e9), short_data (fewer bytes than the points need), float64 and
+// int32 (x, y, z of that type, the values real); plain is the same cloud with a valid layout.
 //   write_test_bag --from-ros2 RECORDING OUT.bag [TF_UNTIL [LAST_RANGE]]
 // The same recording as a ROS 1 bag: its PointCloud2, TFMessage and Odometry messages, each
 // at its log time (the ROS 2 recording read with footholds' reader); with TF_UNTIL [s since
@@ -21,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "perception/ros2_msgs.h"
 #include "perception/rosbag2.h"
@@ -126,9 +132,72 @@ int fromRos2(const char* in, const char* out, double tf_until, double last_range
   return 0;
 }
 
+int hostileLayout(const std::string& kind, const char* out, const char* topic) {
+  sensor_msgs::PointCloud2 msg;
+  std::uint8_t type = sensor_msgs::PointField::FLOAT32;
+  std::uint32_t size = 4;
+  if (kind == "float64") type = sensor_msgs::PointField::FLOAT64, size = 8;
+  if (kind == "int32") type = sensor_msgs::PointField::INT32;
+  for (const char* name : {"x", "y", "z"}) {
+    sensor_msgs::PointField f;
+    f.name = name;
+    f.offset = static_cast<std::uint32_t>(size * msg.fields.size());
+    f.datatype = type;
+    f.count = 1;
+    msg.fields.push_back(f);
+  }
+  msg.height = 1, msg.width = 10, msg.point_step = 3 * size;
+  for (std::uint32_t i = 0; i < msg.width; ++i) {  // a row of points along x at z = 0.5
+    const double xyz[3] = {0.1 * i, 0.0, 0.5};
+    for (double v : xyz) {
+      std::uint8_t b[8];
+      if (size == 8) {
+        std::memcpy(b, &v, 8);
+      } else if (type == sensor_msgs::PointField::INT32) {
+        const auto n = static_cast<std::int32_t>(v * 10);
+        std::memcpy(b, &n, 4);
+      } else {
+        const auto f = static_cast<float>(v);
+        std::memcpy(b, &f, 4);
+      }
+      msg.data.insert(msg.data.end(), b, b + size);
+    }
+  }
+  msg.row_step = msg.width * msg.point_step;
+  if (kind == "row_step") {
+    msg.width = 5, msg.height = 2, msg.row_step = 2000000000u;
+  } else if (kind == "zero_step") {
+    msg.width = 65536, msg.height = 65536, msg.point_step = 0, msg.row_step = 0;
+  } else if (kind == "zero_step_wide") {
+    msg.width = 4000000000u, msg.point_step = 0, msg.row_step = 0;
+  } else if (kind == "far_offset") {
+    msg.fields[0].offset = 1000000000u;
+  } else if (kind == "short_data") {
+    msg.data.resize(msg.data.size() / 2);
+  } else if (kind != "float64" && kind != "int32" && kind != "plain") {
+    std::fprintf(stderr, "write_test_bag: unknown layout '%s'\n", kind.c_str());
+    return 2;
+  }
+  msg.header.frame_id = "map";
+  const ros::Time t(1700000000, 0);
+  msg.header.stamp = t;
+  rosbag::Bag bag(out, rosbag::bagmode::Write);
+  bag.write(topic, t, msg);
+  bag.close();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 5 && std::strcmp(argv[1], "--layout") == 0) {
+    try {
+      return hostileLayout(argv[2], argv[3], argv[4]);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "write_test_bag: %s\n", e.what());
+      return 1;
+    }
+  }
   if (argc >= 4 && argc <= 6 && std::strcmp(argv[1], "--from-ros2") == 0) {
     try {
       return fromRos2(argv[2], argv[3], argc >= 5 ? std::atof(argv[4]) : 1e300,
