@@ -1,7 +1,7 @@
 # libFuzzer harnesses (clang): configure a separate build with
 #   CC=clang CXX=clang++ cmake -DFOOTHOLDS_BUILD_FUZZERS=ON ...   (tools/fuzz.sh does it)
 # The whole build then carries -fsanitize=address,undefined,fuzzer-no-link.
-foreach(h capture_problem config solver)
+foreach(h capture_problem config solver manifest)
   add_executable(fuzz_${h} fuzz_${h}.cpp)
   target_link_libraries(fuzz_${h} PRIVATE footholds::pipeline)
   target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
@@ -23,3 +23,13 @@ foreach(h mcap cdr)  # the ROS 2 recording reader and the CDR decoders
   target_link_libraries(fuzz_${h} PRIVATE footholds::perception)
   target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
 endforeach()
+add_executable(fuzz_octomap fuzz_octomap.cpp)  # the .bt / .ot readers and the slice of a map
+target_link_libraries(fuzz_octomap PRIVATE footholds::perception)
+target_link_options(fuzz_octomap PRIVATE -fsanitize=fuzzer)
+if(FOOTHOLDS_WITH_ROSBAG)  # a ROS 1 bag's PointCloud2 message
+  add_executable(fuzz_ros1_cloud fuzz_ros1_cloud.cpp)
+  target_compile_definitions(fuzz_ros1_cloud PRIVATE ${PCL_DEFINITIONS})
+  target_include_directories(fuzz_ros1_cloud SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(fuzz_ros1_cloud PRIVATE footholds::perception)
+  target_link_options(fuzz_ros1_cloud PRIVATE -fsanitize=fuzzer)
+endif()
