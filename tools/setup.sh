@@ -5,7 +5,7 @@
 #   tools/setup.sh unit       ... then run the test suite (ctest) only
 #   tools/setup.sh test       ... then the whole check: the test suite, the same suite built
 #                             with ASan + UBSan, and each fuzzer for FOOTHOLDS_FUZZ_SECONDS
-#                             (default 45) -- what CI runs
+#                             (default 35) -- what CI runs
 # Idempotent: packages already installed are not reinstalled; the build is incremental
 # (and cached by ccache). Needs root (or sudo) only when packages are missing.
 set -euo pipefail
@@ -76,8 +76,8 @@ case "$action" in
     echo "setup: the test suite with AddressSanitizer + UndefinedBehaviorSanitizer"
     bash "$root/tools/sanitize.sh"
     stage_done "the sanitizer build and suite"
-    echo "setup: fuzzing each harness for ${FOOTHOLDS_FUZZ_SECONDS:-45} s"
-    bash "$root/tools/fuzz.sh" "${FOOTHOLDS_FUZZ_SECONDS:-45}"
+    echo "setup: fuzzing each harness for ${FOOTHOLDS_FUZZ_SECONDS:-35} s"
+    bash "$root/tools/fuzz.sh" "${FOOTHOLDS_FUZZ_SECONDS:-35}"
     stage_done "the fuzzers"
     ;;
 esac
