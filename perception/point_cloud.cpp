@@ -24,6 +24,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <mutex>
 #include <set>
 #include <sstream>
 
@@ -868,22 +869,49 @@ void checkOctomapStructure(const std::string& path, const std::string& ext) {
   }
 }
 
+/// Silences std::cout and std::cerr while alive (OctoMap's progress and its messages on a
+/// failed read, whose return value is what we report); one at a time, as batch workers load
+/// maps in parallel, and restored on every way out, exceptions included.
+class SilencedStreams {
+ public:
+  SilencedStreams()
+      : lock_(mutex()), out_(std::cout.rdbuf(nullptr)), err_(std::cerr.rdbuf(nullptr)) {}
+  ~SilencedStreams() {
+    std::cout.rdbuf(out_);
+    std::cerr.rdbuf(err_);
+  }
+  SilencedStreams(const SilencedStreams&) = delete;
+  SilencedStreams& operator=(const SilencedStreams&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  std::streambuf* out_;
+  std::streambuf* err_;
+};
+
 LoadedInput loadOctomap(const std::string& path, const std::string& ext) {
   checkOctomapStructure(path, ext);
   std::unique_ptr<octomap::OcTree> tree;
   if (ext == "bt") {
     std::ifstream f(path, std::ios::binary);
     tree = std::make_unique<octomap::OcTree>(0.1);
-    // readBinary prints to std::cerr on failure; its return value is what we report.
-    std::streambuf* saved = std::cerr.rdbuf(nullptr);
-    const bool ok = f && tree->readBinary(f);
-    std::cerr.rdbuf(saved);
+    bool ok = false;
+    {
+      const SilencedStreams quiet;
+      ok = f && tree->readBinary(f);
+    }
     if (!ok) bad(path, "not a valid OctoMap binary (.bt) file");
   } else {
     std::ifstream f(path, std::ios::binary);
-    std::streambuf* saved = std::cerr.rdbuf(nullptr);
-    octomap::AbstractOcTree* t = f ? octomap::AbstractOcTree::read(f) : nullptr;
-    std::cerr.rdbuf(saved);
+    octomap::AbstractOcTree* t = nullptr;
+    {
+      const SilencedStreams quiet;
+      t = f ? octomap::AbstractOcTree::read(f) : nullptr;
+    }
     if (!t) bad(path, "not a valid OctoMap (.ot) file");
     tree.reset(dynamic_cast<octomap::OcTree*>(t));
     if (!tree) {
@@ -968,8 +996,7 @@ void OccupancyMap::saveBinary(const std::string& path) const {
   // else the binary .bt format. OctoMap reports progress on stdout: silenced.
   const bool full = extension(path) == "ot";
   writeViaTemporary(path, [&](const std::string& tmp) {
-    std::streambuf* out = std::cout.rdbuf(nullptr);
-    std::streambuf* err = std::cerr.rdbuf(nullptr);
+    const SilencedStreams quiet;
     bool ok = false;
     if (full) {
       std::ofstream f(tmp, std::ios::binary);
@@ -986,8 +1013,6 @@ void OccupancyMap::saveBinary(const std::string& path) const {
       ok = f && t.octomap::OccupancyOcTreeBase<octomap::OcTreeNode>::writeBinaryData(f) &&
            static_cast<bool>(f.flush());
     }
-    std::cout.rdbuf(out);
-    std::cerr.rdbuf(err);
     return ok;
   });
 }

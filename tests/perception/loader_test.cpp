@@ -3,11 +3,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/error.h"
 #include "perception/point_cloud.h"
@@ -47,6 +50,35 @@ class Loader : public ::testing::Test {
 const char* kAsciiHeader =
     "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\n"
     "COUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n";
+
+TEST_F(Loader, MapsLoadedInParallelLeaveTheStandardStreamsAsTheyWere) {
+  // The OctoMap readers are silenced while they run: two threads reading maps (good and
+  // corrupt ones, as batch workers do) must not leave std::cerr or std::cout without their
+  // buffers, or with another thread's.
+  std::string good = std::string(FOOTHOLDS_REAL_DATA) + "/freiburg_geb079.bt";
+  std::string text = "# Octomap OcTree binary file\n#\nid OcTree\nsize 9\nres 0.1\ndata\n";
+  text += std::string("\x00\x00", 2);  // a root without children, where 9 nodes are declared
+  const std::string corrupt = write("corrupt.bt", text);
+  std::streambuf* err = std::cerr.rdbuf();
+  std::streambuf* out = std::cout.rdbuf();
+  std::vector<std::thread> workers;
+  std::atomic<int> loaded{0}, refused{0};
+  for (int w = 0; w < 2; ++w)
+    workers.emplace_back([&, w] {
+      for (int i = 0; i < 30; ++i) try {
+          (void)loadInput((i + w) % 2 ? corrupt : good);
+          ++loaded;
+        } catch (const Error&) {
+          ++refused;
+        }
+    });
+  for (std::thread& t : workers) t.join();
+  EXPECT_EQ(loaded.load(), 30);
+  EXPECT_EQ(refused.load(), 30);
+  EXPECT_EQ(std::cerr.rdbuf(), err);
+  EXPECT_EQ(std::cout.rdbuf(), out);
+  EXPECT_TRUE(std::cerr.good());
+}
 
 TEST_F(Loader, AsciiPcdWithExtraFields) {
   const LoadedInput in =
