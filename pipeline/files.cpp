@@ -58,41 +58,14 @@ std::string readFile(const std::string& path, std::size_t limit) {
   return out;
 }
 
-void writeFileAtomically(const std::string& path, const std::string& content) {
-  perception::writeViaTemporary(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    out.flush();
-    return static_cast<bool>(out);
-  });
-}
-
 namespace {
 
 [[noreturn]] void cannotWrite(const std::string& path, int err) {
   throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + std::strerror(err));
 }
 
-/// Writes all of `content` to a new file `path`; returns 0 or the errno of the failure (a full
-/// disk may show only at close).
-int writeWhole(const std::string& path, const std::string& content) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) return errno;
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int err = n < 0 ? errno : EIO;
-      ::close(fd);
-      return err;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  return ::close(fd) == 0 ? 0 : errno;
-}
-
-/// Writes a file through a buffered stream; returns 0 or the errno of the failure.
+/// Writes a file through a buffered stream; returns 0 or the errno of the failure (a full disk
+/// may show only when the buffer is flushed).
 int writeStream(const std::string& path, const std::function<void(std::ostream&)>& write) {
   std::vector<char> buffer(std::size_t{1} << 20);
   std::ofstream out;
@@ -181,7 +154,15 @@ void writeOutputSet(const std::string& dir, const std::vector<OutputFile>& files
   for (const OutputFile& f : files) {
     const std::string tmp = dir + "/" + f.name + suffix;
     written.push_back(tmp);
-    if (const int err = f.write ? writeStream(tmp, f.write) : writeWhole(tmp, f.content)) {
+    int err = 0;
+    try {  // a document that fails as it is made leaves nothing either
+      err = writeStream(
+          tmp, f.write ? f.write : [&](std::ostream& out) { out << f.content; });
+    } catch (...) {
+      undo();
+      throw;
+    }
+    if (err) {
       undo();
       cannotWrite(dir + "/" + f.name, err);
     }
@@ -215,6 +196,10 @@ void writeStreamAtomically(const std::string& path,
     errno = err;
     return err == 0;
   });
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+  writeStreamAtomically(path, [&](std::ostream& out) { out << content; });
 }
 
 void makeOutputDirectory(const std::string& dir) {

@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -106,6 +107,21 @@ TEST_F(OutputSet, AFileThatCannotBeWrittenChangesNothing) {
   EXPECT_EQ(entries(dir_), (std::vector<std::string>{"a.png", "b.png", "map.json", "table"}));
   for (const char* f : {"a.png", "table", "map.json"})
     EXPECT_EQ(read(dir_ + "/" + f).substr(0, 3), "one") << f;
+}
+
+TEST_F(OutputSet, ADocumentThatFailsAsItIsWrittenChangesNothing) {
+  // The map is streamed into its temporary after the images are written: when making it
+  // throws (a JSON library error, say), every temporary goes and the earlier set stays.
+  write("one");
+  std::vector<OutputFile> files = set("two");
+  files.back().write = [](std::ostream& out) {
+    out << "{\"half\": ";
+    throw std::runtime_error("the document failed");
+  };
+  EXPECT_THROW(writeOutputSet(dir_, files, {"a.png", "b.png"}), std::runtime_error);
+  EXPECT_EQ(entries(dir_), (std::vector<std::string>{"a.png", "b.png", "map.json", "table"}));
+  EXPECT_EQ(read(dir_ + "/map.json"), "one");
+  EXPECT_EQ(read(dir_ + "/a.png"), "one a");
 }
 
 TEST_F(OutputSet, OnlyADeadProcesssTemporariesOfTheSetAreCleaned) {
