@@ -540,7 +540,7 @@ std::string rasterHeader(const AtlasRaster& r, const Layers& l) {
         {"elevation", layer("raster_elevation.png", "m", l.elevation,
                             "the height of the atlas's terrain (each direction's polylines "
                             "along its push line; the highest where lines meet)")}}}};
-  return doc.dump(2) + "\n";
+  return dumpJson(doc, 2) + "\n";
 }
 
 }  // namespace

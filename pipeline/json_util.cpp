@@ -39,10 +39,14 @@ json parseJsonDocument(const std::string& text, const std::string& source) {
   }
 }
 
+std::string dumpJson(const json& j, int indent) {
+  return j.dump(indent, ' ', false, json::error_handler_t::replace);
+}
+
 void writeStreamedJson(std::ostream& out, const json& doc, std::size_t n,
                        const std::function<json(std::size_t)>& item, int indent) {
   FOOTHOLDS_CHECK(indent == 2 || indent == -1);
-  const std::string text = doc.dump(indent);
+  const std::string text = dumpJson(doc, indent);
   const std::string mark = json(kStreamedArray).dump();  // the quoted, escaped placeholder
   const std::size_t at = text.find(mark);
   FOOTHOLDS_CHECK(at != std::string::npos && text.find(mark, at + 1) == std::string::npos);
@@ -51,7 +55,7 @@ void writeStreamedJson(std::ostream& out, const json& doc, std::size_t n,
     out << "[]";
   } else if (indent < 0) {
     out << '[';
-    for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << item(i).dump();
+    for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << dumpJson(item(i));
     out << ']';
   } else {
     const std::size_t line = text.rfind('\n', at) + 1;  // 0 when on the first line
@@ -59,7 +63,7 @@ void writeStreamedJson(std::ostream& out, const json& doc, std::size_t n,
     const std::string pad(depth + 2, ' ');
     out << "[\n";
     for (std::size_t i = 0; i < n; ++i) {
-      const std::string one = item(i).dump(2);
+      const std::string one = dumpJson(item(i), 2);
       out << pad;
       for (std::size_t from = 0; from < one.size();) {  // each line of the item, indented
         const std::size_t end = std::min(one.find('\n', from), one.size() - 1) + 1;

@@ -16,6 +16,11 @@
 
 namespace footholds::pipeline {
 
+/// `j` as JSON text (indent as nlohmann's dump: -1 compact). A string that is not UTF-8 (a file
+/// name in another encoding, a bag's frame id) is written with U+FFFD for each invalid byte
+/// rather than failing the whole document.
+std::string dumpJson(const nlohmann::json& j, int indent = -1);
+
 /// The value that marks, in a document given to writeStreamedJson, where its array goes.
 inline constexpr const char* kStreamedArray = "\x01footholds-streamed-array";
 

@@ -72,7 +72,7 @@ std::string profileJson(const perception::PushPlane& plane, const perception::Pe
                        {"filter", r.timings.filter_ms},
                        {"octomap", r.timings.octomap_ms},
                        {"slice", r.timings.slice_ms}};
-  return doc.dump(2) + "\n";
+  return dumpJson(doc, 2) + "\n";
 }
 
 json inputJson(const perception::PerceptionResult& r, const std::string& cloud,

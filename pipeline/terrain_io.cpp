@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/json_util.h"
+
 namespace footholds::pipeline {
 namespace {
 
@@ -32,11 +34,11 @@ std::string terrainJson(const capture::Terrain& terrain, double tolerance,
                   {"risers_snapped", stats.risers_snapped},
                   {"steps", stats.steps},
                   {"max_deviation", stats.max_deviation}};
-  return doc.dump(2) + "\n";
+  return dumpJson(doc, 2) + "\n";
 }
 
 std::string terrainArrayJson(const capture::Terrain& terrain) {
-  return terrainArray(terrain).dump();
+  return dumpJson(terrainArray(terrain));
 }
 
 }  // namespace footholds::pipeline

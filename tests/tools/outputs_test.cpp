@@ -148,6 +148,29 @@ TEST_F(Outputs, AKilledRunNeverLeavesItsImagesBesideAnotherMap) {
   EXPECT_EQ(mismatch(out), "");
 }
 
+TEST_F(Outputs, ANameThatIsNotUtf8IsWrittenWithReplacementCharacters) {
+  // A file name in another encoding (byte 0xFF): the maps are valid JSON, the byte written as
+  // U+FFFD, instead of an internal error that left the images' temporaries behind.
+  const std::string cloud = dir_ +
+                            "/st\xff"
+                            "airs.pcd";
+  ASSERT_EQ(std::system(("cp '" + kCloud + "' '" + cloud + "'").c_str()), 0);
+  const std::string out = dir_ + "/out";
+  const auto r =
+      runFootholds("run '" + cloud + "'" + kPush + " --vel 1.2,0,0 -q --out " + out, dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json m = json::parse(slurp(out + "/footholds.json"));
+  EXPECT_EQ(m["input"]["cloud"], dir_ +
+                                     "/st\xef\xbf\xbd"
+                                     "airs.pcd");
+  EXPECT_EQ(mismatch(out), "");
+  EXPECT_TRUE(temporaries(out).empty());
+  const auto s = runFootholds(
+      "slice '" + cloud + "'" + kPush + " --vel 1.2,0,0 -q --out " + dir_ + "/profile.json", dir_);
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_EQ(json::parse(slurp(dir_ + "/profile.json"))["input"]["cloud"], m["input"]["cloud"]);
+}
+
 class FullDisk : public Outputs {
  protected:
   void SetUp() override {
