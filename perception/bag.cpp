@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <mutex>
 #include <set>
 #include <vector>
@@ -67,9 +66,10 @@ bool bagSupport() { return true; }
 namespace {
 
 /// Walks a serialized sensor_msgs/PointCloud2 (ROS 1: little-endian, uint32 lengths before
-/// strings and arrays) and refuses it when a length runs past its bytes.
-void checkSerializedCloud(const std::string& path, const std::string& what, const std::uint8_t* b,
-                          std::size_t n) {
+/// strings and arrays) and refuses it when a length runs past its bytes; returns its points
+/// (width x height).
+std::size_t checkSerializedCloud(const std::string& path, const std::string& what,
+                                 const std::uint8_t* b, std::size_t n) {
   std::size_t at = 0;
   auto fail = [&](const char* field) {
     badInput(path, what + " is not a valid sensor_msgs/PointCloud2: its " + field +
@@ -87,7 +87,8 @@ void checkSerializedCloud(const std::string& path, const std::string& what, cons
   };
   skip(12, "header");  // seq, stamp
   skip(u32("frame_id"), "frame_id");
-  skip(8, "height and width");
+  const std::size_t height = u32("height");
+  const std::size_t points = height * u32("width");
   const std::uint32_t fields = u32("fields");
   if (fields > (n - at) / 13) fail("fields");  // a field takes 13 bytes at least
   for (std::uint32_t i = 0; i < fields; ++i) {
@@ -97,6 +98,7 @@ void checkSerializedCloud(const std::string& path, const std::string& what, cons
   skip(9, "point and row steps");  // is_bigendian, point_step, row_step
   skip(u32("data"), "data");
   skip(1, "is_dense");
+  return points;
 }
 
 }  // namespace
@@ -140,16 +142,13 @@ std::vector<BagMessage> detail::listRos1Messages(const std::string& path,
                                                  const std::string& topic) {
   std::vector<BagMessage> out;
   forEachMessage(path, topic, [&](std::size_t i, double t, const rosbag::MessageInstance& m) {
-    // The points, from the fixed-size fields after the header's frame_id: width x height.
+    // The points as the message declares them; 0 for one that cannot be read (its run says
+    // why).
     const std::vector<std::uint8_t> b = messageBytes(m);
     std::size_t points = 0;
-    if (b.size() >= 16) {
-      std::uint32_t id = 0, hw[2] = {0, 0};
-      std::memcpy(&id, b.data() + 12, 4);
-      if (id <= b.size() - 16 && b.size() - 16 - id >= 8) {
-        std::memcpy(hw, b.data() + 16 + id, 8);
-        points = static_cast<std::size_t>(hw[0]) * hw[1];
-      }
+    try {
+      points = checkSerializedCloud(path, "message " + std::to_string(i), b.data(), b.size());
+    } catch (const Error&) {
     }
     out.push_back({i, t, points});
     return true;
