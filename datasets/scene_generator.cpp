@@ -1,6 +1,6 @@
 // footholds-scene: writes a synthetic scene as a PCD cloud and its exact profile as JSON.
 //   footholds-scene NAME --out scene.pcd [--truth truth.json] [--yaw DEG] [--width W]
-//                   [--height H] [--noise SIGMA] [--outliers FRACTION] [--seed N]
+//                   [--height H] [--noise SIGMA] [--outliers FRACTION] [--seed N] [--pitch DEG]
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
@@ -28,6 +28,8 @@ int doMain(int argc, char** argv) {
   app.add_option("--outliers", cam.outlier_fraction, "Outlier fraction")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", cam.seed, "Random seed");
+  app.add_option("--pitch", cam.pitch_deg, "Camera pitch, downwards [deg]")
+      ->check(CLI::Range(-89.0, 89.0));
   app.add_option("--flying", cam.tof.flying_fraction,
                  "Time-of-flight: fraction of depth-edge pixels given a mixed range")
       ->check(CLI::Range(0.0, 1.0));

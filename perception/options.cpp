@@ -49,6 +49,7 @@ void FilterOptions::validate() const {
   FOOTHOLDS_REQUIRE(min_points_per_voxel >= 1 && min_points_per_voxel <= 10000,
                     "perception.min_points_per_voxel must be in [1, 10000] (got " +
                         std::to_string(min_points_per_voxel) + ")");
+  surfaces.validate();
 }
 
 void OctomapOptions::validate() const {

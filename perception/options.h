@@ -5,6 +5,8 @@
 #include <array>
 #include <optional>
 
+#include "perception/surfaces.h"
+
 namespace footholds::perception {
 
 /// Filtering (config `perception`). A step with a zero parameter is skipped.
@@ -30,6 +32,9 @@ struct FilterOptions {
   /// Voxel-grid leaves with fewer points are dropped (sparse haze in unorganized clouds);
   /// 1 keeps every leaf.
   int min_points_per_voxel = 1;
+  /// The corridor's layers judged as surfaces a sensor could see (perception/surfaces.h):
+  /// haze, ghost returns and tops seen from below are dropped.
+  SurfaceOptions surfaces;
 
   void validate() const;  ///< @throws Error (usage) naming `perception.<key>`
 };

@@ -146,15 +146,17 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
       }
     }
     const Vec3 view = r.sensor_origin.value_or(r.frame.origin());
-    PointCloud cropped;
+    PointCloud cropped, dropped;
     try {
-      r.filtered = filterCloud(*r.world, region, f, scan, &r.counts, view, &cropped);
+      r.filtered = filterCloud(*r.world, region, f, scan, &r.counts, view, &cropped,
+                               r.sensor_origin, &dropped);
     } catch (const Error& e) {
       // A cloud in the wrong frame most often fails here: say so in the one error line.
       if (r.warnings.empty() || r.frame.source != "none") throw;
       throw Error(e.kind(), std::string(e.what()) + " (" + r.warnings.front() + ")");
     }
     r.cropped = cropped;
+    r.dropped = dropped;
     // Set aside by the frame when it transformed the cloud; else filterCloud counted them.
     if (r.frame.source != "none") r.counts.zero_points += r.frame.zero_points;
     r.timings.filter_ms = msSince(t0);
@@ -167,15 +169,15 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
       // The earlier clouds of the recording, each filtered in the same corridor and cast from
       // its own origin, then this one: one map of what the robot has seen; the edges are
       // placed from all of their points.
-      std::vector<PointCloud> kept, corridor;
+      std::vector<PointCloud> kept, corridor, gone;
       std::vector<Scan> scans;
       std::vector<std::optional<Vec3>> origins;
       for (const LoadedInput::Earlier& e : in.earlier) {
         FilterCounts counts;
-        PointCloud c;
+        PointCloud c, d;
         try {
-          kept.push_back(
-              filterCloud(e.world, region, f, &counts, e.sensor_origin.value_or(view), &c));
+          kept.push_back(filterCloud(e.world, region, f, &counts, e.sensor_origin.value_or(view),
+                                     &c, e.sensor_origin, &d));
         } catch (const Error& err) {
           if (err.kind() != ErrorKind::kInput) throw;
           r.warnings.push_back("fused without message " + std::to_string(e.message) + ": " +
@@ -183,6 +185,9 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
           continue;
         }
         corridor.push_back(c);
+        gone.push_back(d);
+        r.counts.haze_points += counts.haze_points;
+        r.counts.unseen_top_points += counts.unseen_top_points;
         origins.push_back(e.sensor_origin);
         r.fused_messages.push_back(e.message);
       }
@@ -192,6 +197,8 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
                                 options.filter.crop ? &clip : nullptr, carve_free_space);
       corridor.push_back(*r.cropped);
       r.cropped = concatenate(corridor);
+      gone.push_back(*r.dropped);
+      r.dropped = concatenate(gone);
     }
     r.timings.octomap_ms = msSince(t0);
   } else {

@@ -43,6 +43,9 @@ struct PerceptionResult {
   std::optional<PointCloud> input;     ///< the cloud as loaded (not for a map input)
   std::optional<PointCloud> world;     ///< the cloud in the world frame (not for a map input)
   std::optional<PointCloud> cropped;   ///< the corridor's points that placed the edges
+  /// The corridor's returns dropped as no surface a sensor could see (haze, ghost returns,
+  /// tops seen from below; FilterCounts::haze_points, unseen_top_points): drawn faintly.
+  std::optional<PointCloud> dropped;
   std::optional<PointCloud> filtered;  ///< the points that were fused (not for a map input)
   std::optional<OccupancyMap> map;
 };

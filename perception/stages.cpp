@@ -15,6 +15,7 @@
 #include "common/error.h"
 #include "perception/detail/impl.h"
 #include "perception/edges.h"
+#include "perception/surfaces.h"
 
 namespace footholds::perception {
 namespace {
@@ -272,22 +273,26 @@ std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
 
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts, const Vec3& view_origin,
-                       PointCloud* cropped) {
-  return filterCloud(in, CropRegion{{plane}, {slice.half_width}}, f, counts, view_origin, cropped);
+                       PointCloud* cropped, const std::optional<Vec3>& sensor,
+                       PointCloud* dropped) {
+  return filterCloud(in, CropRegion{{plane}, {slice.half_width}}, f, counts, view_origin, cropped,
+                     sensor, dropped);
 }
 
 PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
-                       FilterCounts* counts, const Vec3& view_origin, PointCloud* cropped) {
+                       FilterCounts* counts, const Vec3& view_origin, PointCloud* cropped,
+                       const std::optional<Vec3>& sensor, PointCloud* dropped) {
   if (region.planes.empty() || region.planes.size() != region.half_widths.size())
     throw Error(ErrorKind::kUsage, "filterCloud: a crop region needs one half-width per plane");
   const double widest = *std::max_element(region.half_widths.begin(), region.half_widths.end());
   return filterCloud(in, region, f, scanCloud(in, region.planes, f, widest), counts, view_origin,
-                     cropped);
+                     cropped, sensor, dropped);
 }
 
 PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
                        const CloudScan& scan, FilterCounts* counts, const Vec3& view_origin,
-                       PointCloud* cropped) {
+                       PointCloud* cropped, const std::optional<Vec3>& sensor,
+                       PointCloud* dropped) {
   if (region.planes.empty() || region.planes.size() != region.half_widths.size())
     throw Error(ErrorKind::kUsage, "filterCloud: a crop region needs one half-width per plane");
   const PushPlane& plane = region.planes.front();
@@ -331,58 +336,77 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
   PclCloud::Ptr cur(new PclCloud);
   const bool organized = src.height > 1 && src.width > 1 &&
                          static_cast<std::size_t>(src.width) * src.height == src.size();
-  if (organized && f.flying_pixels) {
-    // The image-neighbour test needs the layout: run it on the source, only for the points
-    // the crop keeps.
-    const auto m = f.crop_margin;
-    const CorridorTest box{plane,
-                           -f.crop_behind - m,
-                           f.crop_radius + m,
-                           region.half_widths.front() + m,
-                           -f.crop_depth - m,
-                           m};
-    const NeighbourTest test(src, f, view_origin);
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t i = index(k);
-      const pcl::PointXYZ& p = src[i];
-      if (!valid(p)) continue;
-      if (f.crop && !(one ? box.inside(p) : inRegion(p))) continue;
-      if (!test.keep(i)) {
-        ++c.flying_pixels;
-        continue;
+  const auto m = f.crop_margin;
+  const CorridorTest box{plane,
+                         -f.crop_behind - m,
+                         f.crop_radius + m,
+                         region.half_widths.front() + m,
+                         -f.crop_depth - m,
+                         m};
+  auto inCrop = [&](const pcl::PointXYZ& p) {
+    return !f.crop || (one ? box.inside(p) : inRegion(p));
+  };
+  // The pool: the candidates that are valid and, on an organized cloud, pass the
+  // image-neighbour test (which needs the layout: it runs on the source).
+  PclCloud::Ptr pool(new PclCloud);
+  pool->reserve(n);
+  const bool neighbours = organized && f.flying_pixels;
+  const std::optional<NeighbourTest> test =
+      neighbours ? std::optional<NeighbourTest>(std::in_place, src, f, view_origin) : std::nullopt;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = index(k);
+    const pcl::PointXYZ& p = src[i];
+    if (!valid(p)) continue;
+    if (test && !test->keep(i)) {
+      if (inCrop(p)) ++c.flying_pixels;  // counted in the corridor only
+      continue;
+    }
+    pool->push_back(p);
+  }
+  // Layers no sensor could see as a surface (haze, ghost returns, tops seen from below),
+  // judged column by column over the whole pool: every column a corridor's slice uses lies
+  // inside the scan's candidates whole, so a run and an atlas judge it alike.
+  if (f.surfaces.enabled && !pool->empty()) {
+    std::vector<Point3f> pts(pool->size());
+    for (std::size_t i = 0; i < pool->size(); ++i)
+      pts[i] = {(*pool)[i].x, (*pool)[i].y, (*pool)[i].z};
+    SurfaceCounts sc;
+    const std::vector<SurfaceVerdict> v = judgeSurfaces(pts, sensor, f.surfaces, &sc);
+    c.origin_rejected_share = sc.origin_rejected ? sc.rejected_share : 0.0;
+    PclCloud::Ptr kept(new PclCloud), gone(new PclCloud);
+    kept->reserve(pool->size());
+    for (std::size_t i = 0; i < pool->size(); ++i) {
+      const pcl::PointXYZ& p = (*pool)[i];
+      if (v[i] == SurfaceVerdict::kKept) {
+        kept->push_back(p);
+      } else if (inCrop(p)) {  // counted and shown in the corridor only
+        gone->push_back(p);
+        ++(v[i] == SurfaceVerdict::kHaze ? c.haze_points : c.unseen_top_points);
       }
-      cur->push_back(p);
     }
-  } else if (f.crop && !one) {
-    for (std::size_t k = 0; k < n; ++k) {
-      const pcl::PointXYZ& p = src[index(k)];
-      if (valid(p) && inRegion(p)) cur->push_back(p);
-    }
+    pool = kept;
+    if (dropped) *dropped = wrap(gone);
+  }
+  if (f.crop && (neighbours || !one)) {
+    for (const pcl::PointXYZ& p : *pool)
+      if (inCrop(p)) cur->push_back(p);
   } else if (f.crop) {
     // The corridor reaches crop_margin beyond the slice range on every side, so that no
     // voxel-grid leaf the slice uses straddles the crop: cropping then leaves the profile
     // unchanged (up to float rounding of the voxel centroids).
-    const auto m = static_cast<float>(f.crop_margin);
-    const float half = static_cast<float>(region.half_widths.front()) + m;
-    pcl::CropBox<pcl::PointXYZ> box;
-    box.setMin(Eigen::Vector4f(static_cast<float>(-f.crop_behind) - m, -half,
-                               static_cast<float>(-f.crop_depth) - m, 1.f));
-    box.setMax(Eigen::Vector4f(static_cast<float>(f.crop_radius) + m, half, m, 1.f));
-    box.setTransform(worldToPlane(plane));
-    // The candidates as a small cloud of their own: PCL's crop box sizes its work by its
-    // input cloud, not by the indices it is given.
-    PclCloud::Ptr valid_points(new PclCloud);
-    valid_points->reserve(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const pcl::PointXYZ& p = src[index(k)];
-      if (valid(p)) valid_points->push_back(p);
-    }
-    box.setInputCloud(valid_points);
-    box.filter(*cur);
+    const auto mf = static_cast<float>(f.crop_margin);
+    const float half = static_cast<float>(region.half_widths.front()) + mf;
+    pcl::CropBox<pcl::PointXYZ> crop;
+    crop.setMin(Eigen::Vector4f(static_cast<float>(-f.crop_behind) - mf, -half,
+                                static_cast<float>(-f.crop_depth) - mf, 1.f));
+    crop.setMax(Eigen::Vector4f(static_cast<float>(f.crop_radius) + mf, half, mf, 1.f));
+    crop.setTransform(worldToPlane(plane));
+    // The pool is a small cloud of its own: PCL's crop box sizes its work by its input
+    // cloud, not by the indices it is given.
+    crop.setInputCloud(pool);
+    crop.filter(*cur);
   } else {
-    cur->reserve(c.finite);
-    for (const pcl::PointXYZ& p : src)
-      if (valid(p)) cur->push_back(p);
+    cur = pool;
   }
   c.cropped = cur->size();
   if (cur->empty()) {

@@ -20,8 +20,14 @@ struct FilterCounts {
   std::size_t zero_points = 0;  ///< invalid (0, 0, 0) returns dropped (before `finite`)
   std::size_t finite = 0;       ///< after dropping NaN / Inf (and the invalid returns)
   std::size_t flying_pixels =
-      0;                      ///< organized clouds: mixed pixels, haze, isolated returns dropped
-  std::size_t cropped = 0;    ///< after cropping to the push-plane corridor
+      0;  ///< organized clouds: mixed pixels, haze, isolated returns dropped
+  /// Corridor returns that no sensor could see as a surface (perception/surfaces.h), dropped:
+  std::size_t haze_points = 0;        ///< sparse or spread layers above a surface of their column
+  std::size_t unseen_top_points = 0;  ///< tops seen from below their plane (above the sensor)
+  /// Not 0: the sensor origin was not used by the surface rules, since solid tops facing away
+  /// from it held this share of the points (no single scan from it).
+  double origin_rejected_share = 0.0;
+  std::size_t cropped = 0;    ///< after cropping to the push-plane corridor (and the above)
   std::size_t voxelized = 0;  ///< after the voxel grid
   std::size_t inliers = 0;    ///< after statistical outlier removal
 };
@@ -33,13 +39,17 @@ struct FilterCounts {
 /// dropped that hang between two surfaces along the line of sight from `view_origin` (mixed
 /// pixels at depth edges) or have fewer than min_support image neighbours on their own
 /// surface (haze, isolated returns). `cropped`: the corridor's points before the voxel grid
-/// (the points that place edges).
+/// (the points that place edges). The corridor's points are then judged as surfaces
+/// (f.surfaces, perception/surfaces.h): the facing rule only with a known `sensor` (its
+/// position), the density and thickness rules always; `dropped` receives what they drop.
 /// @throws Error (input) when no finite point is left, or none in the corridor; (usage) when
 /// the CoM is inside or under the ground (the recorded surface just above it in its column,
 /// within 0.1 m horizontally and 1 m up, and nothing below it within 0.15 m, to crop_depth).
 PointCloud filterCloud(const PointCloud& in, const PushPlane& plane, const FilterOptions& f,
                        const SliceOptions& slice, FilterCounts* counts = nullptr,
-                       const Vec3& view_origin = {}, PointCloud* cropped = nullptr);
+                       const Vec3& view_origin = {}, PointCloud* cropped = nullptr,
+                       const std::optional<Vec3>& sensor = std::nullopt,
+                       PointCloud* dropped = nullptr);
 
 /// The region an atlas crops to: the union of the corridors of several push planes through
 /// one CoM, each with its own strip half-width (as filterCloud crops for one plane).
@@ -55,7 +65,9 @@ struct CropRegion {
 /// of the whole filtered cloud, can judge a borderline point differently.
 PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
                        FilterCounts* counts = nullptr, const Vec3& view_origin = {},
-                       PointCloud* cropped = nullptr);
+                       PointCloud* cropped = nullptr,
+                       const std::optional<Vec3>& sensor = std::nullopt,
+                       PointCloud* dropped = nullptr);
 
 /// The one pass over a whole cloud (scanCloud): what every point needs (finite, not an
 /// invalid (0, 0, 0) return, the CoM check) and the indices of the points that may lie in a
@@ -87,7 +99,9 @@ std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
 /// `widest` at least every half-width of the region.
 PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const FilterOptions& f,
                        const CloudScan& scan, FilterCounts* counts = nullptr,
-                       const Vec3& view_origin = {}, PointCloud* cropped = nullptr);
+                       const Vec3& view_origin = {}, PointCloud* cropped = nullptr,
+                       const std::optional<Vec3>& sensor = std::nullopt,
+                       PointCloud* dropped = nullptr);
 
 /// The usage error of a CoM inside or under the ground (filterCloud checks it in its first
 /// pass; an occupancy-map input is checked by the run).

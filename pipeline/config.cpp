@@ -230,6 +230,16 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.number("veil_angle", f.veil_angle);
     s.integer("min_support", f.min_support);
     s.integer("min_points_per_voxel", f.min_points_per_voxel);
+    s.boolean("surfaces", f.surfaces.enabled);
+    s.number("surface_column", f.surfaces.column);
+    s.number("surface_band", f.surfaces.band);
+    s.integer("surface_min_points", f.surfaces.min_points);
+    s.number("surface_core_ratio", f.surfaces.core_ratio);
+    s.number("surface_layer_ratio", f.surfaces.layer_ratio);
+    s.number("surface_ghost_ratio", f.surfaces.ghost_ratio);
+    s.number("surface_grazing_angle", f.surfaces.grazing_angle);
+    s.number("surface_max_top_tilt", f.surfaces.max_top_tilt);
+    s.number("surface_max_unseen_share", f.surfaces.max_unseen_share);
     s.done();
   }
   {
@@ -359,6 +369,23 @@ perception:              # filtering of the recorded cloud (PCL)
   veil_angle: 6.0        # ... a neighbour this close (deg) to the line of sight is a depth jump
   min_support: 2         # ... a pixel needs this many of its 4 neighbours on its own surface
   min_points_per_voxel: 1  # voxel-grid leaves with fewer points are dropped (sparse haze)
+  surfaces: true         # keep only layers a sensor could see as surfaces, column by column:
+                         # drop haze and ghost returns over a surface, and tops seen from below
+  surface_column: 0.04   # ... a column's horizontal cell
+  surface_band: 0.01     # ... a surface's points lie within this of each other in height
+  surface_min_points: 3  # ... points a band needs to be a surface
+  surface_core_ratio: 0.2   # ... and this fraction of the column's densest band
+  surface_layer_ratio: 0.15 # ... a layer with fewer points than this fraction of a surface
+                            # beneath it (and sparser per area) is not solid
+  surface_ghost_ratio: 2.5  # ... with a sensor origin: a layer over a surface returning more
+                            # than this many times what a real surface could at its range and
+                            # incidence is a ghost
+  surface_grazing_angle: 85.0  # ... and one seen at an incidence beyond this (deg) over a
+                               # surface seen at a clearly steeper one is low-signal haze
+  surface_max_top_tilt: 50.0  # ... a layer tilted more than this (deg) is a wall, not a top
+  surface_max_unseen_share: 0.05  # ... solid tops facing away from the sensor holding more
+                                  # than this share of the points: no single scan from it
+                                  # (a fused map), the rules needing the origin are off
 
 octomap:                 # fusion into an OctoMap
   resolution: 0.02       # voxel edge

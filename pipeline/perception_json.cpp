@@ -14,9 +14,19 @@ json inputJson(const perception::PerceptionResult& r, const std::string& cloud) 
   json j = {{"cloud", cloud}, {"format", r.format}, {"points", r.points}};
   if (r.filtered) {
     j["points_used"] = r.filtered->size();
-    j["filter"] = {{"zero_points", r.counts.zero_points},     {"finite", r.counts.finite},
-                   {"flying_pixels", r.counts.flying_pixels}, {"cropped", r.counts.cropped},
-                   {"voxelized", r.counts.voxelized},         {"inliers", r.counts.inliers}};
+    j["filter"] = {{"zero_points", r.counts.zero_points},
+                   {"finite", r.counts.finite},
+                   {"flying_pixels", r.counts.flying_pixels},
+                   {"haze_points", r.counts.haze_points},
+                   {"unseen_top_points", r.counts.unseen_top_points},
+                   {"cropped", r.counts.cropped},
+                   {"voxelized", r.counts.voxelized},
+                   {"inliers", r.counts.inliers}};
+    // Whether the surface rules used the sensor origin (not when solid tops facing away
+    // from it held too many of the points: no single scan from it).
+    j["surfaces"] = {
+        {"origin_used", r.sensor_origin.has_value() && r.counts.origin_rejected_share == 0.0},
+        {"unseen_share", r.counts.origin_rejected_share}};
     const perception::FrameInfo& f = r.frame;
     j["frame"] = {{"source", f.source},
                   {"rotation", f.rotation},

@@ -23,7 +23,7 @@ namespace {
 const cv::Scalar kBlack(0, 0, 0), kGrey(120, 120, 120), kLightGrey(225, 225, 225),
     kWhite(255, 255, 255), kRed(kFeasibleBgr[0], kFeasibleBgr[1], kFeasibleBgr[2]),
     kBlue(kInfeasibleBgr[0], kInfeasibleBgr[1], kInfeasibleBgr[2]), kPath(90, 90, 235),
-    kBand(150, 220, 150), kArrow(0, 140, 0);
+    kBand(150, 220, 150), kArrow(0, 140, 0), kDropped(190, 190, 190);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 std::string fmt(const char* f, double v) {
@@ -118,7 +118,7 @@ struct Entry {
 };
 
 void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items) {
-  const int w = 250, h = 22 * static_cast<int>(items.size()) + 10;
+  const int w = 290, h = 22 * static_cast<int>(items.size()) + 10;
   const cv::Rect box(plot.x + plot.width - w - 10, plot.y + 10, w, h);
   cv::rectangle(img, box, kWhite, cv::FILLED);
   cv::rectangle(img, box, kGrey, 1);
@@ -280,6 +280,20 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
     cv::Mat roi = img(plot);  // the band stays inside the plot
     cv::addWeighted(overlay(plot), 0.35, roi, 0.65, 0.0, roi);
   }
+  // The strip's returns that the surface rules dropped (haze, ghost returns, tops seen from
+  // below), faintly, so that a user sees what was not taken as terrain.
+  std::size_t dropped_shown = 0;
+  if (r.perception.dropped) {
+    const perception::PushPlane& pl = r.plane;
+    const double hw = r.perception.half_width;
+    for (const perception::Point3f& q : r.perception.dropped->points()) {
+      if (std::fabs(pl.lateral(q.x, q.y)) > hw) continue;
+      const cv::Point p = f.px(pl.s(q.x, q.y), q.z);
+      if (!plot.contains(p)) continue;
+      cv::circle(img, p, 1, kDropped, cv::FILLED, cv::LINE_8);
+      ++dropped_shown;
+    }
+  }
   // CoM paths of the feasible footholds (at most 12, evenly spread).
   std::vector<const capture::Candidate*> feasible;
   for (const capture::Candidate& c : cands)
@@ -313,6 +327,8 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
                               {Entry::kLine, kBlack, "terrain (push plane)"},
                               {Entry::kLine, kArrow, "CoM velocity (0.3 s)"}};
   if (lim.com_height) items.push_back({Entry::kSwatch, kBand, "com_height range"});
+  if (dropped_shown > 0)
+    items.push_back({Entry::kDot, kDropped, "dropped returns (haze, unseen tops)"});
   legend(img, plot, items);
   // The footholds last, so that nothing hides them: infeasible, then feasible on top.
   for (const capture::Candidate& c : cands)

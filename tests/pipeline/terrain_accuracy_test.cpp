@@ -388,9 +388,20 @@ TEST(Artifacts, TimeOfFlightHazeFlyingPixelsAndInvalidMarkersAreRemoved) {
     ASSERT_FALSE(std::isnan(z)) << t[0];
     EXPECT_NEAR(z, t[2], 0.02) << "tread at " << t[0];
   }
-  // Without the filter the haze and mixed pixels become terrain.
+  // The surface rules alone (no image-neighbour test) keep the haze off the treads too.
+  pipeline::Config rules_only;
+  rules_only.perception.filter.flying_pixels = false;
+  const Outcome alone = runScene(scene, cam, {}, rules_only);
+  EXPECT_GT(alone.perception.counts.haze_points + alone.perception.counts.unseen_top_points, 100u);
+  for (const auto& t : treads) {
+    const double z = levelAt(alone.perception.profile, t[0], t[1]);
+    ASSERT_FALSE(std::isnan(z)) << t[0];
+    EXPECT_NEAR(z, t[2], 0.02) << "surface rules alone: tread at " << t[0];
+  }
+  // Without either the haze and mixed pixels become terrain.
   pipeline::Config off;
   off.perception.filter.flying_pixels = false;
+  off.perception.filter.surfaces.enabled = false;
   const Outcome raw = runScene(scene, cam, {}, off);
   double worst = 0.0;
   for (const auto& t : treads) {
@@ -461,6 +472,167 @@ TEST(RealData, KinectFrameLevelledHasItsFloorTreadsAndNoInvalidReturns) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--level"), std::string::npos) << e.what();
   }
+}
+
+// --- Real time-of-flight haze: kinect_stairs_0001 (datasets/README.md) ---------------------
+
+/// The frame's recorded facts along the line through (0.3, 0.2) along +x (datasets/README.md).
+constexpr double kHazyTreads[] = {0.000, 0.095, 0.196, 0.304, 0.403, 0.523};
+constexpr double kHazyRisers[] = {0.245, 0.523, 0.797, 1.064, 1.348};
+double hazyTruth(double s) {
+  std::size_t k = 0;
+  while (k < 5 && s >= kHazyRisers[k]) ++k;
+  return kHazyTreads[k];
+}
+
+struct HazyRun {
+  perception::PerceptionResult perception;
+  capture::Terrain terrain;
+  capture::VertexUncertainty uncertainty;
+  std::vector<capture::Candidate> candidates;
+};
+
+/// The frame run as the command: `--com 0.3,0.2,1.0 --vel 1.0,0,0` with its pose;
+/// organized as recorded, or with its invalid returns removed (unorganized).
+HazyRun runHazy(bool organized, const pipeline::Config& base = {}) {
+  perception::LoadedInput in =
+      perception::loadInput(std::string(FOOTHOLDS_DATASETS) + "/real/kinect_stairs_0001.pcd");
+  if (!organized) {
+    std::vector<perception::Point3f> pts;
+    for (const perception::Point3f& q : in.cloud->points())
+      if (!(q.x == 0.f && q.y == 0.f && q.z == 0.f)) pts.push_back(q);
+    in.cloud = perception::PointCloud(pts);
+  }
+  pipeline::Config config = base;
+  config.perception.frame.pose =
+      std::array<double, 7>{0.0, 0.0, 0.56503, 0.487378, 0.530427, -0.445452, 0.531680};
+  const perception::PushPlane plane = perception::PushPlane::make({0.3, 0.2, 1.0}, {1.0, 0, 0});
+  HazyRun o;
+  o.perception = perception::runPerception(in, 0.0, plane, {}, config.perception);
+  terrain2d::SimplifyOptions so;
+  so.tolerance = config.terrain_tolerance;
+  o.terrain = terrain2d::simplifyProfile(o.perception.profile, so, nullptr, &o.uncertainty);
+  pipeline::CaptureProblem problem;
+  problem.state = {0.0, 1.0, 1.0, 0.0};
+  problem.terrain = o.terrain;
+  problem.vertex_uncertainty = o.uncertainty;
+  problem.options = config.capture;
+  o.candidates = pipeline::solveCaptureProblem(problem, {}).candidates;
+  return o;
+}
+
+/// Heights of the terrain's non-vertical segments at s (several where polylines overlap).
+std::vector<double> terrainAt(const capture::Terrain& t, double s) {
+  std::vector<double> z;
+  for (const capture::Polyline& l : t)
+    for (std::size_t i = 0; i + 1 < l.size(); ++i)
+      if (l[i + 1].x > l[i].x && s >= l[i].x && s <= l[i + 1].x)
+        z.push_back(l[i].z + (s - l[i].x) / (l[i + 1].x - l[i].x) * (l[i + 1].z - l[i].z));
+  return z;
+}
+
+struct HazyScore {
+  std::vector<double> tread_errors;  // median terrain height on each tread less its height
+  std::vector<double> riser_errors;  // nearest vertical segment or end less the riser's s
+  double within = 0.0;               // share of the visible line within 3 cm
+  int feasible_near_edges = 0;
+};
+
+HazyScore scoreHazy(const HazyRun& o) {
+  HazyScore sc;
+  double lo = 0.0;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const double a = (k == 0 ? 0.1 : kHazyRisers[k - 1]) + 0.03;
+    const double b = (k == 5 ? 1.42 : kHazyRisers[k]) - 0.03;
+    std::vector<double> z;
+    for (double s = a; s <= b; s += 0.005)
+      for (double v : terrainAt(o.terrain, s)) z.push_back(v);
+    if (z.empty()) {
+      sc.tread_errors.push_back(1e9);
+      continue;
+    }
+    std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+    sc.tread_errors.push_back(z[z.size() / 2] - kHazyTreads[k]);
+    (void)lo;
+  }
+  std::vector<double> edges;  // vertical segments and polyline ends
+  for (const capture::Polyline& l : o.terrain) {
+    edges.push_back(l.front().x);
+    edges.push_back(l.back().x);
+    for (std::size_t i = 0; i + 1 < l.size(); ++i)
+      if (l[i].x == l[i + 1].x && std::fabs(l[i + 1].z - l[i].z) > 0.05) edges.push_back(l[i].x);
+  }
+  for (double r : kHazyRisers) {
+    double best = 1e9;
+    for (double e : edges)
+      if (std::fabs(e - r) < std::fabs(best)) best = e - r;
+    sc.riser_errors.push_back(best);
+  }
+  // The visible line: 1 cm bins of s where the raw points (in the pose's frame) saw the true
+  // surface, within 1 cm of its height, in the strip.
+  const std::vector<perception::Point3f> world = o.perception.world->points();
+  std::vector<int> seen(160, 0);
+  for (const perception::Point3f& q : world) {
+    if (std::fabs(q.y - 0.2) > 0.05) continue;
+    const double s = q.x - 0.3;
+    if (s < 0.0 || s >= 1.6) continue;
+    if (std::fabs(q.z - hazyTruth(s)) <= 0.01) seen[static_cast<std::size_t>(s * 100.0)] += 1;
+  }
+  int visible = 0, good = 0;
+  for (std::size_t b = 0; b < seen.size(); ++b) {
+    if (seen[b] < 2) continue;
+    ++visible;
+    const double s = (static_cast<double>(b) + 0.5) / 100.0;
+    bool ok = false;
+    for (double z : terrainAt(o.terrain, s)) ok = ok || std::fabs(z - hazyTruth(s)) <= 0.03;
+    good += ok ? 1 : 0;
+  }
+  sc.within = visible ? static_cast<double>(good) / visible : 0.0;
+  const double margin = *pipeline::Config{}.capture.limits.edge_margin;
+  for (const capture::Candidate& c : o.candidates) {
+    if (!c.feasible()) continue;
+    for (double r : kHazyRisers)
+      if (std::fabs(c.x - r) < margin) ++sc.feasible_near_edges;
+    if (std::fabs(c.z - hazyTruth(c.x)) > 0.03) ++sc.feasible_near_edges;
+  }
+  return sc;
+}
+
+void expectHazyTargets(const HazyRun& o, const char* what) {
+  const HazyScore sc = scoreHazy(o);
+  std::printf("%s: treads", what);
+  for (double e : sc.tread_errors) std::printf(" %+.1f", 100 * e);
+  std::printf(" cm; risers");
+  for (double e : sc.riser_errors) std::printf(" %+.1f", 100 * e);
+  std::printf(" cm; %.0f%% of the visible line within 3 cm; haze %zu, unseen tops %zu\n",
+              100 * sc.within, o.perception.counts.haze_points,
+              o.perception.counts.unseen_top_points);
+  for (std::size_t k = 0; k < sc.tread_errors.size(); ++k)
+    EXPECT_LE(std::fabs(sc.tread_errors[k]), 0.02) << what << ": tread " << k;
+  for (std::size_t k = 0; k < sc.riser_errors.size(); ++k)
+    EXPECT_LE(std::fabs(sc.riser_errors[k]), 0.015) << what << ": riser " << k;
+  EXPECT_GE(sc.within, 0.85) << what;
+  EXPECT_EQ(sc.feasible_near_edges, 0) << what;
+  EXPECT_GT(o.perception.counts.haze_points + o.perception.counts.unseen_top_points, 200u) << what;
+}
+
+TEST(RealData, HazyKinectFrameHasItsTreadsAndRisersOrganized) {
+  expectHazyTargets(runHazy(true), "kinect_stairs_0001 organized");
+}
+
+TEST(RealData, HazyKinectFrameHasItsTreadsAndRisersUnorganized) {
+  expectHazyTargets(runHazy(false), "kinect_stairs_0001 unorganized");
+}
+
+TEST(RealData, HazyKinectFrameWithoutTheSurfaceRulesFloatsOnTheHaze) {
+  // The test has teeth: without the rules the terrain is put on the haze.
+  pipeline::Config off;
+  off.perception.filter.surfaces.enabled = false;
+  const HazyScore sc = scoreHazy(runHazy(true, off));
+  double worst = 0.0;
+  for (double e : sc.tread_errors) worst = std::max(worst, std::fabs(e));
+  EXPECT_GT(worst, 0.2);
+  EXPECT_LT(sc.within, 0.6);
 }
 
 }  // namespace

@@ -1,0 +1,282 @@
+#include "perception/surfaces.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <unordered_set>
+#include <utility>
+
+#include "common/error.h"
+
+namespace footholds::perception {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+/// Points a layer needs for its plane to be fitted (fewer: taken as level).
+constexpr std::size_t kFitPoints = 6;
+/// A layer whose points spread from their plane by more than this many bands is thick.
+constexpr double kThickBands = 1.5;
+/// Sub-cells of a column that measure how much of it a layer covers (per area density).
+constexpr double kSubCell = 0.01;
+/// Tops tilted less than this [deg] are taken as level for their incidence.
+constexpr double kLevelTilt = 25.0;
+/// The least cosine of an incidence (a grazing line of sight).
+constexpr double kMinCos = 0.005;
+
+struct Entry {
+  std::int64_t column;
+  float z;
+  std::uint32_t index;
+};
+
+/// A layer of one column: a chain of dense bands, with the points within a band of them.
+struct Layer {
+  std::vector<std::uint32_t> members;
+  double z_lo = 0.0, z_hi = 0.0;
+  // Set by describe().
+  double cx = 0.0, cy = 0.0, cz = 0.0;
+  double nx = 0.0, ny = 0.0, nz = 1.0;  ///< upward normal of its plane (level when unfit)
+  bool fitted = false, thick = false, top = true;
+  double density = 0.0;  ///< points per occupied sub-cell
+};
+
+/// Plane z = a + b x + c y through the layer's points (least squares about the centroid);
+/// its thickness is the robust spread of the residuals.
+void describe(Layer& l, const std::vector<Point3f>& pts, const SurfaceOptions& o) {
+  const double n = static_cast<double>(l.members.size());
+  double sx = 0, sy = 0, sz = 0;
+  std::unordered_set<std::int64_t> cells;
+  for (const std::uint32_t i : l.members) {
+    sx += pts[i].x, sy += pts[i].y, sz += pts[i].z;
+    cells.insert(static_cast<std::int64_t>(std::floor(pts[i].x / kSubCell)) * 1000003 +
+                 static_cast<std::int64_t>(std::floor(pts[i].y / kSubCell)));
+  }
+  l.cx = sx / n, l.cy = sy / n, l.cz = sz / n;
+  l.density = n / static_cast<double>(cells.size());
+  if (l.members.size() < kFitPoints) return;
+  double xx = 0, xy = 0, yy = 0, xz = 0, yz = 0;
+  for (const std::uint32_t i : l.members) {
+    const double dx = pts[i].x - l.cx, dy = pts[i].y - l.cy, dz = pts[i].z - l.cz;
+    xx += dx * dx, xy += dx * dy, yy += dy * dy, xz += dx * dz, yz += dy * dz;
+  }
+  const double det = xx * yy - xy * xy;
+  // Points along a line (one scan line through the column) fit no plane.
+  const double scale = (xx + yy) * (xx + yy);
+  if (!(det > 1e-6 * scale) || !(scale > 0.0)) return;
+  const double b = (xz * yy - yz * xy) / det, c = (yz * xx - xz * xy) / det;
+  std::vector<double> res;
+  res.reserve(l.members.size());
+  for (const std::uint32_t i : l.members)
+    res.push_back(std::fabs(pts[i].z - l.cz - b * (pts[i].x - l.cx) - c * (pts[i].y - l.cy)));
+  std::nth_element(res.begin(), res.begin() + static_cast<long>(res.size() / 2), res.end());
+  const double sigma = 1.4826 * res[res.size() / 2] / std::sqrt(1.0 + b * b + c * c);
+  const double norm = std::sqrt(1.0 + b * b + c * c);
+  l.fitted = true;
+  l.nx = -b / norm, l.ny = -c / norm, l.nz = 1.0 / norm;
+  l.thick = sigma > kThickBands * o.band;
+  l.top = std::acos(std::min(1.0, l.nz)) <= o.max_top_tilt * kDegToRad;
+  if (l.thick) l.nx = l.ny = 0.0, l.nz = 1.0, l.top = true;
+}
+
+/// Whether the sensor sees the layer's plane from its upper side.
+bool faces(const Layer& l, const Vec3& o) {
+  return (l.cx - o.x) * l.nx + (l.cy - o.y) * l.ny + (l.cz - o.z) * l.nz < 0.0;
+}
+
+/// The cosine of the incidence of the line of sight from `o` on the layer, and the range
+/// (a top tilted less than kLevelTilt is taken as level: a fitted normal is noisy where the
+/// incidence grazes).
+std::pair<double, double> incidence(const Layer& l, const Vec3& o) {
+  const double dx = l.cx - o.x, dy = l.cy - o.y, dz = l.cz - o.z;
+  const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (!(r > 0.0)) return {1.0, 0.0};
+  const bool level = !l.fitted || l.nz >= std::cos(kLevelTilt * kDegToRad);
+  const double dot = level ? dz : dx * l.nx + dy * l.ny + dz * l.nz;
+  return {std::max(std::fabs(dot) / r, kMinCos), r};
+}
+
+/// Whether layer l returns far more points than a real surface could at its range and
+/// incidence, measured against the surface beneath it in the same column: a surface's
+/// returns per area go as cos(incidence) / range^2 for a given angular resolution.
+bool ghost(const Layer& l, const Layer& support, const Vec3& o, const SurfaceOptions& opt) {
+  const auto [cl, rl] = incidence(l, o);
+  const auto [cs, rs] = incidence(support, o);
+  if (!(rs > 0.0)) return false;
+  // A layer seen at a grazing incidence over a surface seen clearly: at such incidence a
+  // real top returns almost nothing, the sensor's low-signal returns dominate.
+  if (cl < std::cos(opt.grazing_angle * kDegToRad) && cs > 2.0 * cl) return true;
+  const double ratio = static_cast<double>(l.members.size()) /
+                       static_cast<double>(support.members.size()) * (rl * rl) / (rs * rs) *
+                       (cs / cl);
+  return ratio > opt.ghost_ratio;
+}
+
+}  // namespace
+
+void SurfaceOptions::validate() const {
+  auto check = [](bool ok, const char* key, double v, const char* range) {
+    if (!ok)
+      throw Error(ErrorKind::kUsage, std::string("perception.") + key + " must be " + range +
+                                         " (got " + std::to_string(v) + ")");
+  };
+  check(column >= 0.005 && column <= 1.0, "surface_column", column, "in [0.005, 1] m");
+  check(band >= 0.001 && band <= 0.2, "surface_band", band, "in [0.001, 0.2] m");
+  check(min_points >= 1 && min_points <= 1000, "surface_min_points", min_points, "in [1, 1000]");
+  check(core_ratio >= 0.0 && core_ratio <= 1.0, "surface_core_ratio", core_ratio, "in [0, 1]");
+  check(layer_ratio >= 0.0 && layer_ratio <= 1.0, "surface_layer_ratio", layer_ratio, "in [0, 1]");
+  check(ghost_ratio >= 1.0 && ghost_ratio <= 1000.0, "surface_ghost_ratio", ghost_ratio,
+        "in [1, 1000]");
+  check(grazing_angle >= 45.0 && grazing_angle <= 90.0, "surface_grazing_angle", grazing_angle,
+        "in [45, 90] deg");
+  check(max_unseen_share >= 0.0 && max_unseen_share <= 1.0, "surface_max_unseen_share",
+        max_unseen_share, "in [0, 1]");
+  check(max_top_tilt >= 0.0 && max_top_tilt <= 90.0, "surface_max_top_tilt", max_top_tilt,
+        "in [0, 90] deg");
+}
+
+namespace {
+
+/// judgeSurfaces for one origin (or none); `unseen_layers`: the points of surfaces (layers,
+/// not spread returns) found facing away from the origin.
+std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
+                                  const std::optional<Vec3>& origin, const SurfaceOptions& o,
+                                  SurfaceCounts& c, std::size_t& unseen_layers) {
+  std::vector<SurfaceVerdict> out(pts.size(), SurfaceVerdict::kKept);
+  unseen_layers = 0;
+  std::vector<Entry> e;
+  e.reserve(pts.size());
+  for (std::uint32_t i = 0; i < pts.size(); ++i) {
+    const Point3f& p = pts[i];
+    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x / o.column));
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y / o.column));
+    e.push_back({ix * 4194304 + iy, p.z, i});
+  }
+  std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
+    return a.column != b.column ? a.column < b.column : a.z < b.z;
+  });
+  const auto band = static_cast<float>(o.band);
+  std::vector<std::size_t> count;
+  std::vector<Layer> layers;
+  std::vector<int> layer_of;
+  for (std::size_t a = 0; a < e.size();) {
+    std::size_t b = a;
+    while (b < e.size() && e[b].column == e[a].column) ++b;
+    const std::size_t m = b - a;
+    // The points of each one's band (two pointers over the sorted heights).
+    count.assign(m, 0);
+    std::size_t lo = 0, hi = 0, densest = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      while (e[a + lo].z < e[a + i].z - band) ++lo;
+      while (hi < m && e[a + hi].z <= e[a + i].z + band) ++hi;
+      count[i] = hi - lo;
+      densest = std::max(densest, count[i]);
+    }
+    const auto core_min = std::max<std::size_t>(
+        static_cast<std::size_t>(o.min_points),
+        static_cast<std::size_t>(std::ceil(o.core_ratio * static_cast<double>(densest))));
+    // Layers: chains of core points at most a band apart; other points within a band of a
+    // core point belong to its layer.
+    layers.clear();
+    layer_of.assign(m, -1);
+    double last_core = -1e300;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (count[i] < core_min) continue;
+      if (layers.empty() || e[a + i].z - last_core > band) {
+        layers.emplace_back();
+        layers.back().z_lo = e[a + i].z;
+      }
+      layers.back().z_hi = e[a + i].z;
+      last_core = e[a + i].z;
+      layer_of[i] = static_cast<int>(layers.size()) - 1;
+    }
+    for (std::size_t i = 0, k = 0; i < m; ++i) {
+      if (layer_of[i] < 0) {
+        while (k + 1 < layers.size() && layers[k].z_hi + band < e[a + i].z) ++k;
+        for (std::size_t q = (k > 0 ? k - 1 : 0); q < std::min(layers.size(), k + 2); ++q)
+          if (e[a + i].z >= layers[q].z_lo - band && e[a + i].z <= layers[q].z_hi + band) {
+            layer_of[i] = static_cast<int>(q);
+            break;
+          }
+      }
+      if (layer_of[i] >= 0)
+        layers[static_cast<std::size_t>(layer_of[i])].members.push_back(e[a + i].index);
+    }
+    for (Layer& l : layers) describe(l, pts, o);
+    // Bottom up: a layer is judged against the surfaces kept beneath it.
+    std::vector<SurfaceVerdict> verdict(layers.size(), SurfaceVerdict::kKept);
+    const Layer* support = nullptr;
+    for (std::size_t q = 0; q < layers.size(); ++q) {
+      const Layer& l = layers[q];
+      SurfaceVerdict v = SurfaceVerdict::kKept;
+      const bool sparse = support &&
+                          static_cast<double>(l.members.size()) <
+                              o.layer_ratio * static_cast<double>(support->members.size()) &&
+                          l.density < 2.0 * o.layer_ratio * support->density;
+      if (support && (l.thick || sparse || (origin && ghost(l, *support, *origin, o)))) {
+        v = SurfaceVerdict::kHaze;
+      } else if (origin && l.top && !faces(l, *origin)) {
+        v = SurfaceVerdict::kUnseen;
+      }
+      verdict[q] = v;
+      if (v == SurfaceVerdict::kKept && (!support || l.members.size() > support->members.size()))
+        support = &l;
+    }
+    for (std::size_t q = 0; q < layers.size(); ++q) {
+      for (const std::uint32_t i : layers[q].members) out[i] = verdict[q];
+      if (verdict[q] == SurfaceVerdict::kUnseen) unseen_layers += layers[q].members.size();
+    }
+    // Points of no layer: spread returns. Over a surface of the column they are not solid;
+    // above the sensor they are no top it could see.
+    double lowest_kept_top = 1e300;
+    for (std::size_t q = 0; q < layers.size(); ++q)
+      if (verdict[q] == SurfaceVerdict::kKept)
+        lowest_kept_top = std::min(lowest_kept_top, layers[q].z_hi);
+    for (std::size_t i = 0; i < m; ++i) {
+      if (layer_of[i] >= 0) continue;
+      const double z = e[a + i].z;
+      if (z > lowest_kept_top + band)
+        out[e[a + i].index] = SurfaceVerdict::kHaze;
+      else if (origin && z > origin->z + band)
+        out[e[a + i].index] = SurfaceVerdict::kUnseen;
+    }
+    a = b;
+  }
+  c = SurfaceCounts{};
+  for (const SurfaceVerdict v : out) {
+    c.haze += v == SurfaceVerdict::kHaze ? 1 : 0;
+    c.unseen += v == SurfaceVerdict::kUnseen ? 1 : 0;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SurfaceVerdict> judgeSurfaces(const std::vector<Point3f>& pts,
+                                          const std::optional<Vec3>& origin,
+                                          const SurfaceOptions& o, SurfaceCounts* counts) {
+  SurfaceCounts c;
+  if (!o.enabled || pts.empty()) {
+    if (counts) *counts = c;
+    return std::vector<SurfaceVerdict>(pts.size(), SurfaceVerdict::kKept);
+  }
+  std::size_t unseen_layers = 0;
+  std::vector<SurfaceVerdict> out = judge(pts, origin, o, c, unseen_layers);
+  // One scan cannot hold many solid tops facing away from its sensor: such a cloud was not
+  // recorded from that origin alone (a fused map, an elevation map, a wrong --sensor-origin).
+  // Then no rule that needs the origin holds.
+  if (origin &&
+      static_cast<double>(unseen_layers) > o.max_unseen_share * static_cast<double>(pts.size())) {
+    c.origin_rejected = true;
+    c.rejected_share = static_cast<double>(unseen_layers) / static_cast<double>(pts.size());
+    const double share = c.rejected_share;
+    out = judge(pts, std::nullopt, o, c, unseen_layers);
+    c.origin_rejected = true;
+    c.rejected_share = share;
+  }
+  if (counts) *counts = c;
+  return out;
+}
+
+}  // namespace footholds::perception
