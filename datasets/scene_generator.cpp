@@ -2,9 +2,11 @@
 //   footholds-scene NAME --out scene.pcd [--truth truth.json] [--yaw DEG] [--width W]
 //                   [--height H] [--noise SIGMA] [--outliers FRACTION] [--seed N] [--pitch DEG]
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "common/error.h"
 #include "datasets/scenes.h"
@@ -36,6 +38,24 @@ int doMain(int argc, char** argv) {
   app.add_option("--haze", cam.tof.haze_fraction,
                  "Time-of-flight: fraction of far pixels given a short low-signal return")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--haze-rows", cam.tof.haze_rows,
+                 "Time-of-flight: the share of the image rows, from the top, that give haze")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--haze-range", cam.tof.haze_range,
+                 "Time-of-flight: pixels whose true range is beyond this give haze [m]")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--haze-min", cam.tof.haze_min, "Time-of-flight: the haze's least range [m]")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--haze-max", cam.tof.haze_max, "Time-of-flight: the haze's largest range [m]")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--layer", cam.tof.layer_fraction,
+                 "Time-of-flight: fraction of the rays crossing --layer-heights that return "
+                 "from the crossing (a floating haze layer)")
+      ->check(CLI::Range(0.0, 1.0));
+  std::vector<double> layer_heights;
+  app.add_option("--layer-heights", layer_heights, "LO HI: the floating layer's heights [m]")
+      ->expected(2);
+  app.add_option("--camera-z", cam.z, "Camera height [m]")->check(CLI::Range(0.05, 20.0));
   app.add_option("--dropout", cam.tof.dropout, "Fraction of pixels returned invalid")
       ->check(CLI::Range(0.0, 1.0));
   app.add_flag("--organized", cam.organized,
@@ -48,6 +68,10 @@ int doMain(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (layer_heights.size() == 2) {
+    cam.tof.layer_lo = std::min(layer_heights[0], layer_heights[1]);
+    cam.tof.layer_hi = std::max(layer_heights[0], layer_heights[1]);
+  }
   try {
     const datasets::Scene scene = datasets::makeScene(name);
     const auto pts = datasets::renderDepth(scene, cam, place);
@@ -59,7 +83,7 @@ int doMain(int argc, char** argv) {
       perception::savePcd(perception::PointCloud(pts), out);
     }
     if (!truth.empty()) {
-      const perception::Vec3 com = place.toWorld(0.0, 0.0, scene.com_height);
+      const perception::Vec3 com = place.toWorld(0.0, 0.0, scene.com_height + scene.top(0.0, 0.0));
       const perception::Vec3 origin = place.toWorld(cam.x, cam.y, cam.z);
       const auto dir = place.direction();
       nlohmann::json prof = nlohmann::json::array();

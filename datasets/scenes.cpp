@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "common/error.h"
 
@@ -19,9 +20,17 @@ bool onGround(double x, double y) { return x >= -1.0 && x <= 6.0 && std::fabs(y)
 }  // namespace
 
 const std::vector<std::string>& sceneNames() {
-  static const std::vector<std::string> names = {"flat", "stairs_up", "stairs_down",
-                                                 "ramp", "ditch",     "blocks"};
+  static const std::vector<std::string> names = {"flat",      "stairs_up", "stairs_down",
+                                                 "ramp",      "ditch",     "blocks",
+                                                 "curb_down", "table",     "handrail"};
   return names;
+}
+
+double Scene::top(double x, double y) const {
+  double h = height(x, y);
+  for (const Box& b : boxes)
+    if (b.covers(x, y)) h = std::isnan(h) ? b.z1 : std::max(h, b.z1);
+  return h;
 }
 
 Scene makeScene(const std::string& name) {
@@ -69,9 +78,28 @@ Scene makeScene(const std::string& name) {
       return 0.0;
     };
     s.steps_x = {1.2, 1.6, 2.2, 2.5, 3.0, 3.6};
+  } else if (name == "curb_down") {
+    // A curb 0.15 m down at x = 2.0: the road below it is level.
+    s.height = [](double x, double y) {
+      if (!onGround(x, y)) return kNaN;
+      return x < 2.0 ? 0.0 : -0.15;
+    };
+    s.steps_x = {2.0};
+  } else if (name == "table") {
+    s.height = [](double x, double y) { return onGround(x, y) ? 0.0 : kNaN; };
+    s.boxes = {{1.4, 2.2, -0.45, 0.45, 0.67, 0.70}};
+    s.steps_x = {1.4, 2.2};
+    s.com_height = 1.2;
+  } else if (name == "handrail") {
+    s.height = [](double x, double y) { return onGround(x, y) ? 0.0 : kNaN; };
+    s.boxes = {{0.9, 2.6, -0.02, 0.02, 0.86, 0.90}};
+    s.steps_x = {0.9, 2.6};
+    s.com_height = 1.2;
   } else {
     throw Error(ErrorKind::kUsage,
-                "unknown scene '" + name + "' (flat, stairs_up, stairs_down, ramp, ditch, blocks)");
+                "unknown scene '" + name +
+                    "' (flat, stairs_up, stairs_down, ramp, ditch, blocks, curb_down, table, "
+                    "handrail)");
   }
   return s;
 }
@@ -87,8 +115,36 @@ std::pair<double, double> Placement::direction() const {
 
 namespace {
 
-/// The first hit of a ray with the ground (or a riser face), or -1: marched, then bisected.
+/// The entry of a ray into a box (slab method), or -1.
+double hitBox(const Box& b, const double o[3], const double d[3]) {
+  const double lo[3] = {b.x0, b.y0, b.z0}, hi[3] = {b.x1, b.y1, b.z1};
+  double t0 = 0.0, t1 = 1e300;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0.0) {
+      if (o[i] < lo[i] || o[i] > hi[i]) return -1.0;
+      continue;
+    }
+    double a = (lo[i] - o[i]) / d[i], c = (hi[i] - o[i]) / d[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a), t1 = std::min(t1, c);
+  }
+  return t0 <= t1 && t0 > 0.0 ? t0 : -1.0;
+}
+
+double castGround(const Scene& scene, const double o[3], const double d[3], double max_range);
+
+/// The first hit of a ray with the ground (or a riser face) or a box, or -1.
 double castRay(const Scene& scene, const double o[3], const double d[3], double max_range) {
+  double t = castGround(scene, o, d, max_range);
+  for (const Box& b : scene.boxes) {
+    const double tb = hitBox(b, o, d);
+    if (tb > 0.0 && tb <= max_range && (t < 0.0 || tb < t)) t = tb;
+  }
+  return t;
+}
+
+/// The first hit of a ray with the ground (or a riser face), or -1: marched, then bisected.
+double castGround(const Scene& scene, const double o[3], const double d[3], double max_range) {
   auto below = [&](double t) {
     const double x = o[0] + t * d[0], y = o[1] + t * d[1], z = o[2] + t * d[2];
     const double h = scene.height(x, y);
@@ -186,8 +242,20 @@ std::vector<perception::Point3f> renderDepth(const Scene& scene, const DepthCame
       for (int k = 0; k < 3; ++k) dirs[3 * i + k] = d[k] / nn;
       const double far = std::max(cam.max_range, tof.haze_fraction > 0 ? tof.haze_range + 1 : 0.0);
       const double hit = castRay(scene, o, &dirs[3 * i], far);
+      if (tof.layer_fraction > 0.0 && dirs[3 * i + 2] != 0.0) {
+        // The floating layer: where the ray crosses its heights before its hit.
+        double ta = (tof.layer_lo - o[2]) / dirs[3 * i + 2];
+        double tb = (tof.layer_hi - o[2]) / dirs[3 * i + 2];
+        if (ta > tb) std::swap(ta, tb);
+        ta = std::max(ta, 0.05);
+        tb = std::min(tb, hit < 0.0 ? far : hit);
+        if (ta < tb && uni(rng) < tof.layer_fraction) {
+          range[i] = ta + (tb - ta) * uni(rng);
+          continue;
+        }
+      }
       if (tof.haze_fraction > 0.0 && (hit < 0.0 || hit > tof.haze_range) &&
-          uni(rng) < tof.haze_fraction) {
+          v < tof.haze_rows * cam.height && uni(rng) < tof.haze_fraction) {
         range[i] = tof.haze_min + (tof.haze_max - tof.haze_min) * uni(rng);  // low-signal haze
         continue;
       }

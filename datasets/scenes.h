@@ -18,16 +18,32 @@
 
 namespace footholds::datasets {
 
+/// A solid box in a scene's local frame (a table top, a handrail): seen from every side,
+/// with free space under it.
+struct Box {
+  double x0, x1, y0, y1, z0, z1;
+  [[nodiscard]] bool covers(double x, double y) const {
+    return x >= x0 && x <= x1 && y >= y0 && y <= y1;
+  }
+};
+
 struct Scene {
   std::string name;
   /// Ground height at local (x, y) [m]; NaN where there is no ground.
   std::function<double(double x, double y)> height;
+  /// Solid boxes over the ground (rendered; `top` includes them).
+  std::vector<Box> boxes;
+  /// The highest surface at (x, y): the ground or a box's top [m].
+  [[nodiscard]] double top(double x, double y) const;
   /// Local x of the vertical steps of the profile along y = 0 (risers, block and ditch walls).
   std::vector<double> steps_x;
   double com_height = 1.0;  ///< CoM height above local z = 0 [m]
 };
 
-/// One of: flat, stairs_up, stairs_down, ramp, ditch, blocks. @throws Error (usage) otherwise.
+/// One of: flat, stairs_up, stairs_down, ramp, ditch, blocks, curb_down, table (a table top
+/// 0.7 m over the floor, 3 cm thick, on x in [1.4, 2.2]), handrail (a rail 4 cm square, its top
+/// 0.9 m over the floor, along the push line from x = 0.9 to 2.6). @throws Error (usage)
+/// otherwise.
 Scene makeScene(const std::string& name);
 const std::vector<std::string>& sceneNames();
 
@@ -40,7 +56,14 @@ struct TofArtifacts {
   /// low-signal return, uniform in [haze_min, haze_max] along the pixel's ray.
   double haze_fraction = 0.0;
   double haze_range = 5.0, haze_min = 0.6, haze_max = 1.4;  ///< [m]
-  double dropout = 0.0;  ///< fraction of pixels returned invalid
+  /// The share of the image rows, from the top, whose far pixels give haze (1: all rows;
+  /// low-signal ghost returns come from the upper rows, which look far or at nothing).
+  double haze_rows = 1.0;
+  /// A floating haze layer: a pixel whose ray crosses local heights [layer_lo, layer_hi]
+  /// before its hit returns, with this probability, a range uniform over that crossing.
+  double layer_fraction = 0.0;
+  double layer_lo = 0.0, layer_hi = 0.0;  ///< [m], local frame
+  double dropout = 0.0;                   ///< fraction of pixels returned invalid
 };
 
 /// A pinhole depth camera in the scene's local frame, looking along +x and pitched down.
@@ -63,8 +86,8 @@ struct DepthCamera {
 
 /// A spinning multi-beam lidar in the scene's local frame: rings of evenly spaced elevation.
 struct SpinningLidar {
-  double x = 0.0, y = 0.0, z = 1.8;           ///< position [m]
-  int rings = 32;                             ///< beams
+  double x = 0.0, y = 0.0, z = 1.8;             ///< position [m]
+  int rings = 32;                               ///< beams
   double fov_lo_deg = -25.0, fov_hi_deg = 5.0;  ///< elevation of the lowest and highest beam
   double azimuth_step_deg = 0.2;
   double max_range = 8.0, range_noise = 0.01;  ///< [m]
@@ -102,7 +125,7 @@ std::vector<std::pair<double, double>> exactProfile(const Scene& scene, double s
 /// yaw 30 deg, written to `path` as a PCD. The CoM stands at (0, 0, 1).
 struct BenchmarkFrame {
   std::string path;
-  perception::Vec3 sensor_origin;     ///< the camera's position in the world
+  perception::Vec3 sensor_origin;       ///< the camera's position in the world
   std::pair<double, double> direction;  ///< the push direction of the scene (local +x)
 };
 BenchmarkFrame writeBenchmarkFrame(const std::string& path);

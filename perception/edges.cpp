@@ -240,7 +240,28 @@ void placeStep(const std::vector<Point2>& run, const Strip& strip, const EdgePar
                    std::min(t.za, t.zb), std::max(t.za, t.zb), t.tol);
   // The riser stands where the upper surface begins or ends (its nosing): from the face,
   // else from the upper surface's own points.
-  const std::optional<Estimate> riser = fe ? fe : (up ? eb : ea);
+  std::optional<Estimate> riser = fe ? fe : (up ? eb : ea);
+  if (!up) {
+    // Going down the riser face is hidden from a sensor before it: what lies between the
+    // levels are mixed returns, not a face. The nosing's last returns place the riser
+    // directly; the edge lies beyond them by at most a row of points (the unseen side).
+    const std::vector<double> ss = strip.level(std::max(t.w_lo, sa - 2.0 * p.step),
+                                               std::min(t.w_hi, sb + 2.0 * p.step), t.za, ltol);
+    if (ss.size() >= kRefPoints) {
+      const double last = ss.back();
+      double row = 0.0;
+      for (std::size_t i = ss.size() - 1; i > 0 && ss[i] >= last - L; --i)
+        row = std::max(row, ss[i] - ss[i - 1]);
+      const bool seen_face = fe && fe->sigma <= 0.008 &&
+                             fe->z_span >= 0.5 * std::fabs(t.zb - t.za) &&
+                             std::fabs(fe->s - last) <= 0.02;
+      // The upper level's end from its points (never past its last return, see surfaceEnd),
+      // or that last return; the edge may lie up to a row beyond.
+      if (!seen_face)
+        riser = ea && ea->s >= last - row ? Estimate{ea->s, std::max(ea->u, row)}
+                                          : Estimate{last, std::max(kFloor, row)};
+    }
+  }
   if (!riser || riser->s < sa - 2.0 * p.step || riser->s > sb + 2.0 * p.step) return;
   t.s = riser->s;
   t.u = riser->u;
@@ -292,6 +313,15 @@ void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
   std::vector<Point2>& v = r.samples;
   if (v.size() < 2) return;
   const double L = 2.0 * p.step;
+  // A tail of bins falling away from the level at its end (mixed returns beyond a nosing, a
+  // rounded nosing) is no part of it: the end is placed from the level's own points.
+  if (v.size() >= 5) {
+    std::vector<double> last;
+    for (std::size_t k = 0; k < 5; ++k) last.push_back(at_end ? v[v.size() - 1 - k].z : v[k].z);
+    const double level = median(last);
+    while (v.size() > 3 && std::fabs((at_end ? v.back() : v.front()).z - level) > 0.012)
+      at_end ? v.pop_back() : static_cast<void>(v.erase(v.begin()));
+  }
   const Point2 e = at_end ? v.back() : v.front();
   if (at_end ? e.x >= p.s_max - p.step : e.x <= p.s_min + p.step) return;
   // The steps of the run bound how far in the reference may reach.
@@ -444,11 +474,10 @@ terrain2d::HeightProfile refineEdges(const std::vector<Point2>& bins,
   for (std::size_t i = 0; i < done.size(); ++i) {
     OutRun& r = done[i];
     if (r.samples.empty()) continue;
-    const double before = i > 0 && !done[i - 1].samples.empty() ? done[i - 1].samples.back().x
-                                                                 : -1e300;
-    const double after = i + 1 < done.size() && !done[i + 1].samples.empty()
-                             ? done[i + 1].samples.front().x
-                             : 1e300;
+    const double before =
+        i > 0 && !done[i - 1].samples.empty() ? done[i - 1].samples.back().x : -1e300;
+    const double after =
+        i + 1 < done.size() && !done[i + 1].samples.empty() ? done[i + 1].samples.front().x : 1e300;
     if (r.u[0] == 0.0) refineEnd(r, strip, p, false, bins, before, st);
     if (r.u[1] == 0.0) refineEnd(r, strip, p, true, bins, after, st);
   }

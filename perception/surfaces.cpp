@@ -96,20 +96,20 @@ std::pair<double, double> incidence(const Layer& l, const Vec3& o) {
   return {std::max(std::fabs(dot) / r, kMinCos), r};
 }
 
-/// Whether layer l returns far more points than a real surface could at its range and
-/// incidence, measured against the surface beneath it in the same column: a surface's
-/// returns per area go as cos(incidence) / range^2 for a given angular resolution.
-bool ghost(const Layer& l, const Layer& support, const Vec3& o, const SurfaceOptions& opt) {
+/// How many points layer l returns against what a real surface would at its range and
+/// incidence, measured against the surface beneath it in the same column: a surface's returns
+/// per area go as cos(incidence) / range^2 for a given angular resolution (1: as a real
+/// surface covering the column). A layer seen at a grazing incidence over a surface seen
+/// clearly gives infinity: at such incidence a real top returns almost nothing, and the
+/// sensor's low-signal returns dominate.
+double densityRatio(const Layer& l, const Layer& support, const Vec3& o,
+                    const SurfaceOptions& opt) {
   const auto [cl, rl] = incidence(l, o);
   const auto [cs, rs] = incidence(support, o);
-  if (!(rs > 0.0)) return false;
-  // A layer seen at a grazing incidence over a surface seen clearly: at such incidence a
-  // real top returns almost nothing, the sensor's low-signal returns dominate.
-  if (cl < std::cos(opt.grazing_angle * kDegToRad) && cs > 2.0 * cl) return true;
-  const double ratio = static_cast<double>(l.members.size()) /
-                       static_cast<double>(support.members.size()) * (rl * rl) / (rs * rs) *
-                       (cs / cl);
-  return ratio > opt.ghost_ratio;
+  if (!(rs > 0.0)) return 1.0;
+  if (cl < std::cos(opt.grazing_angle * kDegToRad) && cs > 2.0 * cl) return 1e300;
+  return static_cast<double>(l.members.size()) / static_cast<double>(support.members.size()) *
+         (rl * rl) / (rs * rs) * (cs / cl);
 }
 
 }  // namespace
@@ -125,6 +125,8 @@ void SurfaceOptions::validate() const {
   check(min_points >= 1 && min_points <= 1000, "surface_min_points", min_points, "in [1, 1000]");
   check(core_ratio >= 0.0 && core_ratio <= 1.0, "surface_core_ratio", core_ratio, "in [0, 1]");
   check(layer_ratio >= 0.0 && layer_ratio <= 1.0, "surface_layer_ratio", layer_ratio, "in [0, 1]");
+  check(sparse_ratio >= 0.0 && sparse_ratio <= 1.0, "surface_sparse_ratio", sparse_ratio,
+        "in [0, 1]");
   check(ghost_ratio >= 1.0 && ghost_ratio <= 1000.0, "surface_ghost_ratio", ghost_ratio,
         "in [1, 1000]");
   check(grazing_angle >= 45.0 && grazing_angle <= 90.0, "surface_grazing_angle", grazing_angle,
@@ -137,8 +139,66 @@ void SurfaceOptions::validate() const {
 
 namespace {
 
+/// One column's points (a range of the sorted entries) and its layers.
+struct Column {
+  std::int64_t key = 0;
+  std::size_t a = 0, b = 0;
+  std::vector<Layer> layers;
+  std::vector<int> layer_of;        ///< per point of the column: its layer, or -1
+  std::vector<std::uint32_t> band;  ///< per point of the column: the points of its band
+};
+
+constexpr std::int64_t kColumnStride = 4194304;  // iy's range in a packed column key
+
+/// The layers of a column: chains of dense bands at most a band apart; other points within a
+/// band of a chain belong to its layer.
+void layerColumn(Column& col, const std::vector<Entry>& e, const std::vector<Point3f>& pts,
+                 const SurfaceOptions& o, std::vector<std::size_t>& count) {
+  const auto band = static_cast<float>(o.band);
+  const std::size_t a = col.a, m = col.b - col.a;
+  // The points of each one's band (two pointers over the sorted heights).
+  count.assign(m, 0);
+  std::size_t lo = 0, hi = 0, densest = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    while (e[a + lo].z < e[a + i].z - band) ++lo;
+    while (hi < m && e[a + hi].z <= e[a + i].z + band) ++hi;
+    count[i] = hi - lo;
+    densest = std::max(densest, count[i]);
+  }
+  const auto core_min = std::max<std::size_t>(
+      static_cast<std::size_t>(o.min_points),
+      static_cast<std::size_t>(std::ceil(o.core_ratio * static_cast<double>(densest))));
+  std::vector<Layer>& layers = col.layers;
+  col.layer_of.assign(m, -1);
+  double last_core = -1e300;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (count[i] < core_min) continue;
+    if (layers.empty() || e[a + i].z - last_core > band) {
+      layers.emplace_back();
+      layers.back().z_lo = e[a + i].z;
+    }
+    layers.back().z_hi = e[a + i].z;
+    last_core = e[a + i].z;
+    col.layer_of[i] = static_cast<int>(layers.size()) - 1;
+  }
+  for (std::size_t i = 0, k = 0; i < m; ++i) {
+    if (col.layer_of[i] < 0) {
+      while (k + 1 < layers.size() && layers[k].z_hi + band < e[a + i].z) ++k;
+      for (std::size_t q = (k > 0 ? k - 1 : 0); q < std::min(layers.size(), k + 2); ++q)
+        if (e[a + i].z >= layers[q].z_lo - band && e[a + i].z <= layers[q].z_hi + band) {
+          col.layer_of[i] = static_cast<int>(q);
+          break;
+        }
+    }
+    if (col.layer_of[i] >= 0)
+      layers[static_cast<std::size_t>(col.layer_of[i])].members.push_back(e[a + i].index);
+  }
+  for (Layer& l : layers) describe(l, pts, o);
+  col.band.assign(count.begin(), count.end());
+}
+
 /// judgeSurfaces for one origin (or none); `unseen_layers`: the points of surfaces (layers,
-/// not spread returns) found facing away from the origin.
+/// not spread returns) found facing away from the origin with nothing beneath them.
 std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
                                   const std::optional<Vec3>& origin, const SurfaceOptions& o,
                                   SurfaceCounts& c, std::size_t& unseen_layers) {
@@ -151,97 +211,172 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
     const auto ix = static_cast<std::int64_t>(std::floor(p.x / o.column));
     const auto iy = static_cast<std::int64_t>(std::floor(p.y / o.column));
-    e.push_back({ix * 4194304 + iy, p.z, i});
+    e.push_back({ix * kColumnStride + iy, p.z, i});
   }
   std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
     return a.column != b.column ? a.column < b.column : a.z < b.z;
   });
   const auto band = static_cast<float>(o.band);
+  // Pass 1: every column's layers.
+  std::vector<Column> cols;
   std::vector<std::size_t> count;
-  std::vector<Layer> layers;
-  std::vector<int> layer_of;
   for (std::size_t a = 0; a < e.size();) {
     std::size_t b = a;
     while (b < e.size() && e[b].column == e[a].column) ++b;
-    const std::size_t m = b - a;
-    // The points of each one's band (two pointers over the sorted heights).
-    count.assign(m, 0);
-    std::size_t lo = 0, hi = 0, densest = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      while (e[a + lo].z < e[a + i].z - band) ++lo;
-      while (hi < m && e[a + hi].z <= e[a + i].z + band) ++hi;
-      count[i] = hi - lo;
-      densest = std::max(densest, count[i]);
-    }
-    const auto core_min = std::max<std::size_t>(
-        static_cast<std::size_t>(o.min_points),
-        static_cast<std::size_t>(std::ceil(o.core_ratio * static_cast<double>(densest))));
-    // Layers: chains of core points at most a band apart; other points within a band of a
-    // core point belong to its layer.
-    layers.clear();
-    layer_of.assign(m, -1);
-    double last_core = -1e300;
-    for (std::size_t i = 0; i < m; ++i) {
-      if (count[i] < core_min) continue;
-      if (layers.empty() || e[a + i].z - last_core > band) {
-        layers.emplace_back();
-        layers.back().z_lo = e[a + i].z;
+    cols.emplace_back();
+    cols.back().key = e[a].column, cols.back().a = a, cols.back().b = b;
+    layerColumn(cols.back(), e, pts, o, count);
+    a = b;
+  }
+  // The sensor's returns per column at unit range and normal incidence, from the thin
+  // surfaces it saw well (their median).
+  double k_sensor = 0.0;
+  if (origin) {
+    std::vector<double> ks;
+    for (const Column& col : cols)
+      for (const Layer& l : col.layers) {
+        if (!l.fitted || l.thick || l.members.size() < kFitPoints * 2) continue;
+        const auto [cl, rl] = incidence(l, *origin);
+        if (cl < 0.2) continue;
+        ks.push_back(static_cast<double>(l.members.size()) * rl * rl / cl);
       }
-      layers.back().z_hi = e[a + i].z;
-      last_core = e[a + i].z;
-      layer_of[i] = static_cast<int>(layers.size()) - 1;
+    if (ks.size() >= 10) {
+      std::nth_element(ks.begin(), ks.begin() + static_cast<long>(ks.size() / 2), ks.end());
+      k_sensor = ks[ks.size() / 2];
     }
-    for (std::size_t i = 0, k = 0; i < m; ++i) {
-      if (layer_of[i] < 0) {
-        while (k + 1 < layers.size() && layers[k].z_hi + band < e[a + i].z) ++k;
-        for (std::size_t q = (k > 0 ? k - 1 : 0); q < std::min(layers.size(), k + 2); ++q)
-          if (e[a + i].z >= layers[q].z_lo - band && e[a + i].z <= layers[q].z_hi + band) {
-            layer_of[i] = static_cast<int>(q);
-            break;
-          }
+  }
+  // The returns a real top covering a column would give at world (x, y, z) seen from the
+  // origin (0 when unknown).
+  auto expected = [&](double x, double y, double z) {
+    if (k_sensor <= 0.0) return 0.0;
+    const double dx = x - origin->x, dy = y - origin->y, dz = z - origin->z;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (!(r2 > 0.0)) return 0.0;
+    return k_sensor * std::max(std::fabs(dz) / std::sqrt(r2), kMinCos) / r2;
+  };
+  // Whether a neighbouring column holds a layer reaching height z (a surface that continues
+  // into this column: its edge, a sliver of it).
+  auto neighbourAt = [&](std::int64_t key, double z) {
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        if (!dx && !dy) continue;
+        const std::int64_t k = key + dx * kColumnStride + dy;
+        const auto it = std::lower_bound(cols.begin(), cols.end(), k,
+                                         [](const Column& c, std::int64_t v) { return c.key < v; });
+        if (it == cols.end() || it->key != k) continue;
+        for (const Layer& l : it->layers)
+          if (l.fitted && !l.thick && z >= l.z_lo - 2.0 * band && z <= l.z_hi + 2.0 * band &&
+              static_cast<double>(l.members.size()) >= o.sparse_ratio * expected(l.cx, l.cy, l.cz))
+            return true;
       }
-      if (layer_of[i] >= 0)
-        layers[static_cast<std::size_t>(layer_of[i])].members.push_back(e[a + i].index);
-    }
-    for (Layer& l : layers) describe(l, pts, o);
-    // Bottom up: a layer is judged against the surfaces kept beneath it.
+    return false;
+  };
+  // Points of the 3 x 3 columns around a column with heights in [z0, z1].
+  auto around = [&](std::int64_t key, double z0, double z1) {
+    std::size_t n = 0;
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const std::int64_t k = key + dx * kColumnStride + dy;
+        const auto it = std::lower_bound(cols.begin(), cols.end(), k,
+                                         [](const Column& c, std::int64_t v) { return c.key < v; });
+        if (it == cols.end() || it->key != k) continue;
+        const auto first = e.begin() + static_cast<long>(it->a);
+        const auto last = e.begin() + static_cast<long>(it->b);
+        const auto lo =
+            std::lower_bound(first, last, z0, [](const Entry& en, double v) { return en.z < v; });
+        const auto hi =
+            std::upper_bound(first, last, z1, [](double v, const Entry& en) { return v < en.z; });
+        n += static_cast<std::size_t>(hi - lo);
+      }
+    return n;
+  };
+  // Pass 2: each column judged from the bottom up; a layer against the surfaces kept beneath it.
+  for (const Column& col : cols) {
+    const std::vector<Layer>& layers = col.layers;
     std::vector<SurfaceVerdict> verdict(layers.size(), SurfaceVerdict::kKept);
+    std::vector<char> supported(layers.size(), 0);
     const Layer* support = nullptr;
     for (std::size_t q = 0; q < layers.size(); ++q) {
       const Layer& l = layers[q];
       SurfaceVerdict v = SurfaceVerdict::kKept;
-      const bool sparse = support &&
-                          static_cast<double>(l.members.size()) <
-                              o.layer_ratio * static_cast<double>(support->members.size()) &&
-                          l.density < 2.0 * o.layer_ratio * support->density;
-      if (support && (l.thick || sparse || (origin && ghost(l, *support, *origin, o)))) {
+      bool sparse = false, ghost = false;
+      if (support && origin) {
+        // Against what a real surface would return there.
+        const double ratio = densityRatio(l, *support, *origin, o);
+        sparse = ratio < o.sparse_ratio;
+        ghost = ratio > o.ghost_ratio;
+      } else if (support) {
+        sparse = static_cast<double>(l.members.size()) <
+                     o.layer_ratio * static_cast<double>(support->members.size()) &&
+                 l.density < 2.0 * o.layer_ratio * support->density;
+      } else if (origin) {
+        // Nothing beneath: a few returns where a real top would give many, and no surface
+        // around them at that height.
+        sparse =
+            static_cast<double>(l.members.size()) < o.sparse_ratio * expected(l.cx, l.cy, l.cz) &&
+            !neighbourAt(col.key, l.cz);
+      }
+      // Nothing beneath in the column, but a surface beneath it nearby: a thick layer (spread
+      // returns, no surface) floating over it.
+      const bool floating =
+          !support && l.thick &&
+          static_cast<double>(around(col.key, -1e30, l.z_lo - 4.0 * band)) >= 3.0 * o.min_points;
+      // A wall seen edge-on returns almost nothing: a dense layer along the lines of sight
+      // is made of returns strung along the rays (haze), not of a surface.
+      bool edge_on = false;
+      if (origin && l.fitted && !l.top) {
+        const double dx = l.cx - origin->x, dy = l.cy - origin->y, dz = l.cz - origin->z;
+        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+        edge_on = r > 0.0 && std::fabs(dx * l.nx + dy * l.ny + dz * l.nz) / r <
+                                 std::cos(o.grazing_angle * kDegToRad);
+      }
+      if ((support && (l.thick || sparse || ghost)) || (!support && (sparse || floating)) ||
+          edge_on) {
         v = SurfaceVerdict::kHaze;
       } else if (origin && l.top && !faces(l, *origin)) {
         v = SurfaceVerdict::kUnseen;
       }
       verdict[q] = v;
+      supported[q] = support != nullptr;
       if (v == SurfaceVerdict::kKept && (!support || l.members.size() > support->members.size()))
         support = &l;
     }
     for (std::size_t q = 0; q < layers.size(); ++q) {
       for (const std::uint32_t i : layers[q].members) out[i] = verdict[q];
-      if (verdict[q] == SurfaceVerdict::kUnseen) unseen_layers += layers[q].members.size();
+      if (verdict[q] == SurfaceVerdict::kUnseen && !supported[q] && !layers[q].thick)
+        unseen_layers += layers[q].members.size();
     }
     // Points of no layer: spread returns. Over a surface of the column they are not solid;
-    // above the sensor they are no top it could see.
+    // above the sensor they are no top it could see; where a real top would give many
+    // returns and no surface around reaches their height, they are isolated ghosts.
     double lowest_kept_top = 1e300;
     for (std::size_t q = 0; q < layers.size(); ++q)
       if (verdict[q] == SurfaceVerdict::kKept)
         lowest_kept_top = std::min(lowest_kept_top, layers[q].z_hi);
-    for (std::size_t i = 0; i < m; ++i) {
-      if (layer_of[i] >= 0) continue;
-      const double z = e[a + i].z;
-      if (z > lowest_kept_top + band)
-        out[e[a + i].index] = SurfaceVerdict::kHaze;
-      else if (origin && z > origin->z + band)
-        out[e[a + i].index] = SurfaceVerdict::kUnseen;
+    for (std::size_t i = 0; i < col.b - col.a; ++i) {
+      if (col.layer_of[i] >= 0) continue;
+      const Entry& en = e[col.a + i];
+      const Point3f& p = pts[en.index];
+      if (en.z > lowest_kept_top + band) {
+        out[en.index] = SurfaceVerdict::kHaze;
+      } else if (origin && en.z > origin->z + band) {
+        out[en.index] = SurfaceVerdict::kUnseen;
+      } else if (!neighbourAt(col.key, en.z)) {
+        // Sparse returns: a surface still when the columns around hold enough of them at
+        // that height (a far, sparsely sampled top); otherwise isolated, and not solid over
+        // a surface nearby or where a real top would give many more.
+        const double near =
+            static_cast<double>(around(col.key, en.z - 2.0 * band, en.z + 2.0 * band));
+        const double need = 3.0 * o.min_points;
+        const double real = origin ? o.sparse_ratio * 9.0 * expected(p.x, p.y, p.z) : 0.0;
+        if (near >= need && near >= real) continue;
+        // Returns of the same column well beneath (a surface there, sparsely sampled).
+        std::size_t under = 0;
+        while (under < i && e[col.a + under].z < en.z - 4.0 * band) ++under;
+        const bool over = under >= static_cast<std::size_t>(o.min_points);
+        if (over || near < real) out[en.index] = SurfaceVerdict::kHaze;
+      }
     }
-    a = b;
   }
   c = SurfaceCounts{};
   for (const SurfaceVerdict v : out) {

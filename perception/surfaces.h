@@ -26,12 +26,16 @@ struct SurfaceOptions {
   int min_points = 3;    ///< points a band needs to be a surface
   /// A band holds at least this fraction of the column's densest band to be a surface.
   double core_ratio = 0.2;
-  /// A layer with fewer points than this fraction of a surface beneath it in the column, and
-  /// less dense per area than this fraction of it, is not solid.
+  /// Without a sensor origin: a layer with fewer points than this fraction of a surface
+  /// beneath it in the column, and less dense per area than twice this fraction of it, is
+  /// not solid.
   double layer_ratio = 0.15;
-  /// With a known sensor origin: a layer over a surface of its column that returns more than
-  /// this many times the points a real surface could at its range and incidence (judged
-  /// against that surface: returns per area go as cos(incidence) / range^2) is a ghost.
+  /// With a known sensor origin, a layer over a surface of its column is judged by its points
+  /// against what a real surface covering the column would return at its range and incidence
+  /// (measured against that surface: returns per area go as cos(incidence) / range^2): below
+  /// this fraction it is sparse haze, ...
+  double sparse_ratio = 0.3;
+  /// ... above this many times it is a ghost.
   double ghost_ratio = 2.5;
   /// With a known sensor origin: a layer over a surface of its column seen at an incidence
   /// beyond this [deg] (its support at a clearly steeper one) is low-signal haze.
@@ -55,7 +59,8 @@ enum class SurfaceVerdict : std::uint8_t {
 
 struct SurfaceCounts {
   std::size_t haze = 0, unseen = 0;
-  /// The origin was not used: solid tops facing away from it held more than
+  /// The origin was not used: solid tops facing away from it, with nothing beneath them in
+  /// their column, held more than
   /// max_unseen_share of the points (`rejected_share`), so the cloud is no single scan
   /// from it.
   bool origin_rejected = false;

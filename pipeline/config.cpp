@@ -236,6 +236,7 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.integer("surface_min_points", f.surfaces.min_points);
     s.number("surface_core_ratio", f.surfaces.core_ratio);
     s.number("surface_layer_ratio", f.surfaces.layer_ratio);
+    s.number("surface_sparse_ratio", f.surfaces.sparse_ratio);
     s.number("surface_ghost_ratio", f.surfaces.ghost_ratio);
     s.number("surface_grazing_angle", f.surfaces.grazing_angle);
     s.number("surface_max_top_tilt", f.surfaces.max_top_tilt);
@@ -375,8 +376,10 @@ perception:              # filtering of the recorded cloud (PCL)
   surface_band: 0.01     # ... a surface's points lie within this of each other in height
   surface_min_points: 3  # ... points a band needs to be a surface
   surface_core_ratio: 0.2   # ... and this fraction of the column's densest band
-  surface_layer_ratio: 0.15 # ... a layer with fewer points than this fraction of a surface
-                            # beneath it (and sparser per area) is not solid
+  surface_layer_ratio: 0.15 # ... without a sensor origin: a layer with fewer points than this
+                            # fraction of a surface beneath it (and sparser per area) is not solid
+  surface_sparse_ratio: 0.3 # ... with one: a layer over a surface returning less than this
+                            # fraction of what a real surface would at its range and incidence
   surface_ghost_ratio: 2.5  # ... with a sensor origin: a layer over a surface returning more
                             # than this many times what a real surface could at its range and
                             # incidence is a ghost

@@ -187,7 +187,8 @@ TEST(SyntheticOutliers, OutlierRemovalKeepsTheProfileOnTheGround) {
 TEST(SyntheticCrop, CroppingLeavesTheProfileUnchanged) {
   // Within one scan OctoMap lets endpoints win over free space, so the occupied voxels of the
   // strip are the same whether or not the points far from it are fused: the profile is
-  // the same. (Statistical outlier removal is off here: its threshold comes from the
+  // the same. (Statistical outlier removal and the surface rules are off here: the former's
+  // threshold and the latter's estimate of the sensor's angular resolution come from the
   // statistics of the whole population, which the crop changes.)
   for (const char* name : {"blocks", "stairs_up"}) {
     const Scene scene = datasets::makeScene(name);
@@ -195,6 +196,7 @@ TEST(SyntheticCrop, CroppingLeavesTheProfileUnchanged) {
     PerceptionOptions cropped, whole;
     cropped.filter.outlier_neighbors = 0;
     whole.filter.outlier_neighbors = 0;
+    cropped.filter.surfaces.enabled = whole.filter.surfaces.enabled = false;
     whole.filter.crop = false;
     const Sliced a = slice(scene, DepthCamera{}, place, cropped);
     const Sliced b = slice(scene, DepthCamera{}, place, whole);
@@ -217,9 +219,12 @@ TEST(SyntheticCrop, CroppingLeavesTheProfileUnchanged) {
 TEST(SyntheticCrop, WithOutlierRemovalSharedSamplesAgree) {
   const Scene scene = datasets::makeScene("stairs_up");
   const Placement place{-30.0, 0.0, 0.0};
-  PerceptionOptions whole;
+  // (The surface rules off: their estimate of the sensor's angular resolution comes from
+  // the population, which the crop changes, as the outlier removal's threshold does.)
+  PerceptionOptions cropped, whole;
+  cropped.filter.surfaces.enabled = whole.filter.surfaces.enabled = false;
   whole.filter.crop = false;
-  const Sliced a = slice(scene, DepthCamera{}, place, PerceptionOptions{});
+  const Sliced a = slice(scene, DepthCamera{}, place, cropped);
   const Sliced b = slice(scene, DepthCamera{}, place, whole);
   std::map<long, double> zb;
   for (const auto& run : b.profile.runs)

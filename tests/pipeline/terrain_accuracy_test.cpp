@@ -130,6 +130,8 @@ struct Tally {
         continue;
       }
       riser_errors.push_back(best);
+      if (std::getenv("FOOTHOLDS_VERBOSE"))
+        std::printf("  riser at %.2f: %+.2f cm (uncertainty %.2f cm)\n", x, 100 * best, 100 * u);
       if (x - DepthCamera{}.x <= 2.5) near_errors.push_back(best);
       // The edge of the upper surface (its nosing) may err towards that surface only within
       // its uncertainty: that way a foothold near it would stand on air. (Erring away from
@@ -633,6 +635,196 @@ TEST(RealData, HazyKinectFrameWithoutTheSurfaceRulesFloatsOnTheHaze) {
   for (double e : sc.tread_errors) worst = std::max(worst, std::fabs(e));
   EXPECT_GT(worst, 0.2);
   EXPECT_LT(sc.within, 0.6);
+}
+
+// --- Synthetic sensor artefacts: ghost returns, a haze layer, mixed pixels -----------------
+
+/// Median height of the terrain's non-vertical segments on s in [a, b], or NaN.
+double terrainLevel(const capture::Terrain& t, double a, double b) {
+  std::vector<double> z;
+  for (double s = a; s <= b; s += 0.005)
+    for (double v : terrainAt(t, s)) z.push_back(v);
+  if (z.empty()) return std::nan("");
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
+struct ArtefactCase {
+  const char* scene;
+  Placement place;
+  double cam_z, pitch;
+  bool organized;
+};
+
+/// A 640 x 480 time-of-flight frame with every artefact of issue 21: low-signal ghost returns
+/// on the upper rows (a random short range where the true range is long or nothing is seen),
+/// mixed pixels at half the depth edges, dropouts, and, for a camera below the CoM, a sparse
+/// haze layer floating from the sensor's height to 0.25 m above it.
+DepthCamera artefactCamera(const ArtefactCase& c, std::uint64_t seed) {
+  DepthCamera cam = frameCamera(seed, 0.005);
+  cam.z = c.cam_z;
+  cam.pitch_deg = c.pitch;
+  cam.organized = c.organized;
+  cam.tof.flying_fraction = 0.5;
+  cam.tof.dropout = 0.01;
+  cam.tof.haze_fraction = 0.5;
+  cam.tof.haze_rows = 0.4;
+  cam.tof.haze_range = 3.5;
+  cam.tof.haze_min = 0.4;
+  cam.tof.haze_max = 2.5;
+  if (c.cam_z < 1.0) {
+    cam.tof.layer_fraction = 0.25;
+    cam.tof.layer_lo = c.cam_z;
+    cam.tof.layer_hi = c.cam_z + 0.25;
+  }
+  return cam;
+}
+
+TEST(SensorArtefacts, GhostReturnsHazeAndMixedPixelsOnStairsAtManyPoses) {
+  const pipeline::Config config;
+  const double margin = *config.capture.limits.edge_margin;
+  std::vector<ArtefactCase> cases;
+  const Placement places[] = {
+      {0.0, 0.0, 0.0}, {40.0, 0.6, -1.1}, {-120.0, -2.0, 0.7}, {75.0, 3.3, 1.9}};
+  int k = 0;
+  for (const char* name : {"stairs_down", "stairs_up"})
+    for (const Placement& p : places) {
+      cases.push_back({name, p, 1.3, k % 2 ? 28.0 : 42.0, k % 3 != 0});
+      ++k;
+    }
+  // A low camera under the CoM, looking up the stairs (as the real hazy frame).
+  for (const Placement& p : places) cases.push_back({"stairs_up", p, 0.55, 8.0, (k++ % 2) == 0});
+  Tally all, down;
+  std::vector<double> tread_errors;
+  std::uint64_t seed = 500;
+  std::size_t dropped = 0;
+  for (const ArtefactCase& c : cases) {
+    const Scene scene = datasets::makeScene(c.scene);
+    const DepthCamera cam = artefactCamera(c, ++seed);
+    const Outcome o = runScene(scene, cam, c.place, config, 0.8, {1.5, 2.0, 2.5, 3.0});
+    dropped += o.perception.counts.haze_points + o.perception.counts.unseen_top_points;
+    char what[160];
+    std::snprintf(what, sizeof what, "%s, camera at %.2f m pitched %.0f deg, yaw %.0f%s", c.scene,
+                  c.cam_z, c.pitch, c.place.yaw_deg, c.organized ? " (organized)" : "");
+    Tally one;
+    one.add(scene, o, margin, what);
+    all.add(scene, o, margin, what);
+    if (std::string(c.scene) == "stairs_down") down.add(scene, o, margin, what);
+    // Every tread the terrain reaches within 2 cm of its height.
+    for (std::size_t q = 0; q + 1 < scene.steps_x.size(); ++q) {
+      const double a = scene.steps_x[q] + 0.04, b = scene.steps_x[q + 1] - 0.04;
+      const double z = terrainLevel(o.terrain, a, b);
+      if (std::isnan(z) || b > 3.0) continue;
+      tread_errors.push_back(z - scene.height(0.5 * (a + b), 0.0));
+      EXPECT_LE(std::fabs(tread_errors.back()), 0.02) << what << ": tread at " << a;
+    }
+    if (std::getenv("FOOTHOLDS_VERBOSE")) {
+      std::printf("haze %zu unseen %zu origin share %.2f cropped %zu\n",
+                  o.perception.counts.haze_points, o.perception.counts.unseen_top_points,
+                  o.perception.counts.origin_rejected_share, o.perception.counts.cropped);
+      one.report(what);
+      for (const capture::Polyline& l : o.terrain) {
+        std::printf("  polyline:");
+        for (const capture::Point2& q : l) std::printf(" (%.3f %.3f)", q.x, q.z);
+        std::printf("\n");
+      }
+    }
+  }
+  all.report("ghost returns, haze layer, mixed pixels");
+  down.report("  of which stairs down");
+  ASSERT_GE(tread_errors.size(), 30u);
+  EXPECT_GT(dropped, 1000u);  // the artefacts were there, and were dropped
+  EXPECT_LE(all.p95(), 0.02);
+  EXPECT_EQ(all.unsafe, 0);
+  EXPECT_EQ(all.beyond_uncertainty, 0);
+  ASSERT_GE(down.riser_errors.size(), 10u);
+  EXPECT_LE(down.worst(), 0.015);
+  EXPECT_LE(std::fabs(down.mean()), 0.005);
+}
+
+TEST(SensorArtefacts, ThinRealSurfacesSeenFromAboveStay) {
+  // A table top 0.7 m over the floor and a handrail (its top 0.9 m up, 4 cm wide, along the
+  // push line), each seen from a camera above it, with the ghost returns and mixed pixels of
+  // the test above: a thin, dense layer seen from above is a surface, and stays.
+  const pipeline::Config config;
+  struct Case {
+    const char* scene;
+    double x0, x1, z;
+  };
+  std::uint64_t seed = 700;
+  for (const Case& c : {Case{"table", 1.45, 2.15, 0.70}, Case{"handrail", 1.0, 2.3, 0.90}})
+    for (const Placement& place : {Placement{0.0, 0.0, 0.0}, Placement{-65.0, 1.4, -0.8}})
+      for (bool organized : {true, false}) {
+        const Scene scene = datasets::makeScene(c.scene);
+        const DepthCamera cam = artefactCamera({c.scene, place, 1.6, 40.0, organized}, ++seed);
+        const Outcome o = runScene(scene, cam, place, config, 0.0, {1.5});
+        if (std::getenv("FOOTHOLDS_VERBOSE")) {
+          pipeline::Config off = config;
+          off.perception.filter.surfaces.enabled = false;
+          const Outcome b = runScene(scene, cam, place, off, 0.0, {1.5});
+          for (const Outcome* x : {&o, &b}) {
+            std::printf("%s:", c.scene);
+            for (const capture::Polyline& l : x->terrain) {
+              std::printf(" |");
+              for (const capture::Point2& q : l) std::printf(" (%.3f %.3f)", q.x, q.z);
+            }
+            std::printf("\n");
+          }
+        }
+        const std::string what = std::string(c.scene) + " at yaw " + std::to_string(place.yaw_deg) +
+                                 (organized ? " organized" : "");
+        const double z = terrainLevel(o.terrain, c.x0, c.x1);
+        ASSERT_FALSE(std::isnan(z)) << what;
+        EXPECT_NEAR(z, c.z, 0.02) << what;
+        // And the whole span is terrain at that height: no piece of it was dropped.
+        int covered = 0, total = 0;
+        for (double s = c.x0; s <= c.x1; s += 0.01, ++total)
+          for (double v : terrainAt(o.terrain, s)) covered += std::fabs(v - c.z) <= 0.02 ? 1 : 0;
+        EXPECT_GE(covered, total * 9 / 10) << what;
+      }
+}
+
+TEST(Frames, ATiltedCameraFrameWarnsOnceALevelCloudDoesNot) {
+  // Camera-frame clouds (no --pose) pitched 30-60 deg: the dominant plane is tilted, one
+  // warning names --pose, --up and --level; the same frames in the world frame say nothing.
+  int warned = 0, cases = 0;
+  for (const char* name : {"flat", "stairs_up", "stairs_down"})
+    for (double pitch : {30.0, 50.0, 60.0}) {
+      const Scene scene = datasets::makeScene(name);
+      DepthCamera cam = frameCamera(900 + cases, 0.005);
+      cam.width = 320, cam.height = 240;
+      cam.pitch_deg = pitch;
+      cam.camera_frame = true;
+      perception::LoadedInput in;
+      in.format = "pcd";
+      in.cloud = perception::PointCloud(datasets::renderDepth(scene, cam, {}));
+      // A push plane through points of the camera-frame cloud: the run finds terrain in it.
+      const perception::PushPlane plane =
+          perception::PushPlane::make({0.0, -1.5, 0.0}, {0.0, 0.0, 1.0}, {{0.0, 1.0}});
+      ++cases;
+      try {
+        const perception::PerceptionResult r = perception::runPerception(in, 0.0, plane, {}, {});
+        int n = 0;
+        for (const std::string& w : r.warnings)
+          n += w.find("--pose, --up or --level") != std::string::npos ? 1 : 0;
+        EXPECT_EQ(n, 1) << name << " pitched " << pitch;
+        warned += n;
+      } catch (const Error& e) {
+        // Nothing near the plane: the error line carries the warning instead.
+        EXPECT_NE(std::string(e.what()).find("--pose, --up or --level"), std::string::npos)
+            << name << " pitched " << pitch << ": " << e.what();
+        ++warned;
+      }
+      cam.camera_frame = false;
+      in.cloud = perception::PointCloud(datasets::renderDepth(scene, cam, {}));
+      const perception::PushPlane level =
+          perception::PushPlane::make({0.0, 0.0, scene.com_height}, {1.0, 0.0, 0.0});
+      const perception::PerceptionResult r =
+          perception::runPerception(in, 0.0, level, perception::Vec3{cam.x, cam.y, cam.z}, {});
+      for (const std::string& w : r.warnings)
+        EXPECT_EQ(w.find("from horizontal"), std::string::npos) << name << ": " << w;
+    }
+  EXPECT_EQ(warned, cases);
 }
 
 }  // namespace
