@@ -315,11 +315,24 @@ void refineEnd(OutRun& r, const Strip& strip, const EdgeParams& p, bool at_end,
   const double L = 2.0 * p.step;
   // A tail of bins falling away from the level at its end (mixed returns beyond a nosing, a
   // rounded nosing) is no part of it: the end is placed from the level's own points.
-  if (v.size() >= 5) {
+  // Only the samples beyond the run's steps are the end's level (and at least three of
+  // them stay, so every step stays strictly inside the run).
+  const double step_bound = at_end ? (r.steps.empty() ? -1e300 : r.steps.back().s)
+                                   : (r.steps.empty() ? 1e300 : r.steps.front().s);
+  auto beyond = [&]() {
+    std::size_t n = 0;
+    if (at_end) {
+      while (n < v.size() && v[v.size() - 1 - n].x > step_bound) ++n;
+    } else {
+      while (n < v.size() && v[n].x < step_bound) ++n;
+    }
+    return n;
+  };
+  if (beyond() >= 5) {
     std::vector<double> last;
     for (std::size_t k = 0; k < 5; ++k) last.push_back(at_end ? v[v.size() - 1 - k].z : v[k].z);
     const double level = median(last);
-    while (v.size() > 3 && std::fabs((at_end ? v.back() : v.front()).z - level) > 0.012)
+    while (beyond() > 3 && std::fabs((at_end ? v.back() : v.front()).z - level) > 0.012)
       at_end ? v.pop_back() : static_cast<void>(v.erase(v.begin()));
   }
   const Point2 e = at_end ? v.back() : v.front();

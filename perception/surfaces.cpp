@@ -61,9 +61,12 @@ void describe(Layer& l, const std::vector<Point3f>& pts, const SurfaceOptions& o
     xx += dx * dx, xy += dx * dy, yy += dy * dy, xz += dx * dz, yz += dy * dz;
   }
   const double det = xx * yy - xy * xy;
-  // Points along a line (one scan line through the column) fit no plane.
-  const double scale = (xx + yy) * (xx + yy);
-  if (!(det > 1e-6 * scale) || !(scale > 0.0)) return;
+  // Points along a line (one scan line through the column) fit no plane: their range noise
+  // would tilt it along the lines of sight. Both spreads across the column must exceed a
+  // tenth of it.
+  const double half = 0.5 * (xx + yy), dev = std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy);
+  const double narrow = (half - dev) / n;  // the smaller variance of the points' footprint
+  if (!(det > 0.0) || !(narrow >= 0.01 * o.column * o.column)) return;
   const double b = (xz * yy - yz * xy) / det, c = (yz * xx - xz * xy) / det;
   std::vector<double> res;
   res.reserve(l.members.size());
@@ -149,6 +152,7 @@ struct Column {
 };
 
 constexpr std::int64_t kColumnStride = 4194304;  // iy's range in a packed column key
+constexpr double kColumnRange = 1048576.0;       // |ix|, |iy| below this: keys never collide
 
 /// The layers of a column: chains of dense bands at most a band apart; other points within a
 /// band of a chain belong to its layer.
@@ -209,9 +213,11 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
   for (std::uint32_t i = 0; i < pts.size(); ++i) {
     const Point3f& p = pts[i];
     if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
-    const auto ix = static_cast<std::int64_t>(std::floor(p.x / o.column));
-    const auto iy = static_cast<std::int64_t>(std::floor(p.y / o.column));
-    e.push_back({ix * kColumnStride + iy, p.z, i});
+    // Columns within +-2^20 cells of the origin (tens of km): farther points are not judged.
+    const double fx = std::floor(p.x / o.column), fy = std::floor(p.y / o.column);
+    if (!(std::fabs(fx) < kColumnRange && std::fabs(fy) < kColumnRange)) continue;
+    e.push_back(
+        {static_cast<std::int64_t>(fx) * kColumnStride + static_cast<std::int64_t>(fy), p.z, i});
   }
   std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
     return a.column != b.column ? a.column < b.column : a.z < b.z;
@@ -255,7 +261,8 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
     return k_sensor * std::max(std::fabs(dz) / std::sqrt(r2), kMinCos) / r2;
   };
   // Whether a neighbouring column holds a layer reaching height z (a surface that continues
-  // into this column: its edge, a sliver of it).
+  // into this column: its edge, a sliver of it): thin, as dense as a real surface there, and
+  // not seen at a grazing incidence.
   auto neighbourAt = [&](std::int64_t key, double z) {
     for (std::int64_t dx = -1; dx <= 1; ++dx)
       for (std::int64_t dy = -1; dy <= 1; ++dy) {
@@ -265,8 +272,11 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
                                          [](const Column& c, std::int64_t v) { return c.key < v; });
         if (it == cols.end() || it->key != k) continue;
         for (const Layer& l : it->layers)
-          if (l.fitted && !l.thick && z >= l.z_lo - 2.0 * band && z <= l.z_hi + 2.0 * band &&
-              static_cast<double>(l.members.size()) >= o.sparse_ratio * expected(l.cx, l.cy, l.cz))
+          if (!l.thick && l.members.size() >= kFitPoints && z >= l.z_lo - 2.0 * band &&
+              z <= l.z_hi + 2.0 * band &&
+              static_cast<double>(l.members.size()) >=
+                  o.sparse_ratio * expected(l.cx, l.cy, l.cz) &&
+              (!origin || incidence(l, *origin).first >= std::cos(o.grazing_angle * kDegToRad)))
             return true;
       }
     return false;
@@ -303,7 +313,8 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
       if (support && origin) {
         // Against what a real surface would return there.
         const double ratio = densityRatio(l, *support, *origin, o);
-        sparse = ratio < o.sparse_ratio;
+        // (A sliver of a surface that continues into a neighbouring column is that surface.)
+        sparse = ratio < o.sparse_ratio && !neighbourAt(col.key, l.cz);
         ghost = ratio > o.ghost_ratio;
       } else if (support) {
         sparse = static_cast<double>(l.members.size()) <
@@ -357,11 +368,12 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
       if (col.layer_of[i] >= 0) continue;
       const Entry& en = e[col.a + i];
       const Point3f& p = pts[en.index];
+      const bool continues = neighbourAt(col.key, en.z);  // a surface's edge, a sliver
       if (en.z > lowest_kept_top + band) {
         out[en.index] = SurfaceVerdict::kHaze;
       } else if (origin && en.z > origin->z + band) {
         out[en.index] = SurfaceVerdict::kUnseen;
-      } else if (!neighbourAt(col.key, en.z)) {
+      } else if (!continues) {
         // Sparse returns: a surface still when the columns around hold enough of them at
         // that height (a far, sparsely sampled top); otherwise isolated, and not solid over
         // a surface nearby or where a real top would give many more.

@@ -26,7 +26,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   # Real recorded clouds, in the repository (datasets/real, provenance in its README).
   set(FOOTHOLDS_REAL_DATA "${PROJECT_SOURCE_DIR}/datasets/real")
   foreach(f ori_entrance_stairs_06.pcd drc_tilted_steps.pcd drc_cinder_blocks_close.pcd
-            quadruped_grid_stairs.pcd kinect_stairs_0000.pcd freiburg_geb079.bt)
+            quadruped_grid_stairs.pcd kinect_stairs_0000.pcd kinect_stairs_0001.pcd
+            freiburg_geb079.bt)
     if(NOT EXISTS "${FOOTHOLDS_REAL_DATA}/${f}")
       message(FATAL_ERROR "datasets/real/${f} is missing: the tests need it (see datasets/README.md)")
     endif()
@@ -35,7 +36,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     perception/loader_test.cpp
     perception/reader_equivalence_test.cpp
     perception/synthetic_test.cpp
-    perception/real_data_test.cpp)
+    perception/real_data_test.cpp
+    perception/surfaces_test.cpp)
   # PCL's own readers (libpcl_io) are the reference of reader_equivalence_test.cpp.
   find_package(MPI COMPONENTS C)  # Debian's PCL config needs MPI found first
   find_package(PCL 1.10 REQUIRED COMPONENTS common io)
