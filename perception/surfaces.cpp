@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
-#include <unordered_set>
 #include <utility>
 
 #include "common/error.h"
@@ -41,19 +40,22 @@ struct Layer {
   double density = 0.0;  ///< points per occupied sub-cell
 };
 
-/// Plane z = a + b x + c y through the layer's points (least squares about the centroid);
-/// its thickness is the robust spread of the residuals.
+/// A layer's centroid and density; its plane z = a + b x + c y (least squares about the
+/// centroid) when its points span one, and its thickness: the robust spread of the residuals.
 void describe(Layer& l, const std::vector<Point3f>& pts, const SurfaceOptions& o) {
   const double n = static_cast<double>(l.members.size());
   double sx = 0, sy = 0, sz = 0;
-  std::unordered_set<std::int64_t> cells;
+  std::vector<std::int64_t> cells;
+  cells.reserve(l.members.size());
   for (const std::uint32_t i : l.members) {
     sx += pts[i].x, sy += pts[i].y, sz += pts[i].z;
-    cells.insert(static_cast<std::int64_t>(std::floor(pts[i].x / kSubCell)) * 1000003 +
-                 static_cast<std::int64_t>(std::floor(pts[i].y / kSubCell)));
+    cells.push_back(static_cast<std::int64_t>(std::floor(pts[i].x / kSubCell)) * 1000003 +
+                    static_cast<std::int64_t>(std::floor(pts[i].y / kSubCell)));
   }
+  std::sort(cells.begin(), cells.end());
+  const auto occupied = std::unique(cells.begin(), cells.end()) - cells.begin();
   l.cx = sx / n, l.cy = sy / n, l.cz = sz / n;
-  l.density = n / static_cast<double>(cells.size());
+  l.density = n / static_cast<double>(occupied);
   if (l.members.size() < kFitPoints) return;
   double xx = 0, xy = 0, yy = 0, xz = 0, yz = 0;
   for (const std::uint32_t i : l.members) {
@@ -260,44 +262,52 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
     if (!(r2 > 0.0)) return 0.0;
     return k_sensor * std::max(std::fabs(dz) / std::sqrt(r2), kMinCos) / r2;
   };
-  // Whether a neighbouring column holds a layer reaching height z (a surface that continues
-  // into this column: its edge, a sliver of it): thin, as dense as a real surface there, and
-  // not seen at a grazing incidence.
-  auto neighbourAt = [&](std::int64_t key, double z) {
+  // Calls fn(column) for each column of the 3 x 3 around `key` that holds points (fn returns
+  // true to stop); `self` says whether the centre column counts.
+  auto eachAround = [&](std::int64_t key, bool self, auto&& fn) {
     for (std::int64_t dx = -1; dx <= 1; ++dx)
       for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        if (!dx && !dy) continue;
+        if (!self && !dx && !dy) continue;
         const std::int64_t k = key + dx * kColumnStride + dy;
         const auto it = std::lower_bound(cols.begin(), cols.end(), k,
                                          [](const Column& c, std::int64_t v) { return c.key < v; });
-        if (it == cols.end() || it->key != k) continue;
-        for (const Layer& l : it->layers)
-          if (!l.thick && l.members.size() >= kFitPoints && z >= l.z_lo - 2.0 * band &&
-              z <= l.z_hi + 2.0 * band &&
-              static_cast<double>(l.members.size()) >=
-                  o.sparse_ratio * expected(l.cx, l.cy, l.cz) &&
-              (!origin || incidence(l, *origin).first >= std::cos(o.grazing_angle * kDegToRad)))
-            return true;
+        if (it != cols.end() && it->key == k && fn(*it)) return;
       }
-    return false;
+  };
+  // Whether a neighbouring column holds a layer reaching height z (a surface that continues
+  // into this column: its edge, a sliver of it): thin, as dense as a real surface there, and
+  // not seen at a grazing incidence.
+  const double grazing_cos = std::cos(o.grazing_angle * kDegToRad);
+  auto neighbourAt = [&](std::int64_t key, double z) {
+    bool found = false;
+    eachAround(key, false, [&](const Column& c) {
+      for (const Layer& l : c.layers)
+        found = found || (!l.thick && l.members.size() >= kFitPoints && z >= l.z_lo - 2.0 * band &&
+                          z <= l.z_hi + 2.0 * band &&
+                          static_cast<double>(l.members.size()) >=
+                              o.sparse_ratio * expected(l.cx, l.cy, l.cz) &&
+                          (!origin || incidence(l, *origin).first >= grazing_cos));
+      return found;
+    });
+    return found;
+  };
+  // The first entry of a column at height z0 or above (its entries are sorted by height).
+  auto firstAt = [&](const Column& c, double z0) {
+    return static_cast<std::size_t>(
+        std::lower_bound(e.begin() + static_cast<long>(c.a), e.begin() + static_cast<long>(c.b), z0,
+                         [](const Entry& en, double v) { return en.z < v; }) -
+        e.begin());
   };
   // Points of the 3 x 3 columns around a column with heights in [z0, z1].
   auto around = [&](std::int64_t key, double z0, double z1) {
     std::size_t n = 0;
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        const std::int64_t k = key + dx * kColumnStride + dy;
-        const auto it = std::lower_bound(cols.begin(), cols.end(), k,
-                                         [](const Column& c, std::int64_t v) { return c.key < v; });
-        if (it == cols.end() || it->key != k) continue;
-        const auto first = e.begin() + static_cast<long>(it->a);
-        const auto last = e.begin() + static_cast<long>(it->b);
-        const auto lo =
-            std::lower_bound(first, last, z0, [](const Entry& en, double v) { return en.z < v; });
-        const auto hi =
-            std::upper_bound(first, last, z1, [](double v, const Entry& en) { return v < en.z; });
-        n += static_cast<std::size_t>(hi - lo);
-      }
+    eachAround(key, true, [&](const Column& c) {
+      const auto hi =
+          std::upper_bound(e.begin() + static_cast<long>(c.a), e.begin() + static_cast<long>(c.b),
+                           z1, [](double v, const Entry& en) { return v < en.z; });
+      n += static_cast<std::size_t>(hi - e.begin()) - firstAt(c, z0);
+      return false;
+    });
     return n;
   };
   // Pass 2: each column judged from the bottom up; a layer against the surfaces kept beneath it.
@@ -338,8 +348,7 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
       if (origin && l.fitted && !l.top) {
         const double dx = l.cx - origin->x, dy = l.cy - origin->y, dz = l.cz - origin->z;
         const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-        edge_on = r > 0.0 && std::fabs(dx * l.nx + dy * l.ny + dz * l.nz) / r <
-                                 std::cos(o.grazing_angle * kDegToRad);
+        edge_on = r > 0.0 && std::fabs(dx * l.nx + dy * l.ny + dz * l.nz) / r < grazing_cos;
       }
       if ((support && (l.thick || sparse || ghost)) || (!support && (sparse || floating)) ||
           edge_on) {
@@ -383,8 +392,7 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         const double real = origin ? o.sparse_ratio * 9.0 * expected(p.x, p.y, p.z) : 0.0;
         if (near >= need && near >= real) continue;
         // Returns of the same column well beneath (a surface there, sparsely sampled).
-        std::size_t under = 0;
-        while (under < i && e[col.a + under].z < en.z - 4.0 * band) ++under;
+        const std::size_t under = firstAt(col, en.z - 4.0 * band) - col.a;
         const bool over = under >= static_cast<std::size_t>(o.min_points);
         if (over || near < real) out[en.index] = SurfaceVerdict::kHaze;
       }

@@ -758,19 +758,6 @@ TEST(SensorArtefacts, ThinRealSurfacesSeenFromAboveStay) {
         const Scene scene = datasets::makeScene(c.scene);
         const DepthCamera cam = artefactCamera({c.scene, place, 1.6, 40.0, organized}, ++seed);
         const Outcome o = runScene(scene, cam, place, config, 0.0, {1.5});
-        if (std::getenv("FOOTHOLDS_VERBOSE")) {
-          pipeline::Config off = config;
-          off.perception.filter.surfaces.enabled = false;
-          const Outcome b = runScene(scene, cam, place, off, 0.0, {1.5});
-          for (const Outcome* x : {&o, &b}) {
-            std::printf("%s:", c.scene);
-            for (const capture::Polyline& l : x->terrain) {
-              std::printf(" |");
-              for (const capture::Point2& q : l) std::printf(" (%.3f %.3f)", q.x, q.z);
-            }
-            std::printf("\n");
-          }
-        }
         const std::string what = std::string(c.scene) + " at yaw " + std::to_string(place.yaw_deg) +
                                  (organized ? " organized" : "");
         const double z = terrainLevel(o.terrain, c.x0, c.x1);
