@@ -45,7 +45,7 @@ double quadraticMin(double a, double b, double c, double lo, double hi) {
 }
 
 /// Whether the CoM path z(x) = a u^2 + b u + z0 (u = x - x0) stays at least `margin` above
-/// every terrain segment between the CoM and the foothold.
+/// every terrain segment between the CoM and the foothold, each raised by its rise.
 bool clearanceHolds(const Context& c, double a, double xb, double margin) {
   const double x0 = c.f.x0;
   const double z0 = c.f.z0;
@@ -65,7 +65,7 @@ bool clearanceHolds(const Context& c, double a, double xb, double margin) {
     const double k = s.slope();
     // path - segment = a u^2 + (b - k) u + (z0 - z1 - k (x0 - x1)).
     const double c0 = z0 - s.p1.z - k * (x0 - s.p1.x);
-    return quadraticMin(a, b - k, c0, p, q) >= margin;
+    return quadraticMin(a, b - k, c0, p, q) >= margin + s.rise;
   });
 }
 
@@ -173,7 +173,7 @@ void atRest(const TerrainIndex& t, const State& s, const Limits& L, std::vector<
       std::min(std::hypot(s.x - seg->p1.x, zb - seg->p1.z) - seg->u1,
                std::hypot(s.x - seg->p2.x, zb - seg->p2.z) - seg->u2) < *L.edge_margin)
     v |= kEdge;
-  if (L.clearance && c.com_height < *L.clearance) v |= kClearance;
+  if (L.clearance && c.com_height - seg->rise < *L.clearance) v |= kClearance;
   c.violations = v;
   out.push_back(c);
 }

@@ -9,22 +9,34 @@
 
 namespace footholds::capture {
 
-TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& uncertainty)
-    : terrain_(terrain) {
-  if (!uncertainty.empty()) {
-    FOOTHOLDS_REQUIRE(uncertainty.size() == terrain.size(),
-                      "vertex_uncertainty has " + std::to_string(uncertainty.size()) +
-                          " polyline(s), the terrain " + std::to_string(terrain.size()));
-    for (std::size_t p = 0; p < terrain.size(); ++p) {
-      const std::string where = "vertex_uncertainty[" + std::to_string(p) + "]";
-      FOOTHOLDS_REQUIRE(uncertainty[p].size() == terrain[p].size(),
-                        where + " has " + std::to_string(uncertainty[p].size()) + " value(s) for " +
-                            std::to_string(terrain[p].size()) + " vertices");
-      for (double u : uncertainty[p])
-        FOOTHOLDS_REQUIRE(std::isfinite(u) && u >= 0.0 && u <= 1e3,
-                          where + " holds a value outside [0, 1000] m");
-    }
+namespace {
+
+/// A per-vertex list of the terrain's shape, each value in [0, 1000] m. @throws Error (usage)
+/// naming `name` and what is wrong.
+void checkPerVertex(const Terrain& terrain, const std::vector<std::vector<double>>& values,
+                    const char* name) {
+  if (values.empty()) return;
+  FOOTHOLDS_REQUIRE(values.size() == terrain.size(),
+                    std::string(name) + " has " + std::to_string(values.size()) +
+                        " polyline(s), the terrain " + std::to_string(terrain.size()));
+  for (std::size_t p = 0; p < terrain.size(); ++p) {
+    const std::string where = std::string(name) + "[" + std::to_string(p) + "]";
+    FOOTHOLDS_REQUIRE(values[p].size() == terrain[p].size(),
+                      where + " has " + std::to_string(values[p].size()) + " value(s) for " +
+                          std::to_string(terrain[p].size()) + " vertices");
+    for (double u : values[p])
+      FOOTHOLDS_REQUIRE(std::isfinite(u) && u >= 0.0 && u <= 1e3,
+                        where + " holds a value outside [0, 1000] m");
   }
+}
+
+}  // namespace
+
+TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& uncertainty,
+                           const VertexHeightUncertainty& height_uncertainty)
+    : terrain_(terrain) {
+  checkPerVertex(terrain, uncertainty, "vertex_uncertainty");
+  checkPerVertex(terrain, height_uncertainty, "vertex_height_uncertainty");
   std::size_t count = 0;
   for (const Polyline& line : terrain) count += line.empty() ? 0 : line.size() - 1;
   segments_.reserve(count);
@@ -53,8 +65,10 @@ TerrainIndex::TerrainIndex(const Terrain& terrain, const VertexUncertainty& unce
       s.start_owned_by_previous = j > 0;
       s.x_lo = std::min(s.p1.x, s.p2.x);
       s.x_hi = std::max(s.p1.x, s.p2.x);
-      s.z_hi = std::max(s.p1.z, s.p2.z);
       if (!uncertainty.empty()) s.u1 = uncertainty[p][v], s.u2 = uncertainty[p][v + 1];
+      if (!height_uncertainty.empty())
+        s.rise = std::max(height_uncertainty[p][v], height_uncertainty[p][v + 1]);
+      s.z_hi = std::max(s.p1.z, s.p2.z) + s.rise;
       segments_.push_back(s);
     }
   }

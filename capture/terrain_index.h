@@ -18,7 +18,8 @@ struct TerrainSegment {
   /// start vertex p1 (INTERFACES.md: a shared vertex counts once, on the earlier segment).
   bool start_owned_by_previous = false;
   double x_lo = 0.0, x_hi = 0.0;  ///< x extent
-  double z_hi = 0.0;              ///< highest point
+  double rise = 0.0;  ///< how far the ground may lie above the segment (VertexHeightUncertainty)
+  double z_hi = 0.0;  ///< highest point, raised by `rise`
   /// How far p1 / p2 may be off [m] (VertexUncertainty); the edge check adds it to the margin.
   double u1 = 0.0, u2 = 0.0;
   /// Height of the segment at x (non-vertical segments), interpolated from the nearer end.
@@ -34,7 +35,8 @@ class TerrainIndex {
   /// Validates and indexes a terrain. @throws Error (usage) naming the first bad polyline or
   /// vertex: fewer than 2 vertices, or a non-finite coordinate; an uncertainty list whose
   /// shape differs from the terrain's, or a negative or non-finite uncertainty.
-  explicit TerrainIndex(const Terrain& terrain, const VertexUncertainty& uncertainty = {});
+  explicit TerrainIndex(const Terrain& terrain, const VertexUncertainty& uncertainty = {},
+                        const VertexHeightUncertainty& height_uncertainty = {});
 
   [[nodiscard]] const std::vector<TerrainSegment>& segments() const { return segments_; }
   [[nodiscard]] const Terrain& terrain() const { return terrain_; }

@@ -36,6 +36,11 @@ using Terrain = std::vector<Polyline>;
 /// A measured step edge carries the uncertainty of its measurement; the edge-margin check
 /// keeps footholds edge_margin away from where the edge may really be. Empty: all zero.
 using VertexUncertainty = std::vector<std::vector<double>>;
+/// Per vertex of a Terrain (same shape): how far above the terrain the ground next to the
+/// vertex may be [m], >= 0 (inferred ground, bounded from above by the sensor's rays). A
+/// segment may rise by the larger of its two vertices' values; the clearance check keeps the
+/// CoM path that much higher over it. Empty: all zero.
+using VertexHeightUncertainty = std::vector<std::vector<double>>;
 
 /// A closed interval [lo, hi]; an infinite end is unbounded.
 struct Range {

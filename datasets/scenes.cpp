@@ -320,14 +320,15 @@ std::vector<perception::Point3f> renderLidar(const Scene& scene, const SpinningL
   std::normal_distribution<double> noise(0.0, lidar.range_noise);
   const double o[3] = {lidar.x, lidar.y, lidar.z};
   std::vector<perception::Point3f> out;
-  const int steps = static_cast<int>(std::lround(360.0 / lidar.azimuth_step_deg));
+  const int steps = static_cast<int>(
+      std::lround((lidar.azimuth_max_deg - lidar.azimuth_min_deg) / lidar.azimuth_step_deg));
   for (int r = 0; r < lidar.rings; ++r) {
     const double el = (lidar.fov_lo_deg +
                        (lidar.fov_hi_deg - lidar.fov_lo_deg) * r / std::max(1, lidar.rings - 1)) *
                       kPi / 180.0;
     if (el >= 0.0) continue;  // beams at or above the horizon see no ground here
     for (int a = 0; a < steps; ++a) {
-      const double az = a * lidar.azimuth_step_deg * kPi / 180.0;
+      const double az = (lidar.azimuth_min_deg + a * lidar.azimuth_step_deg) * kPi / 180.0;
       const double d[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
       const double hit = castRay(scene, o, d, lidar.max_range);
       if (hit < 0.0) continue;

@@ -90,6 +90,8 @@ struct SpinningLidar {
   int rings = 32;                               ///< beams
   double fov_lo_deg = -25.0, fov_hi_deg = 5.0;  ///< elevation of the lowest and highest beam
   double azimuth_step_deg = 0.2;
+  /// The sector swept, about local +x [deg] (the whole turn by default).
+  double azimuth_min_deg = -180.0, azimuth_max_deg = 180.0;
   double max_range = 8.0, range_noise = 0.01;  ///< [m]
   std::uint64_t seed = 1;
 };

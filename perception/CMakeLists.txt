@@ -96,11 +96,11 @@ if(FOOTHOLDS_WITH_ROSBAG)
 endif()
 
 footholds_library(perception
-  SOURCES atomic_file.cpp edges.cpp frames.cpp options.cpp pcd_write.cpp perception.cpp point_cloud.cpp
-          push_plane.cpp recording_state.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
+  SOURCES atomic_file.cpp bridge.cpp edges.cpp frames.cpp options.cpp pcd_write.cpp perception.cpp
+          point_cloud.cpp push_plane.cpp recording_state.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
           stages.cpp surfaces.cpp
           ${FOOTHOLDS_BAG_SOURCES}
-  HEADERS frames.h options.h perception.h point_cloud.h push_plane.h recording_state.h ros2_msgs.h
+  HEADERS bridge.h frames.h options.h perception.h point_cloud.h push_plane.h recording_state.h ros2_msgs.h
           rosbag2.h stages.h surfaces.h)
 target_link_libraries(footholds_perception
   PUBLIC footholds::capture footholds::terrain2d

@@ -72,6 +72,8 @@ void SliceOptions::validate() const {
   inRange(max_gap, 0.0, 100.0, "slice.max_gap");
   inRange(edge_min_height, 0.005, 10.0, "slice.edge_min_height");
   inRange(max_half_width, 0.0, 10.0, "slice.max_half_width");
+  inRange(bridge_height, 0.0, 1.0, "slice.bridge_height");
+  inRange(bridge_max_length, 0.0, 100.0, "slice.bridge_max_length");
   FOOTHOLDS_REQUIRE(
       min_points >= 0 && min_points <= 100000000,
       "slice.min_points must be in [0, 1e8] (got " + std::to_string(min_points) + ")");

@@ -67,6 +67,11 @@ struct SliceOptions {
   /// (doubled) up to max_half_width [m]. max_half_width <= half_width turns this off.
   double max_half_width = 0.25;
   int min_points = 200;
+  /// Ground between the rings (perception/bridge.h): a gap that the sensor's rays cross at
+  /// most this high over the line joining its two sides, none under it, is bridged as
+  /// inferred ground [m]; 0: off. Needs a sensor origin.
+  double bridge_height = 0.03;
+  double bridge_max_length = 2.0;  ///< no gap longer than this is bridged [m]
 
   void validate() const;  ///< @throws Error (usage) naming `slice.<key>`
 };

@@ -92,6 +92,9 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
   r.frame_id = in.frame_id;
   r.stamp = in.stamp;
   std::vector<SliceOptions> slices(planes.size(), options.slice);
+  // The corridor's points of every cloud and its origin: the rays that bound gaps.
+  std::vector<PointCloud> ray_clouds;
+  std::vector<std::optional<Vec3>> ray_origins;
   auto t0 = std::chrono::steady_clock::now();
   checkMapRange(planes, options, sensor_origin,
                 in.cloud ? options.octomap.resolution : in.map->resolution());
@@ -162,6 +165,8 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     r.timings.filter_ms = msSince(t0);
     t0 = std::chrono::steady_clock::now();
     const RayClip clip{&planes.front(), &options.filter, &slices.front(), &region};
+    ray_clouds.push_back(*r.cropped);
+    ray_origins.push_back(r.sensor_origin);
     if (in.earlier.empty()) {
       r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
                                 options.filter.crop ? &clip : nullptr, carve_free_space);
@@ -185,6 +190,8 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
           continue;
         }
         corridor.push_back(c);
+        ray_clouds.push_back(c);
+        ray_origins.push_back(e.sensor_origin);
         gone.push_back(d);
         r.counts.haze_points += counts.haze_points;
         r.counts.unseen_top_points += counts.unseen_top_points;
@@ -226,6 +233,18 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     const PointCloud* points = !r.cropped ? nullptr : many ? &strips[i] : &*r.cropped;
     ps.profile =
         sliceProfile(*r.map, points, planes[i], options.filter, slice, many ? &leaves : nullptr);
+    if (slice.bridge_height > 0.0 && ps.profile.runs.size() > 1 && !ray_clouds.empty()) {
+      std::vector<Scan> scans;
+      for (std::size_t k = 0; k < ray_clouds.size(); ++k)
+        scans.push_back({&ray_clouds[k], ray_origins[k]});
+      BridgeParams bp;
+      bp.step = slice.step;
+      bp.max_height = slice.bridge_height;
+      bp.max_length = slice.bridge_max_length;
+      bp.min_height = slice.edge_min_height;
+      bp.below = 0.5 * r.map->resolution();
+      bridgeGaps(ps.profile, stripRays(scans, planes[i], slice.half_width), bp, &ps.bridge);
+    }
     ps.slice_ms = msSince(t0) + shared_ms;
     if (ps.profile.sampleCount() < 2 && in.cloud) {
       char b[320];
@@ -241,6 +260,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
   r.profile = first.profile;
   r.half_width = first.half_width;
   r.strip_points = first.strip_points;
+  r.bridge = first.bridge;
   r.timings.slice_ms = first.slice_ms;
   return out;
 }

@@ -21,16 +21,17 @@ struct PerceptionTimings {
 
 struct PerceptionResult {
   terrain2d::HeightProfile profile;
-  std::string format;          ///< of the input file
-  std::size_t points = 0;      ///< points in the file (0 for a map)
+  std::string format;                      ///< of the input file
+  std::size_t points = 0;                  ///< points in the file (0 for a map)
   std::optional<double> bag_time;          ///< a bag message's time since the bag's start
   std::optional<std::size_t> bag_message;  ///< its index on the topic
   std::string frame_id;                    ///< a bag message's frame_id
   std::optional<double> stamp;             ///< ... and its stamp [s]
-  FrameInfo frame;             ///< how the cloud was put into the world frame
-  std::optional<Vec3> sensor_origin;  ///< used for ray casting (given, or the pose's origin)
-  double half_width = 0.0;     ///< the strip half-width used (widened for sparse clouds)
+  FrameInfo frame;                         ///< how the cloud was put into the world frame
+  std::optional<Vec3> sensor_origin;       ///< used for ray casting (given, or the pose's origin)
+  double half_width = 0.0;       ///< the strip half-width used (widened for sparse clouds)
   std::size_t strip_points = 0;  ///< points in that strip
+  BridgeStats bridge;  ///< the gaps bridged as inferred ground, and why the others were not
   /// Problems worth a look (a tilted cloud without a frame option, a sparse strip):
   /// `footholds: warning: ...` lines and footholds.json `warnings`.
   std::vector<std::string> warnings;
@@ -40,9 +41,9 @@ struct PerceptionResult {
   /// The earlier clouds fused into the map (LoadedInput::earlier), by message index.
   std::vector<std::size_t> fused_messages;
   PerceptionTimings timings;
-  std::optional<PointCloud> input;     ///< the cloud as loaded (not for a map input)
-  std::optional<PointCloud> world;     ///< the cloud in the world frame (not for a map input)
-  std::optional<PointCloud> cropped;   ///< the corridor's points that placed the edges
+  std::optional<PointCloud> input;    ///< the cloud as loaded (not for a map input)
+  std::optional<PointCloud> world;    ///< the cloud in the world frame (not for a map input)
+  std::optional<PointCloud> cropped;  ///< the corridor's points that placed the edges
   /// The corridor's returns dropped as no surface a sensor could see (haze, ghost returns,
   /// tops seen from below; FilterCounts::haze_points, unseen_top_points): drawn faintly.
   std::optional<PointCloud> dropped;
@@ -56,8 +57,7 @@ struct PerceptionResult {
 PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
                                const PerceptionOptions& options,
-                               const std::string& save_octomap = "",
-                               const BagQuery* bag = nullptr);
+                               const std::string& save_octomap = "", const BagQuery* bag = nullptr);
 
 /// The same on an input already loaded (`load_ms`: how long loading took, for the timings).
 PerceptionResult runPerception(const LoadedInput& input, double load_ms, const PushPlane& plane,
@@ -69,6 +69,7 @@ struct PlaneSlice {
   terrain2d::HeightProfile profile;
   double half_width = 0.0;       ///< the strip half-width used (widened for sparse clouds)
   std::size_t strip_points = 0;  ///< points in that strip
+  BridgeStats bridge;
   std::vector<std::string> warnings;  ///< a widened strip, no terrain in the plane
   double slice_ms = 0.0;
 };

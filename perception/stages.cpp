@@ -819,6 +819,13 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
               [](const capture::Point2& a, const capture::Point2& b) { return a.x < b.x; });
     // A bin's points are contiguous: k = round(s / step) grows with s.
     std::vector<double> layer;
+    std::vector<char> refined(nbins, 0);
+    auto median = [&](std::size_t k) {
+      std::sort(layer.begin(), layer.end());
+      const std::size_t n = layer.size();
+      z[k] = (n % 2) ? layer[n / 2] : 0.5 * (layer[n / 2 - 1] + layer[n / 2]);
+      refined[k] = 1;
+    };
     for (std::size_t i = 0; i < strip.size();) {
       const long k = std::lround(strip[i].x / step);
       std::size_t j = i;
@@ -829,14 +836,24 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
         if (t != kNegInf)
           for (std::size_t q = i; q < j; ++q)
             if (strip[q].z >= t - res && strip[q].z <= t + res) layer.push_back(strip[q].z);
-        if (!layer.empty()) {
-          std::sort(layer.begin(), layer.end());
-          const std::size_t n = layer.size();
-          z[static_cast<std::size_t>(k - kmin)] =
-              (n % 2) ? layer[n / 2] : 0.5 * (layer[n / 2 - 1] + layer[n / 2]);
-        }
+        if (!layer.empty()) median(static_cast<std::size_t>(k - kmin));
       }
       i = j;
+    }
+    // A bin that only a voxel's footprint reaches (a sparse cloud: a lidar ring in the next
+    // bin) takes the points of that footprint, not the voxel's centre (up to half a voxel off).
+    for (long k = kmin; k <= kmax; ++k) {
+      const std::size_t b = static_cast<std::size_t>(k - kmin);
+      const double t = top[b];
+      if (t == kNegInf || refined[b]) continue;
+      const double lo = static_cast<double>(k) * step - r - 0.5 * step;
+      const double hi = static_cast<double>(k) * step + r + 0.5 * step;
+      layer.clear();
+      for (auto it = std::lower_bound(strip.begin(), strip.end(), lo,
+                                      [](const capture::Point2&q, double v) { return q.x < v; });
+           it != strip.end() && it->x <= hi; ++it)
+        if (it->z >= t - res && it->z <= t + res) layer.push_back(it->z);
+      if (!layer.empty()) median(b);
     }
     // The edges use the points from crop_depth below the CoM up to it.
     if (slice.edges) {
@@ -862,6 +879,38 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
   ep.s_max = static_cast<double>(kmax) * step;
   terrain2d::HeightProfile profile = refineEdges(observed, strip, ep);
   return profile;
+}
+
+}  // namespace footholds::perception
+
+namespace footholds::perception {
+
+std::vector<RaySegment> stripRays(const std::vector<Scan>& scans, const PushPlane& plane,
+                                  double half_width) {
+  std::vector<RaySegment> out;
+  for (const Scan& scan : scans) {
+    if (!scan.cloud || !scan.origin) continue;
+    const Vec3& o = *scan.origin;
+    const double so = plane.s(o.x, o.y), lo = plane.lateral(o.x, o.y), zo = o.z;
+    out.reserve(out.size() + scan.cloud->size());
+    for (const pcl::PointXYZ& q : *scan.cloud->impl().cloud) {
+      const double lp = plane.lateral(q.x, q.y);
+      // The ray's parameters t in [0, 1] where |lateral| <= half_width.
+      double t0 = 0.0, t1 = 1.0;
+      if (lp != lo) {
+        const double ta = (-half_width - lo) / (lp - lo), tb = (half_width - lo) / (lp - lo);
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+      } else if (std::fabs(lo) > half_width) {
+        continue;
+      }
+      if (!(t0 < t1)) continue;
+      const double sp = plane.s(q.x, q.y), zp = q.z;
+      out.push_back(
+          {so + t0 * (sp - so), zo + t0 * (zp - zo), so + t1 * (sp - so), zo + t1 * (zp - zo)});
+    }
+  }
+  return out;
 }
 
 }  // namespace footholds::perception

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "perception/bridge.h"
 #include "perception/options.h"
 #include "perception/point_cloud.h"
 #include "perception/push_plane.h"
@@ -183,5 +184,10 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
                                       const PushPlane& plane, const FilterOptions& f,
                                       const SliceOptions& slice,
                                       const OccupiedLeaves* leaves = nullptr);
+
+/// The free part of every ray of `scans` (those with an origin) inside the plane's strip
+/// (|lateral| <= half_width), in plane coordinates (s, z): what bridgeGaps bounds gaps by.
+std::vector<RaySegment> stripRays(const std::vector<Scan>& scans, const PushPlane& plane,
+                                  double half_width);
 
 }  // namespace footholds::perception

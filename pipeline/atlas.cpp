@@ -319,6 +319,7 @@ CaptureProblem Atlas::problem(std::size_t direction, double speed) const {
   CaptureProblem p;
   p.terrain = d.terrain;
   p.vertex_uncertainty = d.vertex_uncertainty;
+  if (d.inferred.any()) p.vertex_height_uncertainty = d.inferred.height_uncertainty;
   // The 2D state (INTERFACES.md, "Frames"): x0 = 0, z0 = p.z, vx0 = v . d, vz0 = vz.
   p.state = {0.0, d.plane.com().z, speed, vz};
   p.options = capture_options;
@@ -395,7 +396,8 @@ Atlas buildAtlas(const perception::LoadedInput& input, double load_ms, const Atl
       a.warnings.push_back("direction " + std::to_string(i) + " (" + show(d.plane.dx()) + ", " +
                            show(d.plane.dy()) + "): " + w);
     const auto t0 = Clock::now();
-    d.terrain = terrain2d::simplifyProfile(d.slice.profile, so, &d.simplify, &d.vertex_uncertainty);
+    d.terrain = terrain2d::simplifyProfile(d.slice.profile, so, &d.simplify, &d.vertex_uncertainty,
+                                           &d.inferred);
     d.simplify_ms = msSince(t0);
     a.simplify_ms += d.simplify_ms;
     a.directions.push_back(std::move(d));
@@ -447,6 +449,8 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) 
                     {"strip_points", d.slice.strip_points},
                     {"terrain", polylinesJson(d.terrain)},
                     {"vertex_uncertainty", d.vertex_uncertainty},
+                    {"vertex_height_uncertainty", d.inferred.height_uncertainty},
+                    {"inferred", inferredJson(d.inferred)},
                     {"terrain_stats", terrainStatsJson(req.config.terrain_tolerance, d.simplify)},
                     {"warnings", d.slice.warnings}});
   }
@@ -467,8 +471,12 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) 
     const nlohmann::json c = captureResultObject(problem, CaptureRequest{}, rep, &world);
     const bool shooting = problem.options.method == capture::Method::kShooting;
     nlohmann::json cands = nlohmann::json::array();
-    for (const capture::Candidate& one : p.candidates)
-      cands.push_back(captureCandidateJson(one, shooting, &world));
+    for (const capture::Candidate& one : p.candidates) {
+      nlohmann::json j = captureCandidateJson(one, shooting, &world);
+      j["inferred"] =
+          one.polyline >= 0 && d.inferred.covers(static_cast<std::size_t>(one.polyline), one.x);
+      cands.push_back(std::move(j));
+    }
     return nlohmann::json{
         {"direction_index", p.direction},
         {"direction", {plane.dx(), plane.dy()}},

@@ -60,6 +60,7 @@ struct AtlasDirection {
   terrain2d::SimplifyStats simplify;
   capture::Terrain terrain;
   capture::VertexUncertainty vertex_uncertainty;
+  terrain2d::InferredTerrain inferred;  ///< the terrain's inferred ground (bridged gaps)
   double simplify_ms = 0.0, capture_ms = 0.0;
 };
 

@@ -105,8 +105,8 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   const Reader rd(source);
   if (!doc.is_object()) rd.malformed("the document", "must be a JSON object");
   rd.onlyKeys(doc, "",
-              {"gravity", "state", "terrain", "vertex_uncertainty", "resolution", "limits",
-               "shooting", "method"});
+              {"gravity", "state", "terrain", "vertex_uncertainty", "vertex_height_uncertainty",
+               "resolution", "limits", "shooting", "method"});
   CaptureProblem p;
   capture::CaptureOptions& o = p.options;
   if (auto g = rd.optionalNumber(doc, "gravity", "")) o.gravity = *g;
@@ -134,18 +134,22 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
     p.terrain.push_back(std::move(poly));
   }
 
-  if (doc.contains("vertex_uncertainty") && !doc.at("vertex_uncertainty").is_null()) {
-    const json& vu = doc.at("vertex_uncertainty");
-    if (!vu.is_array()) rd.malformed("vertex_uncertainty", "must be a list of lists (as terrain)");
+  // Per-vertex lists in the terrain's shape (their shape is checked with the terrain's).
+  auto perVertex = [&](const char* key, std::vector<std::vector<double>>& out) {
+    if (!doc.contains(key) || doc.at(key).is_null()) return;
+    const json& vu = doc.at(key);
+    if (!vu.is_array()) rd.malformed(key, "must be a list of lists (as terrain)");
     for (std::size_t i = 0; i < vu.size(); ++i) {
-      const std::string name = "vertex_uncertainty[" + std::to_string(i) + "]";
+      const std::string name = std::string(key) + "[" + std::to_string(i) + "]";
       if (!vu[i].is_array()) rd.malformed(name, "must be a list of numbers");
       std::vector<double> line;
       for (std::size_t j = 0; j < vu[i].size(); ++j)
         line.push_back(rd.number(vu[i][j], name + "[" + std::to_string(j) + "]"));
-      p.vertex_uncertainty.push_back(std::move(line));
+      out.push_back(std::move(line));
     }
-  }
+  };
+  perVertex("vertex_uncertainty", p.vertex_uncertainty);
+  perVertex("vertex_height_uncertainty", p.vertex_height_uncertainty);
   if (auto r = rd.optionalNumber(doc, "resolution", "")) o.resolution = *r;
   if (doc.contains("method") && !doc.at("method").is_null()) {
     if (!doc.at("method").is_string()) rd.malformed("method", "must be a string");
@@ -191,7 +195,7 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   try {
     o.validate();
     capture::validateState(p.state);
-    const capture::TerrainIndex check(p.terrain, p.vertex_uncertainty);
+    const capture::TerrainIndex check(p.terrain, p.vertex_uncertainty, p.vertex_height_uncertainty);
   } catch (const Error& e) {
     throw Error(e.kind(), source + ": " + e.what());
   }
@@ -203,7 +207,8 @@ CaptureProblem loadCaptureProblem(const std::string& path) {
 }
 
 CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRequest& request) {
-  const capture::TerrainIndex index(problem.terrain, problem.vertex_uncertainty);
+  const capture::TerrainIndex index(problem.terrain, problem.vertex_uncertainty,
+                                    problem.vertex_height_uncertainty);
   CaptureReport r;
   capture::enumerateCandidates(index, problem.state, problem.options, r.candidates);
   r.straight_path = capture::firstCapturePoint(index, problem.state, 0.0, problem.options);

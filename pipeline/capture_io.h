@@ -18,6 +18,9 @@ struct CaptureProblem {
   capture::Terrain terrain;
   /// Optional, the terrain's shape: how far each vertex may be off [m] (the edge check uses it).
   capture::VertexUncertainty vertex_uncertainty;
+  /// Optional, the terrain's shape: how far above it the ground next to each vertex may be
+  /// [m] (inferred ground; the clearance check uses it).
+  capture::VertexHeightUncertainty vertex_height_uncertainty;
   capture::CaptureOptions options;  ///< gravity, resolution, limits, shooting, method
 };
 

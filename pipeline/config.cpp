@@ -265,6 +265,8 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.number("edge_min_height", o.edge_min_height);
     s.number("max_half_width", o.max_half_width);
     s.integer("min_points", o.min_points);
+    s.number("bridge_height", o.bridge_height);
+    s.number("bridge_max_length", o.bridge_max_length);
     s.done();
   }
   {
@@ -407,6 +409,9 @@ slice:                   # the height profile along the push plane
   edge_min_height: 0.04  # a height change at least this large is a step (a vertical riser)
   max_half_width: 0.25   # sparse clouds: the strip is widened (doubled) up to this half-width
   min_points: 200        # ... while it holds fewer points than this
+  bridge_height: 0.03    # a gap the sensor's rays cross at most this high over the line joining
+                         # its sides (none under it) is inferred ground; 0: off
+  bridge_max_length: 2.0 # no gap longer than this is bridged
 
 terrain:                 # polygonal terrain from the profile (CGAL)
   tolerance: 0.01        # maximum deviation of every sample from its polyline

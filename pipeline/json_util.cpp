@@ -103,6 +103,14 @@ json polylinesJson(const capture::Terrain& terrain) {
   return t;
 }
 
+json inferredJson(const terrain2d::InferredTerrain& inferred) {
+  json out = json::array();
+  for (std::size_t p = 0; p < inferred.spans.size(); ++p)
+    for (const terrain2d::InferredSpan& sp : inferred.spans[p])
+      out.push_back({{"polyline", p}, {"s0", sp.s0}, {"s1", sp.s1}, {"height", sp.height}});
+  return out;
+}
+
 json terrainStatsJson(double tolerance, const terrain2d::SimplifyStats& s) {
   return {{"tolerance", tolerance},
           {"steps", s.steps},

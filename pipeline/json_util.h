@@ -52,6 +52,10 @@ nlohmann::json imageJson(const Image& im, const char* file, const char* frame);
 /// [[[x, z], ...], ...]: the terrain's polylines.
 nlohmann::json polylinesJson(const capture::Terrain& terrain);
 
+/// [{"polyline", "s0", "s1", "height"}, ...]: the terrain's inferred ground, polyline by
+/// polyline in s order.
+nlohmann::json inferredJson(const terrain2d::InferredTerrain& inferred);
+
 /// {"tolerance", "steps", "samples", "vertices", "max_deviation", "risers_snapped"}
 nlohmann::json terrainStatsJson(double tolerance, const terrain2d::SimplifyStats& s);
 

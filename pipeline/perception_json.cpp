@@ -33,6 +33,11 @@ json inputJson(const perception::PerceptionResult& r, const std::string& cloud) 
                   {"translation", f.translation},
                   {"ground_tilt_deg", f.ground_tilt_deg ? json(*f.ground_tilt_deg) : json()}};
     j["strip"] = {{"half_width", r.half_width}, {"points", r.strip_points}};
+    // The gaps between runs bridged as inferred ground, and why the others were kept.
+    j["bridge"] = {{"bridged", r.bridge.bridged},
+                   {"holes", r.bridge.holes},
+                   {"unbounded", r.bridge.unbounded},
+                   {"steps", r.bridge.steps}};
   } else {
     j["points_used"] = 0;
   }
@@ -74,6 +79,16 @@ std::string profileJson(const perception::PushPlane& plane, const perception::Pe
     }
     doc["steps"] = std::move(steps);
     doc["end_uncertainty"] = r.profile.end_uncertainty;
+  }
+  if (!r.profile.inferred.empty()) {
+    json inferred = json::array();
+    for (const auto& list : r.profile.inferred) {
+      json ji = json::array();
+      for (const terrain2d::InferredSpan& sp : list)
+        ji.push_back({{"s0", sp.s0}, {"s1", sp.s1}, {"height", sp.height}});
+      inferred.push_back(std::move(ji));
+    }
+    doc["inferred"] = std::move(inferred);
   }
   if (!r.warnings.empty()) doc["warnings"] = r.warnings;
   doc["input"] = inputJson(r, cloud);

@@ -75,6 +75,25 @@ terrain2d::HeightProfile parseProfileJson(const std::string& text, const std::st
       p.end_uncertainty.push_back({number(eu[i][0], name + "[0]"), number(eu[i][1], name + "[1]")});
     }
   }
+  if (doc.contains("inferred") && !doc["inferred"].is_null()) {
+    const json& inf = doc["inferred"];
+    if (!inf.is_array() || inf.size() != p.runs.size())
+      throw Error(ErrorKind::kInput, source + ": inferred must be one list per run");
+    for (std::size_t i = 0; i < inf.size(); ++i) {
+      const std::string name = source + ": inferred[" + std::to_string(i) + "]";
+      if (!inf[i].is_array()) throw Error(ErrorKind::kInput, name + " must be a list");
+      std::vector<terrain2d::InferredSpan> list;
+      for (std::size_t j = 0; j < inf[i].size(); ++j) {
+        const json& sp = inf[i][j];
+        const std::string sn = name + "[" + std::to_string(j) + "]";
+        if (!sp.is_object() || !sp.contains("s0") || !sp.contains("s1") || !sp.contains("height"))
+          throw Error(ErrorKind::kInput, sn + " must be {s0, s1, height}");
+        list.push_back({number(sp["s0"], sn + ".s0"), number(sp["s1"], sn + ".s1"),
+                        number(sp["height"], sn + ".height")});
+      }
+      p.inferred.push_back(std::move(list));
+    }
+  }
   return p;
 }
 

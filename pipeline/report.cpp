@@ -112,10 +112,25 @@ std::vector<unsigned char> encode(const cv::Mat& img) {
 
 /// A legend entry: a filled dot, a line, or a band swatch, in a colour.
 struct Entry {
-  enum Kind { kDot, kLine, kSwatch } kind;
+  enum Kind { kDot, kLine, kSwatch, kDashed } kind;
   cv::Scalar colour;
   std::string label;
 };
+
+/// A dashed line from a to b: dashes of `dash` px, gaps of `gap` px.
+void dashedLine(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour, int thickness,
+                double dash = 7.0, double gap = 5.0) {
+  const double len = std::hypot(b.x - a.x, b.y - a.y);
+  if (len < 1.0) return;
+  for (double t = 0.0; t < len; t += dash + gap) {
+    const double e = std::min(len, t + dash);
+    const cv::Point p(static_cast<int>(std::lround(a.x + (b.x - a.x) * t / len)),
+                      static_cast<int>(std::lround(a.y + (b.y - a.y) * t / len)));
+    const cv::Point q(static_cast<int>(std::lround(a.x + (b.x - a.x) * e / len)),
+                      static_cast<int>(std::lround(a.y + (b.y - a.y) * e / len)));
+    cv::line(img, p, q, colour, thickness, cv::LINE_AA);
+  }
+}
 
 void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items) {
   const int w = 290, h = 22 * static_cast<int>(items.size()) + 10;
@@ -130,6 +145,8 @@ void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items)
       cv::line(img, {p.x - 10, p.y}, {p.x + 10, p.y}, e.colour, 2, cv::LINE_AA);
     if (e.kind == Entry::kSwatch)
       cv::rectangle(img, {p.x - 10, p.y - 6}, {p.x + 10, p.y + 6}, e.colour, cv::FILLED);
+    if (e.kind == Entry::kDashed)
+      dashedLine(img, {p.x - 10, p.y}, {p.x + 10, p.y}, e.colour, 2, 5, 4);
     cv::putText(img, e.label, {p.x + 22, p.y + 5}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
 }
@@ -309,10 +326,42 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
     }
     cv::polylines(img, pts, false, kPath, 1, cv::LINE_AA);
   }
-  for (const capture::Polyline& line : r.problem.terrain) {
-    std::vector<cv::Point> pts;
-    for (const capture::Point2& p : line) pts.push_back(f.px(p.x, p.z));
-    cv::polylines(img, pts, false, kBlack, 2, cv::LINE_AA);
+  // The terrain: solid where seen, dashed over inferred ground (a gap the rays bound).
+  for (std::size_t pl = 0; pl < r.problem.terrain.size(); ++pl) {
+    const capture::Polyline& line = r.problem.terrain[pl];
+    const std::vector<terrain2d::InferredSpan> none;
+    const std::vector<terrain2d::InferredSpan>& spans =
+        pl < r.inferred.spans.size() ? r.inferred.spans[pl] : none;
+    if (spans.empty()) {
+      std::vector<cv::Point> pts;
+      for (const capture::Point2& p : line) pts.push_back(f.px(p.x, p.z));
+      cv::polylines(img, pts, false, kBlack, 2, cv::LINE_AA);
+      continue;
+    }
+    for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+      const capture::Point2 a = line[i], b = line[i + 1];
+      if (a.x == b.x) {  // a riser: measured, never inferred
+        cv::line(img, f.px(a.x, a.z), f.px(b.x, b.z), kBlack, 2, cv::LINE_AA);
+        continue;
+      }
+      // The segment cut at the span ends it crosses; each piece solid or dashed.
+      std::vector<double> cuts{a.x, b.x};
+      for (const terrain2d::InferredSpan& sp : spans)
+        for (double x : {sp.s0, sp.s1})
+          if (x > std::min(a.x, b.x) && x < std::max(a.x, b.x)) cuts.push_back(x);
+      std::sort(cuts.begin(), cuts.end());
+      auto at = [&](double x) { return f.px(x, a.z + (b.z - a.z) * (x - a.x) / (b.x - a.x)); };
+      for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+        const double mid = 0.5 * (cuts[k] + cuts[k + 1]);
+        bool inferred = false;
+        for (const terrain2d::InferredSpan& sp : spans)
+          inferred = inferred || (mid > sp.s0 && mid < sp.s1);
+        if (inferred)
+          dashedLine(img, at(cuts[k]), at(cuts[k + 1]), kBlack, 2);
+        else
+          cv::line(img, at(cuts[k]), at(cuts[k + 1]), kBlack, 2, cv::LINE_AA);
+      }
+    }
   }
   // The CoM and its velocity (the motion of the next 0.3 s at constant velocity).
   const cv::Point com = f.px(s.x, s.z);
@@ -327,6 +376,8 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
                               {Entry::kLine, kBlack, "terrain (push plane)"},
                               {Entry::kLine, kArrow, "CoM velocity (0.3 s)"}};
   if (lim.com_height) items.push_back({Entry::kSwatch, kBand, "com_height range"});
+  if (r.inferred.any())
+    items.push_back({Entry::kDashed, kBlack, "inferred ground (bounded by rays)"});
   if (dropped_shown > 0)
     items.push_back({Entry::kDot, kDropped, "dropped returns (haze, unseen tops)"});
   legend(img, plot, items);

@@ -170,7 +170,8 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
   terrain2d::SimplifyOptions so;
   so.tolerance = req.config.terrain_tolerance;
   r.problem.terrain = terrain2d::simplifyProfile(r.perception.profile, so, &r.simplify,
-                                                 &r.problem.vertex_uncertainty);
+                                                 &r.problem.vertex_uncertainty, &r.inferred);
+  if (r.inferred.any()) r.problem.vertex_height_uncertainty = r.inferred.height_uncertainty;
   r.simplify_ms = msSince(t0);
 
   // The 2D state (INTERFACES.md, "Frames"): x0 = 0, z0 = p.z, vx0 = v . d, vz0 = vz.
@@ -225,6 +226,8 @@ void writeFootholdsMap(std::ostream& out, const RunRequest& req, const RunResult
   doc["push_plane"] = pushPlaneJson(r.plane);
   doc["terrain"] = polylinesJson(r.problem.terrain);
   doc["vertex_uncertainty"] = r.problem.vertex_uncertainty;
+  doc["vertex_height_uncertainty"] = r.inferred.height_uncertainty;
+  doc["inferred"] = inferredJson(r.inferred);
   doc["warnings"] = r.warnings;
   doc["terrain_stats"] = terrainStatsJson(req.config.terrain_tolerance, r.simplify);
   const perception::PushPlane plane = r.plane;
@@ -248,7 +251,10 @@ void writeFootholdsMap(std::ostream& out, const RunRequest& req, const RunResult
   }
   const bool shooting = r.problem.options.method == capture::Method::kShooting;
   writeStreamedJson(out, doc, r.capture.candidates.size(), [&](std::size_t i) {
-    return captureCandidateJson(r.capture.candidates[i], shooting, &world);
+    const capture::Candidate& c = r.capture.candidates[i];
+    nlohmann::json j = captureCandidateJson(c, shooting, &world);
+    j["inferred"] = c.polyline >= 0 && r.inferred.covers(static_cast<std::size_t>(c.polyline), c.x);
+    return j;
   });
   out << "\n";
 }

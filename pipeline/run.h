@@ -47,7 +47,8 @@ struct RunResult {
   perception::PerceptionResult perception;
   perception::PerceptionOptions perception_options;
   terrain2d::SimplifyStats simplify;
-  CaptureProblem problem;  ///< the 2D capture problem on the simplified terrain
+  terrain2d::InferredTerrain inferred;  ///< the terrain's inferred ground (bridged gaps)
+  CaptureProblem problem;               ///< the 2D capture problem on the simplified terrain
   CaptureReport capture;
   double simplify_ms = 0.0, capture_ms = 0.0, report_ms = 0.0;
   Image side, top;  ///< report.png (plane s, z) and topdown.png (world x, y)

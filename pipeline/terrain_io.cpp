@@ -5,28 +5,19 @@
 #include "pipeline/json_util.h"
 
 namespace footholds::pipeline {
-namespace {
-
-nlohmann::json terrainArray(const capture::Terrain& terrain) {
-  nlohmann::json t = nlohmann::json::array();
-  for (const capture::Polyline& line : terrain) {
-    nlohmann::json l = nlohmann::json::array();
-    for (const capture::Point2& p : line) l.push_back({p.x, p.z});
-    t.push_back(std::move(l));
-  }
-  return t;
-}
-
-}  // namespace
-
 std::string terrainJson(const capture::Terrain& terrain, double tolerance,
                         const terrain2d::SimplifyStats& stats,
-                        const capture::VertexUncertainty& uncertainty) {
+                        const capture::VertexUncertainty& uncertainty,
+                        const terrain2d::InferredTerrain* inferred) {
   nlohmann::json doc;
   doc["schema"] = "footholds.terrain/1";
   doc["tolerance"] = tolerance;
-  doc["terrain"] = terrainArray(terrain);
+  doc["terrain"] = polylinesJson(terrain);
   if (!uncertainty.empty()) doc["vertex_uncertainty"] = uncertainty;
+  if (inferred && inferred->any()) {
+    doc["vertex_height_uncertainty"] = inferred->height_uncertainty;
+    doc["inferred"] = inferredJson(*inferred);
+  }
   doc["stats"] = {{"runs", stats.runs},
                   {"samples", stats.samples},
                   {"vertices", stats.vertices},
@@ -38,7 +29,7 @@ std::string terrainJson(const capture::Terrain& terrain, double tolerance,
 }
 
 std::string terrainArrayJson(const capture::Terrain& terrain) {
-  return dumpJson(terrainArray(terrain));
+  return dumpJson(polylinesJson(terrain));
 }
 
 }  // namespace footholds::pipeline

@@ -9,10 +9,12 @@
 
 namespace footholds::pipeline {
 
-/// With `uncertainty` (the terrain's shape), also `vertex_uncertainty`.
+/// With `uncertainty` (the terrain's shape), also `vertex_uncertainty`; with inferred ground
+/// (`inferred` of a bridged profile), also `vertex_height_uncertainty` and `inferred`.
 std::string terrainJson(const capture::Terrain& terrain, double tolerance,
                         const terrain2d::SimplifyStats& stats,
-                        const capture::VertexUncertainty& uncertainty = {});
+                        const capture::VertexUncertainty& uncertainty = {},
+                        const terrain2d::InferredTerrain* inferred = nullptr);
 
 /// The `terrain` value alone, as JSON text (for embedding in other documents).
 std::string terrainArrayJson(const capture::Terrain& terrain);

@@ -17,6 +17,15 @@ struct ProfileStep {
   double uncertainty = 0.0;  ///< how far s may be off [m]
 };
 
+/// Ground that was not seen but is bounded: between two measured samples at s0 and s1 the
+/// rays that crossed the gap passed at most `height` above the straight line joining them,
+/// none passed below it, and the ground on both sides continues across. The run holds samples
+/// on that line; the true ground lies within `height` of it (footholds.profile/1 `inferred`).
+struct InferredSpan {
+  double s0 = 0.0, s1 = 0.0;
+  double height = 0.0;  ///< [m] >= 0
+};
+
 /// Samples (s, z) in push-plane coordinates [m], increasing s within a run. A new run starts
 /// after a gap where nothing occupied was seen (footholds.profile/1 `runs`).
 struct HeightProfile {
@@ -27,6 +36,8 @@ struct HeightProfile {
   /// Empty, or one pair per run: how far the s of its first and of its last sample may be
   /// off [m] when that end is a measured edge of the surface (0: where the data ends).
   std::vector<std::array<double, 2>> end_uncertainty;
+  /// Empty, or one list per run: its inferred spans, increasing in s, inside the run.
+  std::vector<std::vector<InferredSpan>> inferred;
 
   [[nodiscard]] std::size_t sampleCount() const {
     std::size_t n = 0;

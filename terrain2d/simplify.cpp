@@ -135,16 +135,20 @@ std::size_t snapRisers(const std::vector<capture::Point2>& run, const SimplifyOp
 }  // namespace
 
 capture::Terrain simplifyProfile(const HeightProfile& profile, const SimplifyOptions& opt,
-                                 SimplifyStats* stats, capture::VertexUncertainty* uncertainty) {
+                                 SimplifyStats* stats, capture::VertexUncertainty* uncertainty,
+                                 InferredTerrain* inferred) {
   opt.validate();
   FOOTHOLDS_REQUIRE(profile.steps.empty() || profile.steps.size() == profile.runs.size(),
                     "the profile's steps must be one list per run");
   FOOTHOLDS_REQUIRE(
       profile.end_uncertainty.empty() || profile.end_uncertainty.size() == profile.runs.size(),
       "the profile's end uncertainties must be one pair per run");
+  FOOTHOLDS_REQUIRE(profile.inferred.empty() || profile.inferred.size() == profile.runs.size(),
+                    "the profile's inferred spans must be one list per run");
   SimplifyStats st;
   capture::Terrain terrain;
   capture::VertexUncertainty unc;
+  InferredTerrain inf;
   for (std::size_t r = 0; r < profile.runs.size(); ++r) {
     ++st.runs;
     st.samples += profile.runs[r].size();
@@ -208,13 +212,34 @@ capture::Terrain simplifyProfile(const HeightProfile& profile, const SimplifyOpt
       u.front() = std::max(u.front(), profile.end_uncertainty[r][0]);
       u.back() = std::max(u.back(), profile.end_uncertainty[r][1]);
     }
+    // Inferred ground: a vertex inside a span may be off by its height; a segment over one
+    // may rise by it.
+    const std::vector<InferredSpan> no_spans;
+    const std::vector<InferredSpan>& spans =
+        profile.inferred.empty() ? no_spans : profile.inferred[r];
+    std::vector<double> h(poly.size(), 0.0);
+    for (const InferredSpan& sp : spans) {
+      if (!std::isfinite(sp.s0) || !std::isfinite(sp.s1) || !std::isfinite(sp.height) ||
+          sp.height < 0.0 || sp.s1 < sp.s0)
+        throw Error(ErrorKind::kInput, "profile run " + std::to_string(r) +
+                                           " has an inferred span that is not finite, "
+                                           "reversed or of negative height");
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        if (poly[k].x > sp.s0 && poly[k].x < sp.s1) u[k] = std::max(u[k], sp.height);
+        const double lo = poly[k > 0 ? k - 1 : k].x, hi = poly[k + 1 < poly.size() ? k + 1 : k].x;
+        if (sp.s1 > lo && sp.s0 < hi) h[k] = std::max(h[k], sp.height);
+      }
+    }
     st.max_deviation = std::max(st.max_deviation, maxDeviation(all, poly));
     st.vertices += poly.size();
     terrain.push_back(std::move(poly));
     unc.push_back(std::move(u));
+    inf.spans.push_back(spans);
+    inf.height_uncertainty.push_back(std::move(h));
   }
   if (stats) *stats = st;
   if (uncertainty) *uncertainty = std::move(unc);
+  if (inferred) *inferred = std::move(inf);
   return terrain;
 }
 

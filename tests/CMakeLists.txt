@@ -37,7 +37,8 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     perception/reader_equivalence_test.cpp
     perception/synthetic_test.cpp
     perception/real_data_test.cpp
-    perception/surfaces_test.cpp)
+    perception/surfaces_test.cpp
+    perception/bridge_test.cpp)
   # PCL's own readers (libpcl_io) are the reference of reader_equivalence_test.cpp.
   find_package(MPI COMPONENTS C)  # Debian's PCL config needs MPI found first
   find_package(PCL 1.10 REQUIRED COMPONENTS common io)
@@ -73,6 +74,12 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   target_compile_definitions(terrain_accuracy_tests PRIVATE
     FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
   gtest_discover_tests(terrain_accuracy_tests DISCOVERY_TIMEOUT 60)
+
+  # Ground between a spinning lidar's rings: bridged where the rays bound it, never a hole.
+  add_executable(lidar_ground_tests pipeline/lidar_ground_test.cpp)
+  target_link_libraries(lidar_ground_tests PRIVATE footholds::pipeline footholds_scenes
+                                                   GTest::gtest_main)
+  gtest_discover_tests(lidar_ground_tests DISCOVERY_TIMEOUT 60)
 
   # What each command loads is a property of the module build (FOOTHOLDS_CLOUD_MODULE=ON, the
   # default); the sanitizer build links the cloud commands into the binary instead.

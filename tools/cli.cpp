@@ -170,8 +170,10 @@ int runTerrain(const TerrainArgs& args, std::ostream& err) {
       pipeline::parseProfileJson(pipeline::readFile(args.profile), args.profile);
   terrain2d::SimplifyStats st;
   capture::VertexUncertainty unc;
-  const capture::Terrain terrain = terrain2d::simplifyProfile(profile, opt, &st, &unc);
-  pipeline::writeFileAtomically(args.out, pipeline::terrainJson(terrain, opt.tolerance, st, unc));
+  terrain2d::InferredTerrain inferred;
+  const capture::Terrain terrain = terrain2d::simplifyProfile(profile, opt, &st, &unc, &inferred);
+  pipeline::writeFileAtomically(args.out,
+                                pipeline::terrainJson(terrain, opt.tolerance, st, unc, &inferred));
   if (!args.quiet) {
     char dev[32];
     std::snprintf(dev, sizeof dev, "%.4f", st.max_deviation);

@@ -6,8 +6,8 @@
 #include <random>
 
 #include "capture/enumerate.h"
-#include "common/error.h"
 #include "capture/exact.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 namespace {
@@ -132,6 +132,62 @@ TEST(Clearance, AnObstacleUnderThePathIsSeen) {
   EXPECT_GT(blocked, 5);
   EXPECT_GT(clear, 5);
   EXPECT_GT(by_block, 0);
+}
+
+TEST(Clearance, GroundThatMayLieHigherRaisesTheTerrainForTheCheck) {
+  // Inferred ground h above the terrain everywhere: the same verdicts as a margin h larger.
+  const Terrain flat{{{-1.0, 0.0}, {3.0, 0.0}}};
+  const double h = 0.03;
+  const TerrainIndex raised(flat, {}, VertexHeightUncertainty{{h, h}});
+  const TerrainIndex plain(flat);
+  for (double margin : {0.5, 0.7, 0.9}) {
+    CaptureOptions a, b;
+    a.limits.clearance = margin;
+    b.limits.clearance = margin + h;
+    for (const State& s : {State{0.0, 1.0, 1.0, 0.0}, State{0.0, 1.0, 0.0, 0.0}}) {
+      std::vector<Candidate> ra, rb;
+      enumerateCandidates(raised, s, a, ra);
+      enumerateCandidates(plain, s, b, rb);
+      ASSERT_EQ(ra.size(), rb.size());
+      ASSERT_FALSE(ra.empty());
+      int flagged = 0;
+      for (std::size_t i = 0; i < ra.size(); ++i) {
+        EXPECT_EQ(ra[i].violations, rb[i].violations) << "margin " << margin << " x " << ra[i].x;
+        flagged += (ra[i].violations & kClearance) ? 1 : 0;
+      }
+      if (margin == 0.9 && s.vx > 0.0) EXPECT_GT(flagged, 0);  // the check has teeth here
+    }
+  }
+  // Only the segments next to a vertex that says so rise: ground that may lie 0.2 m higher
+  // beyond x = 0.5, against the path sampled densely.
+  const Terrain bent{{{-1.0, 0.0}, {0.5, 0.0}, {3.0, 0.0}}};
+  const TerrainIndex part(bent, {}, VertexHeightUncertainty{{0.0, 0.0, 0.2}});
+  CaptureOptions o;
+  o.limits.clearance = 0.6;
+  const State s{0.0, 1.0, 1.0, 0.0};
+  std::vector<Candidate> out;
+  enumerateCandidates(part, s, o, out);
+  int blocked = 0;
+  for (const Candidate& c : out) {
+    double worst = kInf;
+    for (int i = 0; i <= 20000; ++i) {
+      const double x = s.x + (c.x - s.x) * i / 20000.0, u = x - s.x;
+      worst = std::min(worst, (c.a * u + c.b) * u + s.z - (x > 0.5 ? 0.2 : 0.0));
+    }
+    if (std::fabs(worst - 0.6) < 1e-3) continue;  // too close to call by sampling
+    EXPECT_EQ((c.violations & kClearance) != 0, worst < 0.6) << "x " << c.x;
+    blocked += worst < 0.6 ? 1 : 0;
+  }
+  EXPECT_GT(blocked, 0);
+  EXPECT_LT(blocked, static_cast<int>(out.size()));
+  // A list of the wrong shape is refused, naming it.
+  try {
+    const TerrainIndex bad(bent, {}, VertexHeightUncertainty{{0.0, 0.1}});
+    FAIL() << "accepted a list of the wrong shape";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex_height_uncertainty[0]"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(LegForce, ClosedFormMatchesTheDefinition) {

@@ -84,6 +84,31 @@ TEST(CaptureProblem, InvalidValuesAreUsageErrors) {
   expectError(withField(R"("gravity": -9.81)"), ErrorKind::kUsage, "gravity");
   expectError(R"({"state": {"x": 0, "z": 1, "vx": 1, "vz": 0}, "terrain": [[[0, 0]]]})",
               ErrorKind::kUsage, "terrain[0] has 1 vertex(es)");
+  expectError(withField(R"("vertex_height_uncertainty": [[0.1]])"), ErrorKind::kUsage,
+              "vertex_height_uncertainty[0] has 1 value(s) for 2 vertices");
+  expectError(withField(R"("vertex_height_uncertainty": [[0.1, -1]])"), ErrorKind::kUsage,
+              "vertex_height_uncertainty[0] holds a value outside [0, 1000] m");
+  expectError(withField(R"("vertex_height_uncertainty": 3)"), ErrorKind::kInput,
+              "vertex_height_uncertainty must be a list of lists");
+}
+
+TEST(CaptureProblem, HeightUncertaintyIsReadAndRaisesTheClearance) {
+  const CaptureProblem p =
+      parseCaptureProblem(withField(R"("vertex_height_uncertainty": [[0.25, 0.25]],
+                                       "limits": {"clearance": 0.6})"),
+                          "p.json");
+  ASSERT_EQ(p.vertex_height_uncertainty.size(), 1u);
+  EXPECT_DOUBLE_EQ(p.vertex_height_uncertainty[0][1], 0.25);
+  CaptureProblem q = p;
+  q.vertex_height_uncertainty.clear();
+  int differ = 0;
+  const auto a = solveCaptureProblem(p, {}).candidates, b = solveCaptureProblem(q, {}).candidates;
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(b[i].violations & ~a[i].violations, 0u);  // only more is flagged, never less
+    differ += a[i].violations != b[i].violations ? 1 : 0;
+  }
+  EXPECT_GT(differ, 0);
 }
 
 TEST(CaptureResult, DocumentEchoesWhatWasUsed) {

@@ -39,8 +39,7 @@ std::vector<Point2> randomRun(std::mt19937_64& rng) {
   for (int i = 0; i < n; ++i) {
     const double s = i * spacing;
     if (u(rng) < 0.02) step += -0.3 + 0.6 * u(rng);
-    run.push_back(
-        {s, step + amp * std::sin(freq * s) + ramp * s + nz(rng)});
+    run.push_back({s, step + amp * std::sin(freq * s) + ramp * s + nz(rng)});
   }
   return run;
 }
@@ -154,6 +153,59 @@ TEST(Simplify, FlatAndStraightRunsBecomeOneSegment) {
   for (int i = 0; i <= 1000; ++i) p.runs[0].push_back({0.002 * i, 0.3 + 0.1 * 0.002 * i});
   const capture::Terrain t = simplifyProfile(p, SimplifyOptions{});
   ASSERT_EQ(t[0].size(), 2u);
+}
+
+}  // namespace
+}  // namespace footholds::terrain2d
+
+namespace footholds::terrain2d {
+namespace {
+
+TEST(Simplify, InferredSpansReachTheTerrainsVertices) {
+  // A run bent at 0.4 (its vertices 0, 0.4, 1), a span around the bend and one beyond it.
+  HeightProfile p;
+  p.runs = {{{0.0, 0.0}, {0.2, 0.05}, {0.4, 0.1}, {0.7, 0.05}, {1.0, 0.0}}};
+  p.inferred = {{{0.2, 0.6, 0.02}, {0.75, 0.8, 0.03}}};
+  SimplifyOptions opt;
+  capture::VertexUncertainty unc;
+  InferredTerrain inf;
+  const capture::Terrain t = simplifyProfile(p, opt, nullptr, &unc, &inf);
+  ASSERT_EQ(t.size(), 1u);
+  ASSERT_EQ(t[0].size(), 3u);
+  EXPECT_DOUBLE_EQ(t[0][1].x, 0.4);
+  // Position: only the vertex strictly inside a span (the bend) may be off, by its height.
+  EXPECT_EQ(unc[0][0], 0.0);
+  EXPECT_DOUBLE_EQ(unc[0][1], 0.02);
+  EXPECT_EQ(unc[0][2], 0.0);
+  // Height: each vertex the largest span its segments overlap.
+  ASSERT_EQ(inf.height_uncertainty.size(), 1u);
+  EXPECT_DOUBLE_EQ(inf.height_uncertainty[0][0], 0.02);
+  EXPECT_DOUBLE_EQ(inf.height_uncertainty[0][1], 0.03);
+  EXPECT_DOUBLE_EQ(inf.height_uncertainty[0][2], 0.03);
+  ASSERT_TRUE(inf.any());
+  EXPECT_TRUE(inf.covers(0, 0.3));
+  EXPECT_FALSE(inf.covers(0, 0.65));
+  EXPECT_FALSE(inf.covers(1, 0.3));
+  // Without spans nothing changes.
+  HeightProfile plain = p;
+  plain.inferred.clear();
+  capture::VertexUncertainty u2;
+  InferredTerrain none;
+  simplifyProfile(plain, opt, nullptr, &u2, &none);
+  EXPECT_EQ(u2[0][1], 0.0);
+  EXPECT_FALSE(none.any());
+  // A bad span is an input error naming the run.
+  HeightProfile bad = p;
+  bad.inferred[0][0].height = -0.01;
+  try {
+    simplifyProfile(bad, opt);
+    FAIL() << "accepted a span of negative height";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInput);
+    EXPECT_NE(std::string(e.what()).find("run 0"), std::string::npos) << e.what();
+  }
+  bad.inferred = {{}, {}};
+  EXPECT_THROW(simplifyProfile(bad, opt), Error);  // not one list per run
 }
 
 }  // namespace

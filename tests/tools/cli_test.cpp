@@ -265,6 +265,68 @@ TEST_F(Cli, SavedOctomapRoundTripsQuietlyInBothFormats) {
   }
 }
 
+TEST_F(Cli, LidarGroundBetweenTheRingsThroughEveryDocument) {
+  // A fine 128-beam lidar 0.7 m up, 4.5 m behind the CoM: its rings 10-20 cm apart, the rays
+  // to each next ring 1-2 cm over the gap. slice -> terrain -> run all carry the inferred
+  // ground; off, the same gaps stay.
+  const std::string pcd = dir_ + "/lidar.pcd";
+  ASSERT_EQ(std::system((std::string(FOOTHOLDS_SCENE) +
+                         " flat --lidar 128 --lidar-fov -20 5 --lidar-z 0.7 --lidar-x -4.5 --out " +
+                         pcd + " 2>/dev/null")
+                            .c_str()),
+            0);
+  const std::string args = pcd + " --com 0,0,1 --vel 1.3,0,0 --sensor-origin -4.5,0,0.7";
+  ASSERT_EQ(run("slice " + args + " --out " + dir_ + "/p.json -q").code, 0);
+  const json p = json::parse(slurp(dir_ + "/p.json"));
+  ASSERT_TRUE(p.contains("inferred"));
+  ASSERT_EQ(p["inferred"].size(), p["runs"].size());
+  int spans = 0;
+  for (std::size_t r = 0; r < p["runs"].size(); ++r)
+    for (const json& sp : p["inferred"][r]) {
+      ++spans;
+      const double s0 = sp["s0"].get<double>(), s1 = sp["s1"].get<double>();
+      EXPECT_LT(s0, s1);
+      EXPECT_GE(s0, p["runs"][r].front()[0].get<double>());
+      EXPECT_LE(s1, p["runs"][r].back()[0].get<double>());
+      EXPECT_GE(sp["height"].get<double>(), 0.0);
+      EXPECT_LE(sp["height"].get<double>(), 0.03);  // slice.bridge_height
+    }
+  EXPECT_GT(spans, 2);
+  EXPECT_EQ(p["input"]["bridge"]["bridged"].get<int>(), spans);
+  // The terrain document keeps them.
+  ASSERT_EQ(run("terrain " + dir_ + "/p.json --out " + dir_ + "/t.json -q").code, 0);
+  const json t = json::parse(slurp(dir_ + "/t.json"));
+  ASSERT_TRUE(t.contains("inferred"));
+  EXPECT_EQ(t["inferred"].size(), static_cast<std::size_t>(spans));
+  ASSERT_EQ(t["vertex_height_uncertainty"].size(), t["terrain"].size());
+  // The run: spans on the map, each candidate flagged where it stands on one.
+  ASSERT_EQ(run("run " + args + " --out " + dir_ + "/o -q").code, 0);
+  const json m = json::parse(slurp(dir_ + "/o/footholds.json"));
+  EXPECT_EQ(m["inferred"], t["inferred"]);
+  int on = 0, feasible_on = 0;
+  for (const json& c : m["capture"]["candidates"]) {
+    const double x = c["x"].get<double>();
+    bool inside = false;
+    for (const json& sp : m["inferred"])
+      inside = inside || (sp["polyline"] == c["polyline"] && x > sp["s0"].get<double>() &&
+                          x < sp["s1"].get<double>());
+    EXPECT_EQ(c["inferred"].get<bool>(), inside) << x;
+    on += inside ? 1 : 0;
+    feasible_on += inside && c["feasible"].get<bool>() ? 1 : 0;
+  }
+  EXPECT_GT(on, 0);
+  EXPECT_GT(feasible_on, 0);
+  EXPECT_TRUE(exists(dir_ + "/o/report.png"));
+  // Off: the same cloud in pieces, nothing inferred.
+  write("off.yaml", "slice:\n  bridge_height: 0\n");
+  ASSERT_EQ(
+      run("slice " + args + " --config " + dir_ + "/off.yaml --out " + dir_ + "/q.json -q").code,
+      0);
+  const json q = json::parse(slurp(dir_ + "/q.json"));
+  EXPECT_FALSE(q.contains("inferred"));
+  EXPECT_EQ(q["runs"].size(), p["runs"].size() + static_cast<std::size_t>(spans));
+}
+
 TEST_F(Cli, SceneGeneratorToSlice) {
   // The generator's cloud, sliced through the CLI, matches its exact profile.
   const std::string pcd = dir_ + "/ramp.pcd", truth = dir_ + "/ramp.json";
