@@ -16,6 +16,12 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 constexpr std::size_t kFitPoints = 6;
 /// A layer whose points spread from their plane by more than this many bands is thick.
 constexpr double kThickBands = 1.5;
+/// A thick layer is a wall when the points at its heights in the 3 x 3 columns around form a
+/// line from above whose across spread is at most this share of its along spread (standard
+/// deviations), and thin across.
+constexpr double kWallAspect = 0.25;
+/// A wall's returns continue it up to this far above its highest kept return [m].
+constexpr double kWallGap = 0.05;
 /// Sub-cells of a column that measure how much of it a layer covers (per area density).
 constexpr double kSubCell = 0.01;
 /// Tops tilted less than this [deg] are taken as level for their incidence.
@@ -37,6 +43,7 @@ struct Layer {
   double cx = 0.0, cy = 0.0, cz = 0.0;
   double nx = 0.0, ny = 0.0, nz = 1.0;  ///< upward normal of its plane (level when unfit)
   bool fitted = false, thick = false, top = true;
+  bool wall = false;     ///< judged as a vertical plane (nz = 0), not a height field
   double density = 0.0;  ///< points per occupied sub-cell
 };
 
@@ -310,14 +317,83 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
     });
     return n;
   };
+  // A thick layer of a column may be a wall (no height field): the points at its heights in
+  // the 3 x 3 columns around make a line from above, thin across. Returns spread through the
+  // volume cover the footprint both ways. Gives the wall's horizontal normal.
+  std::vector<std::uint32_t> near_points;
+  auto wallNormal = [&](std::int64_t key,
+                        const Layer& l) -> std::optional<std::pair<double, double>> {
+    near_points.clear();
+    eachAround(key, true, [&](const Column& c) {
+      for (std::size_t k = firstAt(c, l.z_lo); k < c.b && e[k].z <= l.z_hi; ++k)
+        near_points.push_back(e[k].index);
+      return false;
+    });
+    if (near_points.size() < 2 * kFitPoints) return std::nullopt;
+    double mx = 0.0, my = 0.0;
+    for (const std::uint32_t i : near_points) mx += pts[i].x, my += pts[i].y;
+    mx /= static_cast<double>(near_points.size()), my /= static_cast<double>(near_points.size());
+    double xx = 0.0, xy = 0.0, yy = 0.0;
+    for (const std::uint32_t i : near_points) {
+      const double dx = pts[i].x - mx, dy = pts[i].y - my;
+      xx += dx * dx, xy += dx * dy, yy += dy * dy;
+    }
+    const double half = 0.5 * (xx + yy), dev = std::sqrt(0.25 * (xx - yy) * (xx - yy) + xy * xy);
+    if (!(half - dev <= kWallAspect * kWallAspect * (half + dev))) return std::nullopt;
+    // The axis of least spread: the wall's normal.
+    const double lambda = half - dev;
+    double wx = xy, wy = lambda - xx;
+    if (std::fabs(xx - lambda) < std::fabs(yy - lambda)) wx = lambda - yy, wy = xy;
+    const double wn = std::hypot(wx, wy);
+    if (!(wn > 0.0)) return std::nullopt;
+    wx /= wn, wy /= wn;
+    std::vector<double> across;
+    across.reserve(near_points.size());
+    for (const std::uint32_t i : near_points)
+      across.push_back(std::fabs((pts[i].x - mx) * wx + (pts[i].y - my) * wy));
+    std::nth_element(across.begin(), across.begin() + static_cast<long>(across.size() / 2),
+                     across.end());
+    if (!(1.4826 * across[across.size() / 2] <= kThickBands * o.band)) return std::nullopt;
+    return std::make_pair(wx, wy);
+  };
   // Pass 2: each column judged from the bottom up; a layer against the surfaces kept beneath it.
   for (const Column& col : cols) {
     const std::vector<Layer>& layers = col.layers;
     std::vector<SurfaceVerdict> verdict(layers.size(), SurfaceVerdict::kKept);
     std::vector<char> supported(layers.size(), 0);
     const Layer* support = nullptr;
+    // Layers judged as walls (vertical planes), by index; empty for the others.
+    std::vector<Layer> walls(layers.size());
+    // The kept wall chain of the column: how high it reaches, and whether a kept surface
+    // that is no wall (a tread over a riser) caps it.
+    double chain_top = -1e300, chain_foot = 1e300, cap = 1e300;
     for (std::size_t q = 0; q < layers.size(); ++q) {
-      const Layer& l = layers[q];
+      // A wall (thick as a height field, or tall over a footprint too narrow to fit one) is
+      // judged as its vertical plane; a layer within the plane of a wall beneath it continues
+      // that wall (a wall's returns thin out with height into layers of their own).
+      const Layer& raw = layers[q];
+      const bool tall =
+          !raw.fitted && raw.members.size() >= kFitPoints && raw.z_hi - raw.z_lo >= 3.0 * o.band;
+      std::optional<std::pair<double, double>> normal;
+      bool continues = false;
+      if (support && support->wall && raw.members.size() >= 2 && cap == 1e300 &&
+          raw.z_lo <= chain_top + kWallGap) {
+        std::vector<double> across;
+        for (const std::uint32_t i : raw.members)
+          across.push_back(std::fabs((pts[i].x - support->cx) * support->nx +
+                                     (pts[i].y - support->cy) * support->ny));
+        std::sort(across.begin(), across.end());
+        continues = across[across.size() * 9 / 10] <= kThickBands * o.band;
+        if (continues) normal = std::make_pair(support->nx, support->ny);
+      }
+      if (!normal && (raw.thick || tall)) normal = wallNormal(col.key, raw);
+      if (normal) {
+        Layer& w = walls[q];
+        w = raw;
+        w.thick = false, w.fitted = true, w.top = false, w.wall = true;
+        w.nx = normal->first, w.ny = normal->second, w.nz = 0.0;
+      }
+      const Layer& l = normal ? walls[q] : raw;
       SurfaceVerdict v = SurfaceVerdict::kKept;
       bool sparse = false, ghost = false;
       if (support && origin) {
@@ -350,14 +426,22 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
         edge_on = r > 0.0 && std::fabs(dx * l.nx + dy * l.ny + dz * l.nz) / r < grazing_cos;
       }
-      if ((support && (l.thick || sparse || ghost)) || (!support && (sparse || floating)) ||
-          edge_on) {
+      if (continues) {
+        v = SurfaceVerdict::kKept;
+      } else if ((support && (l.thick || sparse || ghost)) || (!support && (sparse || floating)) ||
+                 edge_on) {
         v = SurfaceVerdict::kHaze;
       } else if (origin && l.top && !faces(l, *origin)) {
         v = SurfaceVerdict::kUnseen;
       }
       verdict[q] = v;
       supported[q] = support != nullptr;
+      if (v == SurfaceVerdict::kKept && l.wall) {
+        chain_top = std::max(chain_top, l.z_hi);
+        chain_foot = std::min(chain_foot, l.z_lo);
+      } else if (v == SurfaceVerdict::kKept && l.z_lo > chain_foot) {
+        cap = std::min(cap, l.z_hi);
+      }
       if (v == SurfaceVerdict::kKept && (!support || l.members.size() > support->members.size()))
         support = &l;
     }
@@ -377,6 +461,19 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
       if (col.layer_of[i] >= 0) continue;
       const Entry& en = e[col.a + i];
       const Point3f& p = pts[en.index];
+      // Within the plane of a kept wall of the column, above its foot: the wall's own sparse
+      // returns (it thins out with height and range).
+      bool on_wall = false;
+      if (en.z <= chain_top + kWallGap && en.z <= cap + band)
+        for (std::size_t q = 0; q < layers.size() && !on_wall; ++q) {
+          const Layer& w = walls[q];
+          on_wall = w.wall && verdict[q] == SurfaceVerdict::kKept && en.z >= w.z_lo &&
+                    std::fabs((p.x - w.cx) * w.nx + (p.y - w.cy) * w.ny) <= kThickBands * band;
+        }
+      if (on_wall) {
+        chain_top = std::max(chain_top, static_cast<double>(en.z));
+        continue;
+      }
       const bool continues = neighbourAt(col.key, en.z);  // a surface's edge, a sliver
       if (en.z > lowest_kept_top + band) {
         out[en.index] = SurfaceVerdict::kHaze;

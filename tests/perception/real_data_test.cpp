@@ -119,8 +119,8 @@ TEST(RealData, RealStairsRisersStandWhereThePointsChangeLevel) {
 }
 
 TEST(RealData, GridStairsShowTheirTreadHeights) {
-  // A grating seen from above (datasets/README.md: treads near -0.80, -0.56, -0.385, -0.195, -0.02):
-  // each height holds a stretch of at least 3 consecutive samples within 2 cm.
+  // A grating seen from above (datasets/README.md: treads near -0.80, -0.56, -0.385, -0.195,
+  // -0.02): each height holds a stretch of at least 3 consecutive samples within 2 cm.
   const PushPlane plane = PushPlane::make({-0.2, 0.0, 0.3}, {1.0, 0.0, 0.0});
   const PerceptionResult r =
       runPerception(kReal + "/quadruped_grid_stairs.pcd", plane, std::nullopt, PerceptionOptions{});
@@ -187,6 +187,39 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         DrcCase{"drc_tilted_steps.pcd", {0.8, 0.0, 1.0}, {0.248, 0.012, 1.806}},
         DrcCase{"drc_cinder_blocks_close.pcd", {0.5, 0.0, 1.0}, {-0.029, -0.006, 0.088}}));
+
+TEST(RealData, DrcWallStandsWholeInTheSlice) {
+  // drc_tilted_steps: a wall across the push line at x = 2.613 (the median x of its returns
+  // 0.2-1.9 m up within 5 cm of y = 0; 80% of them within x 2.602-2.622), from the ground past
+  // 1.8 m (datasets/README.md). A wall is no height field: the surface rules judge it by its
+  // vertical plane, and keep it.
+  const PushPlane plane = PushPlane::make({1.5, 0.0, 1.0}, {1.0, 0.0, 0.0});
+  const PerceptionResult r = runPerception(kReal + "/drc_tilted_steps.pcd", plane,
+                                           Vec3{0.248, 0.012, 1.806}, PerceptionOptions{});
+  // The profile rises at the wall to the top of the slice (the CoM's height).
+  double highest = -1e9;
+  for (const auto& run : r.profile.runs)
+    for (const capture::Point2& p : run)
+      if (std::fabs(p.x + 1.5 - 2.613) < 0.03) highest = std::max(highest, p.z);
+  EXPECT_GT(highest, 0.98);
+  bool riser = false;
+  for (const auto& list : r.profile.steps)
+    for (const terrain2d::ProfileStep& st : list)
+      riser = riser || (std::fabs(st.s + 1.5 - 2.613) < 0.02 && st.z_after > 0.95);
+  EXPECT_TRUE(riser);
+  // Of the wall's returns in the corridor below the CoM, few are dropped.
+  auto wallCount = [&](const PointCloud& c) {
+    std::size_t n = 0;
+    for (const Point3f& q : c.points())
+      n += std::fabs(q.x - 2.613) < 0.03 && std::fabs(plane.lateral(q.x, q.y)) < 0.1 && q.z > 0.2 &&
+           q.z < 1.0;
+    return n;
+  };
+  ASSERT_TRUE(r.cropped && r.dropped);
+  const std::size_t kept = wallCount(*r.cropped), dropped = wallCount(*r.dropped);
+  EXPECT_GT(kept, 500u);
+  EXPECT_LT(dropped, kept / 10) << kept << " kept";
+}
 
 TEST(RealData, AnOctomapFileIsUsedDirectly) {
   // The Freiburg corridor map (0.08 m): the floor along the corridor.
