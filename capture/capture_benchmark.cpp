@@ -72,9 +72,17 @@ CaptureOptions robotOptions(Method m) {
   return o;
 }
 
-void BM_Enumerate(benchmark::State& st, const Scene* scene, Method method) {
+/// The swing cases: none, a fixed time, or the law (each candidate its own time).
+enum class Swing { kNone, kFixed, kLaw };
+
+void BM_Enumerate(benchmark::State& st, const Scene* scene, Method method, Swing swing) {
   const TerrainIndex terrain(scene->terrain);
-  const CaptureOptions opt = robotOptions(method);
+  CaptureOptions opt = robotOptions(method);
+  if (swing != Swing::kNone) {
+    opt.swing.enabled = true;
+    if (swing == Swing::kFixed) opt.swing.time = 0.3;
+    if (swing == Swing::kLaw) opt.swing.min_time = 0.15, opt.swing.max_speed = 3.0;
+  }
   std::vector<Candidate> out;
   enumerateCandidates(terrain, scene->state, opt, out);  // warm the buffer
   for (auto _ : st) {
@@ -112,6 +120,18 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
+    // The swing's cost: enumeration with a swing (its fall integrated once, each candidate from
+    // its own touchdown) against the instantaneous enumeration on the same terrain.
+    std::printf("\n%-8s %12s %12s %12s %12s %12s\n", "terrain", "instant[us]", "fixed[us]",
+                "law[us]", "fixed/inst", "law/inst");
+    for (const Scene& s : scenes()) {
+      const std::string e = std::string("Enumerate/") + s.name + "/exact";
+      const std::string f = e + "/swing_fixed", l = e + "/swing_law";
+      if (!seconds_.count(e) || !seconds_.count(f) || !seconds_.count(l)) continue;
+      std::printf("%-8s %12.2f %12.2f %12.2f %11.2fx %11.2fx\n", s.name, seconds_[e] * 1e6,
+                  seconds_[f] * 1e6, seconds_[l] * 1e6, seconds_[f] / seconds_[e],
+                  seconds_[l] / seconds_[e]);
+    }
     std::printf("\n%-8s %12s %12s %14s %14s %10s %10s %12s\n", "terrain", "exact[us]", "shoot[us]",
                 "exact/cand[ns]", "shoot/cand[ns]", "shoot/exact", "index[us]", "index/exact");
     for (const Scene& s : scenes()) {
@@ -139,9 +159,14 @@ int main(int argc, char** argv) {
   using namespace footholds::capture;
   for (const Scene& s : scenes()) {
     benchmark::RegisterBenchmark((std::string("Enumerate/") + s.name + "/exact").c_str(),
-                                 BM_Enumerate, &s, Method::kExact);
+                                 BM_Enumerate, &s, Method::kExact, Swing::kNone);
+    benchmark::RegisterBenchmark(
+        (std::string("Enumerate/") + s.name + "/exact/swing_fixed").c_str(), BM_Enumerate, &s,
+        Method::kExact, Swing::kFixed);
+    benchmark::RegisterBenchmark((std::string("Enumerate/") + s.name + "/exact/swing_law").c_str(),
+                                 BM_Enumerate, &s, Method::kExact, Swing::kLaw);
     benchmark::RegisterBenchmark((std::string("Enumerate/") + s.name + "/shooting").c_str(),
-                                 BM_Enumerate, &s, Method::kShooting)
+                                 BM_Enumerate, &s, Method::kShooting, Swing::kNone)
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark((std::string("IndexBuild/") + s.name).c_str(), BM_IndexBuild, &s);
   }

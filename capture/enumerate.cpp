@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "capture/exact.h"
+#include "capture/polynomial.h"
 #include "common/error.h"
 
 namespace footholds::capture {
@@ -32,17 +33,6 @@ struct Context {
     if (l.max_slope && *l.max_slope < 90.0) tan_max_slope = std::tan(*l.max_slope * kPi / 180.0);
   }
 };
-
-/// [min] of a u^2 + b u + c over [lo, hi].
-double quadraticMin(double a, double b, double c, double lo, double hi) {
-  auto q = [&](double u) { return (a * u + b) * u + c; };
-  double m = std::min(q(lo), q(hi));
-  if (a > 0.0) {
-    const double uv = -b / (2.0 * a);
-    if (uv > lo && uv < hi) m = std::min(m, q(uv));
-  }
-  return m;
-}
 
 /// Whether the CoM path z(x) = a u^2 + b u + z0 (u = x - x0) stays at least `margin` above
 /// every terrain segment between the CoM and the foothold, each raised by its rise.
@@ -161,6 +151,7 @@ void atRest(const TerrainIndex& t, const State& s, const Limits& L, std::vector<
   c.polyline = seg->polyline;
   c.segment = seg->segment;
   c.com_height = s.z - zb;
+  c.touchdown = s;
   const double slope = seg->slope();
   std::uint32_t v = 0;
   if (L.com_height && !L.com_height->contains(c.com_height)) v |= kComHeight;
@@ -180,6 +171,39 @@ void atRest(const TerrainIndex& t, const State& s, const Limits& L, std::vector<
 
 }  // namespace
 
+std::optional<ResolvedSwing> resolveSwing(const TerrainIndex& terrain, const State& s,
+                                          const CaptureOptions& opt) {
+  const SwingOptions& sw = opt.swing;
+  if (!sw.enabled || s.vx == 0.0) return std::nullopt;
+  Point2 stance;
+  if (sw.stance) {
+    stance = *sw.stance;
+  } else {
+    double zb = 0.0;
+    FOOTHOLDS_REQUIRE(supportBelow(terrain, s, zb) != nullptr,
+                      "no terrain lies below the CoM for the stance foot: give swing.stance");
+    stance = {s.x, zb};
+  }
+  const Point2 start = sw.start.value_or(stance);
+  // The slope under the stance foot: the segment through it (within 5 cm), else level.
+  double slope = 0.0, nearest = 0.05;
+  for (const TerrainSegment& seg : terrain.segments()) {
+    if (seg.vertical || stance.x < seg.x_lo || stance.x > seg.x_hi) continue;
+    const double dz = std::fabs(seg.zAt(stance.x) - stance.z);
+    if (dz <= nearest) nearest = dz, slope = seg.slope();
+  }
+  // The longest swing any grid point needs (the law: the farthest terrain).
+  double t_max = sw.time.value_or(0.0);
+  if (!sw.time) {
+    double far = 0.0;
+    for (const TerrainSegment& seg : terrain.segments())
+      far = std::max({far, std::fabs(seg.x_lo - start.x), std::fabs(seg.x_hi - start.x)});
+    t_max = std::min(kMaxSwingTime, sw.timeFor(start.x + far, start.x));
+  }
+  return ResolvedSwing{stance, start, t_max,
+                       Fall(s, stance, sw.model, opt.gravity, t_max, slope, opt.limits.friction)};
+}
+
 Method parseMethod(const std::string& name) {
   if (name == "exact") return Method::kExact;
   if (name == "shooting") return Method::kShooting;
@@ -197,6 +221,7 @@ void CaptureOptions::validate() const {
                     "resolution must be in [1e-6, 1000] m (got " + show(resolution) + ")");
   FOOTHOLDS_REQUIRE(max_grid_points > 0, "max_grid_points must be positive");
   limits.validate();
+  swing.validate();
   shooting.validate();
 }
 
@@ -256,27 +281,47 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
                         "shooting.dt or resolution, fewer shooting.max_iterations, or the exact "
                         "method");
   const bool exact = opt.method == Method::kExact;
+  const std::optional<ResolvedSwing> swing = resolveSwing(terrain, s, opt);
   for (const TerrainSegment& seg : terrain.segments()) {
     if (seg.vertical) continue;
     const GridRange range = gridRange(c.f.x0, c.f.sigma, res, seg);
     for (long k = range.first; k <= range.last; ++k) {
-      const double d = static_cast<double>(k) * res;
-      const double x = c.f.worldX(d);
+      const double x = c.f.worldX(static_cast<double>(k) * res);
       // A grid point on a vertex may fall a rounding error outside the segment: its height
       // is the vertex's, not an extrapolation.
       const double zb = seg.zAt(std::clamp(x, seg.x_lo, seg.x_hi));
       Candidate cand;
+      // The capture path starts where the CoM is when the foot lands: at the push without a
+      // swing, else after this candidate's own swing time.
+      State td = s;
+      std::uint32_t swing_violations = 0;
+      if (swing) {
+        cand.swing_time = opt.swing.timeFor(x, swing->start.x);
+        // Beyond kMaxSwingTime, or the CoM fell to the stance foot's height first.
+        if (cand.swing_time > swing->fall.horizon()) continue;
+        td = swing->fall.at(cand.swing_time);
+        if (td.vx == 0.0) continue;
+        if (swing->fall.forceLostAt() < cand.swing_time) swing_violations |= kStanceForce;
+        if (swing->fall.frictionLostAt() < cand.swing_time) swing_violations |= kStanceFriction;
+        if (!swingClears(terrain, swing->start, {x, zb}, opt.swing.height, opt.swing.clearance))
+          swing_violations |= kSwingClearance;
+      }
+      const Context ct = swing ? Context(terrain, td, opt.gravity, opt.limits) : c;
+      // (From the push's own position, the grid's distance itself: a swing of no time gives
+      // the instantaneous candidates bit for bit.)
+      const double d =
+          td.x == s.x && ct.f.sigma == c.f.sigma ? static_cast<double>(k) * res : ct.f.distance(x);
       if (exact) {
-        const std::optional<ExactCapture> cap = exactCurvature(c.f, d, zb);
+        const std::optional<ExactCapture> cap = exactCurvature(ct.f, d, zb);
         if (!cap) continue;
         cand.a = cap->a;
         cand.com_height = cap->gamma;
       } else {
         const ShootingResult r =
-            shootingCurvature(s, {x, zb}, opt.gravity, opt.shooting, opt.limits.com_height);
+            shootingCurvature(td, {x, zb}, opt.gravity, opt.shooting, opt.limits.com_height);
         if (!r.found) continue;
         cand.a = r.value;
-        cand.com_height = r.value * d * d + (c.f.z0 + c.f.b * d - zb);
+        cand.com_height = r.value * d * d + (ct.f.z0 + ct.f.b * d - zb);
         cand.iterations = r.iterations;
       }
       cand.x = x;
@@ -284,8 +329,10 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
       cand.polyline = seg.polyline;
       cand.segment = seg.segment;
       cand.k = k;
-      cand.b = c.b_world;
-      cand.violations = violationsOf(c, seg, d, {x, zb}, cand.a, cand.com_height);
+      cand.b = ct.b_world;
+      cand.touchdown = td;
+      cand.violations =
+          violationsOf(ct, seg, d, {x, zb}, cand.a, cand.com_height) | swing_violations;
       out.push_back(cand);
     }
   }
@@ -294,6 +341,44 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
     if (l.polyline != r.polyline) return l.polyline < r.polyline;
     return l.segment < r.segment;
   });
+}
+
+StepChoice chooseSteps(const std::vector<Candidate>& candidates, const TerrainIndex& terrain,
+                       const State& s) {
+  StepChoice out;
+  // Where the ground may end: polyline ends and risers, each less its uncertainty.
+  struct EdgeAt {
+    double x, u;
+  };
+  std::vector<EdgeAt> edges;
+  const std::vector<TerrainSegment>& segs = terrain.segments();
+  for (std::size_t i = 0; i < segs.size(); ++i) {
+    const TerrainSegment& g = segs[i];
+    const bool first = i == 0 || segs[i - 1].polyline != g.polyline;
+    const bool last = i + 1 == segs.size() || segs[i + 1].polyline != g.polyline;
+    if (first || g.vertical) edges.push_back({g.p1.x, g.u1});
+    if (last || g.vertical) edges.push_back({g.p2.x, g.u2});
+  }
+  std::vector<double> infeasible;
+  for (const Candidate& c : candidates)
+    if (!c.feasible()) infeasible.push_back(c.x);
+  std::sort(infeasible.begin(), infeasible.end());
+  double best_d = kInf;
+  out.margin = -kInf;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Candidate& c = candidates[i];
+    if (!c.feasible()) continue;
+    const double d = std::fabs(c.x - s.x);
+    if (d < best_d) best_d = d, out.chosen = i;
+    double m = kInf;
+    const auto it = std::lower_bound(infeasible.begin(), infeasible.end(), c.x);
+    if (it != infeasible.end()) m = std::min(m, *it - c.x);
+    if (it != infeasible.begin()) m = std::min(m, c.x - *(it - 1));
+    for (const EdgeAt& e : edges) m = std::min(m, std::fabs(c.x - e.x) - e.u);
+    if (m > out.margin) out.margin = m, out.most_robust = i;
+  }
+  if (!out.most_robust) out.margin = 0.0;
+  return out;
 }
 
 std::optional<TerrainCapture> firstCapturePoint(const TerrainIndex& terrain, const State& s,

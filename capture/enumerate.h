@@ -11,6 +11,7 @@
 
 #include "capture/feasibility.h"
 #include "capture/shooting.h"
+#include "capture/swing.h"
 #include "capture/terrain_index.h"
 #include "capture/types.h"
 
@@ -28,6 +29,9 @@ struct CaptureOptions {
   Method method = Method::kExact;
   Limits limits;             ///< unset limits are not checked
   ShootingOptions shooting;  ///< used by Method::kShooting
+  /// The swing (swing.h): each candidate's capture path starts from the CoM's state when its
+  /// foot lands. Off by default.
+  SwingOptions swing;
   /// Refuse problems whose grid holds more candidate positions than this (a guard against
   /// a resolution that would run for hours, or whose candidates would not fit in memory: 2e6
   /// candidates are about 150 MB, and 460 MB of JSON, written a candidate at a time).
@@ -47,6 +51,10 @@ struct Candidate {
   double com_height = 0.0;       ///< gamma: CoM height above the foothold at rest [m]
   std::uint32_t violations = 0;  ///< bit set of Violation
   int iterations = 0;            ///< bisection steps (shooting method; 0 for exact)
+  /// With a swing: its time [s] and the CoM's state at touchdown (the capture path's start;
+  /// a and b are of the path from there). Without: 0 and the state at the push.
+  double swing_time = 0.0;
+  State touchdown;
   [[nodiscard]] bool feasible() const { return violations == 0; }
 };
 
@@ -75,6 +83,19 @@ struct GridRange {
 };
 GridRange gridRange(double x0, double sigma, double resolution, const TerrainSegment& segment);
 
+/// The swing of a problem resolved against its terrain: the stance foot (given, or the
+/// terrain point below the CoM), the swing foot's start, the slope under the stance foot, and
+/// the fall over the longest swing time any grid point needs. Empty without a swing (or with
+/// the CoM at rest). @throws Error (usage) when no terrain lies below the CoM for a default
+/// stance foot, or the CoM is not above the stance foot.
+struct ResolvedSwing {
+  Point2 stance, start;
+  double t_max = 0.0;
+  Fall fall;
+};
+std::optional<ResolvedSwing> resolveSwing(const TerrainIndex& terrain, const State& s,
+                                          const CaptureOptions& opt);
+
 /// Algorithm 3: all candidates, sorted by grid index k then polyline then segment, written
 /// into `out` (cleared first). Does not allocate when `out` already has the capacity (reuse
 /// the buffer across calls). vx = 0: the single terrain point below the CoM, at k = 0.
@@ -87,6 +108,19 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
 std::uint32_t evaluateLimits(const TerrainIndex& terrain, const State& s, double g,
                              const Limits& limits, const TerrainSegment& segment, Point2 base,
                              double a);
+
+/// The steps a controller takes from the candidates (indices into them): `chosen`, the
+/// feasible candidate closest to the robot (the least |x - x0|, the paper's rule: "the foot is
+/// set to move to the Capture Point closest to the robot"), and `most_robust`, the feasible
+/// candidate with the largest margin: its distance to the nearest infeasible candidate and to
+/// every edge (a polyline's end or a riser, less the edge's uncertainty), whichever is nearer.
+/// Empty when no candidate is feasible.
+struct StepChoice {
+  std::optional<std::size_t> chosen, most_robust;
+  double margin = 0.0;  ///< most_robust's margin [m]
+};
+StepChoice chooseSteps(const std::vector<Candidate>& candidates, const TerrainIndex& terrain,
+                       const State& s);
 
 /// A capture point on the terrain found by Algorithm 1.
 struct TerrainCapture {

@@ -3,14 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/error.h"
 #include "capture/polynomial.h"
+#include "common/error.h"
 
 namespace footholds::capture {
 namespace {
 
 constexpr const char* kViolationNames[kViolationCount] = {
-    "com_height", "leg_length", "leg_force", "friction", "slope", "edge", "clearance"};
+    "com_height", "leg_length", "leg_force",    "friction",        "slope",
+    "edge",       "clearance",  "stance_force", "stance_friction", "swing_clearance"};
 
 std::string show(double v) {
   char buf[64];

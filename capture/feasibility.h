@@ -23,8 +23,14 @@ enum Violation : std::uint32_t {
   kSlope = 1u << 4,      ///< "slope": the segment under the foothold is too steep
   kEdge = 1u << 5,       ///< "edge": the foothold is too close to its segment's ends
   kClearance = 1u << 6,  ///< "clearance": the CoM path comes too close to the terrain
+  /// With a swing (swing.h): "stance_force": the stance leg would have to pull before
+  /// touchdown; "stance_friction": its force leaves the stance foot's friction cone;
+  /// "swing_clearance": the swing foot's way to the foothold does not clear the terrain.
+  kStanceForce = 1u << 7,
+  kStanceFriction = 1u << 8,
+  kSwingClearance = 1u << 9,
 };
-inline constexpr int kViolationCount = 7;
+inline constexpr int kViolationCount = 10;
 
 /// The name of violation bit `i` (0-based), as written in result files.
 const char* violationName(int i);

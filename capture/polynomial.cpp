@@ -7,6 +7,17 @@
 #include "common/error.h"
 
 namespace footholds::capture {
+
+double quadraticMin(double a, double b, double c, double lo, double hi) {
+  auto q = [&](double u) { return (a * u + b) * u + c; };
+  double m = std::min(q(lo), q(hi));
+  if (a > 0.0) {
+    const double uv = -b / (2.0 * a);
+    if (uv > lo && uv < hi) m = std::min(m, q(uv));
+  }
+  return m;
+}
+
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();

@@ -26,6 +26,9 @@ struct Polynomial {
   [[nodiscard]] double magnitude(double x) const;
 };
 
+/// The least value of a u^2 + b u + c over [lo, hi].
+double quadraticMin(double a, double b, double c, double lo, double hi);
+
 /// A polynomial from its coefficients, lowest degree first.
 Polynomial makePolynomial(std::initializer_list<double> coefficients);
 Polynomial operator*(const Polynomial& p, const Polynomial& q);  ///< degrees must sum <= max

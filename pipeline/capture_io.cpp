@@ -106,7 +106,7 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   if (!doc.is_object()) rd.malformed("the document", "must be a JSON object");
   rd.onlyKeys(doc, "",
               {"gravity", "state", "terrain", "vertex_uncertainty", "vertex_height_uncertainty",
-               "resolution", "limits", "shooting", "method"});
+               "resolution", "limits", "shooting", "method", "swing"});
   CaptureProblem p;
   capture::CaptureOptions& o = p.options;
   if (auto g = rd.optionalNumber(doc, "gravity", "")) o.gravity = *g;
@@ -191,6 +191,36 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
     }
     if (auto r = rd.optionalRange(s, "com_height_search", "shooting.")) so.com_height_search = *r;
   }
+  if (doc.contains("swing") && !doc.at("swing").is_null()) {
+    const json& w = rd.object(doc, "swing", "");
+    rd.onlyKeys(
+        w, "swing.",
+        {"stance", "start", "model", "time", "min_time", "max_speed", "height", "clearance"});
+    capture::SwingOptions& so = o.swing;
+    so.enabled = true;
+    auto point = [&](const char* key) -> std::optional<capture::Point2> {
+      if (!w.contains(key) || w.at(key).is_null()) return std::nullopt;
+      const json& v = w.at(key);
+      const std::string name = std::string("swing.") + key;
+      if (!v.is_array() || v.size() != 2) rd.malformed(name, "must be [x, z]");
+      return capture::Point2{rd.number(v[0], name + "[0]"), rd.number(v[1], name + "[1]")};
+    };
+    so.stance = point("stance");
+    so.start = point("start");
+    if (w.contains("model") && !w.at("model").is_null()) {
+      if (!w.at("model").is_string()) rd.malformed("swing.model", "must be a string");
+      try {
+        so.model = capture::parseSwingModel(w.at("model").get<std::string>());
+      } catch (const Error& e) {
+        throw Error(e.kind(), source + ": swing.model: " + e.what());
+      }
+    }
+    so.time = rd.optionalNumber(w, "time", "swing.");
+    so.max_speed = rd.optionalNumber(w, "max_speed", "swing.");
+    if (auto v = rd.optionalNumber(w, "min_time", "swing.")) so.min_time = *v;
+    if (auto v = rd.optionalNumber(w, "height", "swing.")) so.height = *v;
+    if (auto v = rd.optionalNumber(w, "clearance", "swing.")) so.clearance = *v;
+  }
   // Value checks name the field; prefix them with the source.
   try {
     o.validate();
@@ -211,7 +241,22 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
                                     problem.vertex_height_uncertainty);
   CaptureReport r;
   capture::enumerateCandidates(index, problem.state, problem.options, r.candidates);
-  r.straight_path = capture::firstCapturePoint(index, problem.state, 0.0, problem.options);
+  r.choice = capture::chooseSteps(r.candidates, index, problem.state);
+  if (const auto sw = capture::resolveSwing(index, problem.state, problem.options)) {
+    SwingReport& w = r.swing.emplace();
+    w.stance = sw->stance;
+    w.start = sw->start;
+    w.t_max = sw->t_max;
+    w.dropped = sw->fall.droppedVelocity();
+    w.force_lost_at = sw->fall.forceLostAt();
+    w.friction_lost_at = sw->fall.frictionLostAt();
+    if (problem.options.swing.time) w.touchdown = sw->fall.at(*problem.options.swing.time);
+  }
+  // The straight path from where the CoM is when the foot lands (a fixed swing time), else
+  // from the push; none with a swing-time law (each step has its own time).
+  if (!r.swing || r.swing->touchdown)
+    r.straight_path = capture::firstCapturePoint(
+        index, r.swing ? *r.swing->touchdown : problem.state, 0.0, problem.options);
   if (request.curvature) {
     r.capture_point =
         capture::firstCapturePoint(index, problem.state, *request.curvature, problem.options);
@@ -222,7 +267,8 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
   return r;
 }
 
-json captureCandidateJson(const capture::Candidate& c, bool shooting, const WorldMap* world) {
+json captureCandidateJson(const capture::Candidate& c, bool shooting, const WorldMap* world,
+                          bool swing) {
   json v = json::array();
   for (int i = 0; i < capture::kViolationCount; ++i)
     if (c.violations & (1u << i)) v.push_back(capture::violationName(i));
@@ -233,6 +279,11 @@ json captureCandidateJson(const capture::Candidate& c, bool shooting, const Worl
   if (world) {
     const std::array<double, 3> w = (*world)(c.x, c.z);
     j["world"] = {w[0], w[1], w[2]};
+  }
+  if (swing) {
+    j["swing_time"] = c.swing_time;
+    j["touchdown"] = {
+        {"x", c.touchdown.x}, {"z", c.touchdown.z}, {"vx", c.touchdown.vx}, {"vz", c.touchdown.vz}};
   }
   return j;
 }
@@ -263,10 +314,37 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
   }
   std::size_t feasible = 0;
   for (const capture::Candidate& c : report.candidates) feasible += c.feasible() ? 1 : 0;
+  const bool swing = report.swing.has_value();
+  if (swing) {
+    const capture::SwingOptions& so = o.swing;
+    const SwingReport& w = *report.swing;
+    auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    json j = {{"model", capture::swingModelName(so.model)},
+              {"stance", {w.stance.x, w.stance.z}},
+              {"start", {w.start.x, w.start.z}},
+              {"height", so.height},
+              {"clearance", so.clearance},
+              {"stance_force_lost_at", finite(w.force_lost_at)},
+              {"stance_friction_lost_at", finite(w.friction_lost_at)}};
+    if (so.time) {
+      j["time"] = *so.time;
+    } else {
+      j["min_time"] = so.min_time;
+      j["max_speed"] = *so.max_speed;
+    }
+    j[so.model == capture::SwingModel::kLip ? "vertical_velocity_dropped"
+                                            : "radial_velocity_dropped"] = w.dropped;
+    if (w.touchdown)
+      j["touchdown"] = {{"x", w.touchdown->x},
+                        {"z", w.touchdown->z},
+                        {"vx", w.touchdown->vx},
+                        {"vz", w.touchdown->vz}};
+    doc["swing"] = std::move(j);
+  }
   if (inline_candidates) {
     json cands = json::array();
     for (const capture::Candidate& c : report.candidates)
-      cands.push_back(captureCandidateJson(c, shooting, world));
+      cands.push_back(captureCandidateJson(c, shooting, world, swing));
     doc["candidates"] = std::move(cands);
   } else {
     doc["candidates"] = kStreamedArray;
@@ -282,6 +360,20 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
     if (shooting && report.target) t["iterations"] = report.target->iterations;
     doc["target"] = t;
   }
+  // The steps a controller takes: the closest feasible candidate, and the most robust one.
+  auto pick = [&](const std::optional<std::size_t>& i) {
+    if (!i) return json(nullptr);
+    const capture::Candidate& c = report.candidates[*i];
+    json j = {{"index", *i}, {"x", c.x}, {"z", c.z}};
+    if (world) {
+      const std::array<double, 3> wp = (*world)(c.x, c.z);
+      j["world"] = {wp[0], wp[1], wp[2]};
+    }
+    return j;
+  };
+  doc["chosen"] = pick(report.choice.chosen);
+  doc["most_robust"] = pick(report.choice.most_robust);
+  if (report.choice.most_robust) doc["most_robust"]["margin"] = report.choice.margin;
   doc["summary"] = {{"candidates", report.candidates.size()}, {"feasible", feasible}};
   return doc;
 }
@@ -289,9 +381,11 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
 void writeCaptureResult(std::ostream& out, const CaptureProblem& problem,
                         const CaptureRequest& request, const CaptureReport& report) {
   const bool shooting = problem.options.method == capture::Method::kShooting;
-  writeStreamedJson(
-      out, captureResultObject(problem, request, report, nullptr, false), report.candidates.size(),
-      [&](std::size_t i) { return captureCandidateJson(report.candidates[i], shooting, nullptr); });
+  writeStreamedJson(out, captureResultObject(problem, request, report, nullptr, false),
+                    report.candidates.size(), [&](std::size_t i) {
+                      return captureCandidateJson(report.candidates[i], shooting, nullptr,
+                                                  report.swing.has_value());
+                    });
   out << "\n";
 }
 

@@ -38,8 +38,20 @@ struct CaptureRequest {
   std::optional<capture::Point2> target;  ///< --target X,Z: Algorithm 2 for that point
 };
 
+/// The swing of a problem, as solved (capture::resolveSwing).
+struct SwingReport {
+  capture::Point2 stance, start;
+  double t_max = 0.0;             ///< the longest swing any grid point needs [s]
+  double dropped = 0.0;           ///< the velocity the model drops at the push [m/s]
+  double force_lost_at = 0.0;     ///< when the stance leg would have to pull (+inf: never) [s]
+  double friction_lost_at = 0.0;  ///< when it leaves the friction cone (+inf: never) [s]
+  std::optional<capture::State> touchdown;  ///< with a fixed swing time: the CoM's state then
+};
+
 struct CaptureReport {
   std::vector<capture::Candidate> candidates;
+  capture::StepChoice choice;        ///< the closest and the most robust feasible candidates
+  std::optional<SwingReport> swing;  ///< with a swing
   std::optional<capture::TerrainCapture> straight_path;  ///< a = 0, limits ignored
   std::optional<capture::TerrainCapture> capture_point;  ///< for request.curvature
   std::optional<capture::TargetCurvature> target;        ///< for request.target

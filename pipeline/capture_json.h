@@ -12,9 +12,10 @@ namespace footholds::pipeline {
 /// Maps a plane point (s, z) to world coordinates.
 using WorldMap = std::function<std::array<double, 3>(double s, double z)>;
 
-/// One candidate of footholds.capture/1; with `world`, also "world": [x, y, z].
+/// One candidate of footholds.capture/1; with `world`, also "world": [x, y, z]; with `swing`,
+/// also "swing_time" and "touchdown".
 nlohmann::json captureCandidateJson(const capture::Candidate& c, bool shooting,
-                                    const WorldMap* world);
+                                    const WorldMap* world, bool swing = false);
 
 /// The footholds.capture/1 content; with `world`, each candidate also has "world": [x, y, z].
 /// Without `inline_candidates`, "candidates" is kStreamedArray, for writeStreamedJson with

@@ -167,6 +167,7 @@ void Config::validate() const {
   FOOTHOLDS_REQUIRE(
       std::isfinite(terrain_tolerance) && terrain_tolerance > 0.0 && terrain_tolerance <= 1.0,
       "terrain.tolerance must be in (0, 1]");
+  capture.swing.validate("swing.");  // its own section, not capture's
   try {
     capture.validate();
   } catch (const Error& e) {
@@ -313,6 +314,25 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.done();
   }
   {
+    // The swing (capture/swing.h): on when a time or a speed law is given.
+    Section s = top.sub("swing");
+    capture::SwingOptions& w = c.capture.swing;
+    std::string model = capture::swingModelName(w.model);
+    s.text("model", model);
+    try {
+      w.model = capture::parseSwingModel(model);
+    } catch (const Error& e) {
+      throw Error(ErrorKind::kUsage, source + ": swing.model: " + e.what());
+    }
+    s.scalarLimit("time", w.time);
+    s.number("min_time", w.min_time);
+    s.scalarLimit("max_speed", w.max_speed);
+    s.number("height", w.height);
+    s.number("clearance", w.clearance);
+    s.done();
+    w.enabled = w.time.has_value() || w.max_speed.has_value();
+  }
+  {
     Section s = top.sub("report");
     s.integer("width", c.report.width);
     s.boolean("images", c.report.images);
@@ -435,6 +455,14 @@ capture:                 # the capture-point solver
     horizon: 5.0             # s
     max_iterations: 60
     com_height_search: [0.01, 10.0]  # searched when no com_height limit is set
+
+swing:                   # the swing: each foothold from the CoM's state when the foot lands
+  model: pendulum        # the fall about the stance foot: pendulum (rigid leg) or lip
+  time: null             # a fixed swing time, s (--swing-time); null: no swing unless max_speed
+  min_time: 0.0          # or the law T = min_time + |xb - start| / max_speed (--swing-min-time)
+  max_speed: null        # the swing foot's speed for the law, m/s (--swing-max-speed)
+  height: 0.1            # the swing foot's apex over the higher end of its way, m
+  clearance: 0.02        # its least height over the terrain at mid-swing, m
 
 report:                  # report.png, the side view
   width: 1280

@@ -23,7 +23,7 @@ namespace {
 const cv::Scalar kBlack(0, 0, 0), kGrey(120, 120, 120), kLightGrey(225, 225, 225),
     kWhite(255, 255, 255), kRed(kFeasibleBgr[0], kFeasibleBgr[1], kFeasibleBgr[2]),
     kBlue(kInfeasibleBgr[0], kInfeasibleBgr[1], kInfeasibleBgr[2]), kPath(90, 90, 235),
-    kBand(150, 220, 150), kArrow(0, 140, 0), kDropped(190, 190, 190);
+    kBand(150, 220, 150), kArrow(0, 140, 0), kDropped(190, 190, 190), kChosen(0, 140, 255);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 std::string fmt(const char* f, double v) {
@@ -116,6 +116,19 @@ struct Entry {
   cv::Scalar colour;
   std::string label;
 };
+
+/// A candidate's CoM path (paper eq. (15)) from where it starts (the push, or its touchdown)
+/// to above its foothold, in image pixels.
+template <class F>
+std::vector<cv::Point> capturePath(const capture::Candidate& c, const F& f) {
+  const capture::State& t = c.touchdown;
+  std::vector<cv::Point> pts;
+  for (int j = 0; j <= 60; ++j) {
+    const double x = t.x + (c.x - t.x) * j / 60.0, u = x - t.x;
+    pts.push_back(f.px(x, (c.a * u + c.b) * u + t.z));
+  }
+  return pts;
+}
 
 /// A dashed line from a to b: dashes of `dash` px, gaps of `gap` px.
 void dashedLine(cv::Mat& img, cv::Point a, cv::Point b, const cv::Scalar& colour, int thickness,
@@ -319,12 +332,32 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
   for (std::size_t i = 0; i < paths; ++i) {
     const capture::Candidate& c =
         *feasible[paths == 1 ? 0 : i * (feasible.size() - 1) / (paths - 1)];
-    std::vector<cv::Point> pts;
-    for (int j = 0; j <= 60; ++j) {
-      const double x = s.x + (c.x - s.x) * j / 60.0, u = x - s.x;
-      pts.push_back(f.px(x, (c.a * u + c.b) * u + s.z));
+    cv::polylines(img, capturePath(c, f), false, kPath, 1, cv::LINE_AA);
+  }
+  // The chosen step's whole CoM path; with a swing, the stance foot and the fall about it up
+  // to that step's touchdown.
+  const capture::Candidate* chosen =
+      r.capture.choice.chosen ? &cands[*r.capture.choice.chosen] : nullptr;
+  if (chosen) cv::polylines(img, capturePath(*chosen, f), false, kChosen, 3, cv::LINE_AA);
+  if (r.capture.swing) {
+    const SwingReport& w = *r.capture.swing;
+    const double T =
+        chosen ? chosen->swing_time : (w.touchdown ? *r.problem.options.swing.time : 0.0);
+    const capture::Fall fall(s, w.stance, r.problem.options.swing.model, r.problem.options.gravity,
+                             T);
+    std::vector<cv::Point> arc;
+    for (int j = 0; j <= 40; ++j) {
+      const capture::State q = fall.at(T * j / 40.0);
+      arc.push_back(f.px(q.x, q.z));
     }
-    cv::polylines(img, pts, false, kPath, 1, cv::LINE_AA);
+    cv::polylines(img, arc, false, kArrow, 2, cv::LINE_AA);
+    const capture::State td = fall.at(T);
+    cv::line(img, f.px(w.stance.x, w.stance.z), f.px(td.x, td.z), kArrow, 1, cv::LINE_AA);
+    cv::circle(img, f.px(td.x, td.z), 6, kArrow, 2, cv::LINE_AA);
+    const cv::Point foot = f.px(w.stance.x, w.stance.z);
+    const std::vector<cv::Point> tri = {
+        {foot.x - 7, foot.y + 6}, {foot.x + 7, foot.y + 6}, {foot.x, foot.y - 6}};
+    cv::fillConvexPoly(img, tri, kArrow, cv::LINE_AA);
   }
   // The terrain: solid where seen, dashed over inferred ground (a gap the rays bound).
   for (std::size_t pl = 0; pl < r.problem.terrain.size(); ++pl) {
@@ -376,12 +409,17 @@ Image sideView(const RunResult& r, const ReportOptions& opt) {
                               {Entry::kLine, kBlack, "terrain (push plane)"},
                               {Entry::kLine, kArrow, "CoM velocity (0.3 s)"}};
   if (lim.com_height) items.push_back({Entry::kSwatch, kBand, "com_height range"});
+  if (chosen) items.push_back({Entry::kLine, kChosen, "chosen step (closest), its CoM path"});
+  if (r.capture.swing)
+    items.push_back({Entry::kLine, kArrow, "stance foot, fall to touchdown (swing)"});
   if (r.inferred.any())
     items.push_back({Entry::kDashed, kBlack, "inferred ground (bounded by rays)"});
   if (dropped_shown > 0)
     items.push_back({Entry::kDot, kDropped, "dropped returns (haze, unseen tops)"});
   legend(img, plot, items);
-  // The footholds last, so that nothing hides them: infeasible, then feasible on top.
+  // The chosen step ringed, then the footholds, so that nothing hides them: infeasible, then
+  // feasible on top.
+  if (chosen) cv::circle(img, f.px(chosen->x, chosen->z), 9, kChosen, 2, cv::LINE_AA);
   for (const capture::Candidate& c : cands)
     if (!c.feasible()) cv::circle(img, f.px(c.x, c.z), 4, kBlue, cv::FILLED, cv::LINE_8);
   for (const capture::Candidate* c : feasible)
@@ -494,6 +532,11 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
          {{Entry::kDot, kRed, "feasible foothold"},
           {Entry::kDot, kBlue, "infeasible capture point"},
           {Entry::kLine, kBlack, "push line"}});
+  if (r.capture.choice.chosen) {  // the chosen step, under the footholds
+    const capture::Candidate& c = r.capture.candidates[*r.capture.choice.chosen];
+    const perception::Vec3 w = plane.toWorld(c.x, c.z);
+    cv::circle(img, f.px(w.x, w.y), 8, kChosen, 2, cv::LINE_AA);
+  }
   // The footholds last, so that nothing hides them: infeasible, then feasible on top.
   for (int pass = 0; pass < 2; ++pass)
     for (const capture::Candidate& c : r.capture.candidates) {
@@ -501,6 +544,7 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
       const perception::Vec3 w = plane.toWorld(c.x, c.z);
       cv::circle(img, f.px(w.x, w.y), 3, c.feasible() ? kRed : kBlue, cv::FILLED, cv::LINE_8);
     }
+
   cv::putText(img,
               "top view, coloured by height | push direction (" + fmt("%.2f", plane.dx()) + ", " +
                   fmt("%.2f", plane.dy()) + ") | " + std::to_string(shown) + " points",

@@ -177,6 +177,11 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
   // The 2D state (INTERFACES.md, "Frames"): x0 = 0, z0 = p.z, vx0 = v . d, vz0 = vz.
   r.problem.state = {0.0, req.com.z, r.plane.vx(), req.vel.z};
   r.problem.options = req.config.capture;
+  // The stance foot and the swing foot's start in plane coordinates (s, z).
+  const perception::PushPlane& pl = r.plane;
+  auto inPlane = [&pl](const perception::Vec3& w) { return capture::Point2{pl.s(w.x, w.y), w.z}; };
+  if (req.stance) r.problem.options.swing.stance = inPlane(*req.stance);
+  if (req.swing_start) r.problem.options.swing.start = inPlane(*req.swing_start);
   t0 = Clock::now();
   r.capture = solveCaptureProblem(r.problem, CaptureRequest{});
   r.capture_ms = msSince(t0);
@@ -252,7 +257,7 @@ void writeFootholdsMap(std::ostream& out, const RunRequest& req, const RunResult
   const bool shooting = r.problem.options.method == capture::Method::kShooting;
   writeStreamedJson(out, doc, r.capture.candidates.size(), [&](std::size_t i) {
     const capture::Candidate& c = r.capture.candidates[i];
-    nlohmann::json j = captureCandidateJson(c, shooting, &world);
+    nlohmann::json j = captureCandidateJson(c, shooting, &world, r.capture.swing.has_value());
     j["inferred"] = c.polyline >= 0 && r.inferred.covers(static_cast<std::size_t>(c.polyline), c.x);
     return j;
   });

@@ -21,6 +21,9 @@ struct RunRequest {
   std::string cloud;
   perception::Vec3 com, vel;
   std::optional<perception::Vec3> sensor_origin;
+  /// With a swing (config.capture.swing): the stance foot and the swing foot's start in the
+  /// world (default: the terrain point below the CoM; the stance foot).
+  std::optional<perception::Vec3> stance, swing_start;
   std::optional<std::pair<double, double>> direction;
   std::optional<perception::BagQuery> bag;  ///< which message, when the cloud is a recording
   /// The robot's state from the recording (--fixed-frame, --base-frame, ...): the cloud's

@@ -10,6 +10,7 @@ add_executable(capture_tests
   capture/shooting_test.cpp
   capture/feasibility_test.cpp
   capture/enumerate_test.cpp
+  capture/swing_test.cpp
   capture/grid_test.cpp
   capture/property_test.cpp
   capture/robustness_test.cpp)

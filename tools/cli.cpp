@@ -283,6 +283,30 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
                    "On a recording: each message's map fuses the last K clouds of its topic, each "
                    "placed at its own stamp (default 1; recording.fuse)")
       ->type_name("K");
+  runc->add_option("--stance", ru.stance,
+                   "With a swing: the stance foot in the world [m] (default: the terrain point "
+                   "below the CoM)")
+      ->type_name("X,Y,Z");
+  runc->add_option("--swing-start", ru.swing_start,
+                   "With a swing: where the swing foot starts, in the world [m] (default: the "
+                   "stance foot)")
+      ->type_name("X,Y,Z");
+  runc->add_option("--swing-time", ru.swing_time,
+                   "A swing of this time [s]: each foothold from the CoM's state when the foot "
+                   "lands (swing.time)");
+  runc->add_option("--swing-max-speed", ru.swing_max_speed,
+                   "Or the swing-time law T = min_time + |xb - start| / this [m/s] "
+                   "(swing.max_speed)");
+  runc->add_option("--swing-min-time", ru.swing_min_time,
+                   "The law's least swing time [s] (swing.min_time)");
+  runc->add_option("--swing-model", ru.swing_model,
+                   "The fall about the stance foot: pendulum (rigid leg, default) or lip "
+                   "(swing.model)");
+  runc->add_option("--swing-height", ru.swing_height,
+                   "The swing foot's apex over the higher end of its way [m] (swing.height)");
+  runc->add_option("--swing-clearance", ru.swing_clearance,
+                   "The swing foot's least height over the terrain at mid-swing [m] "
+                   "(swing.clearance)");
   bool no_images = false;
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");

@@ -114,7 +114,49 @@ pipeline::Config CloudArgs::loadConfig() const {
     c.perception.frame = f;
   }
   if (no_images) c.report.images = false;
+  // The swing flags over the config's `swing` section.
+  capture::SwingOptions& w = c.capture.swing;
+  if (!swing_model.empty()) {
+    try {
+      w.model = capture::parseSwingModel(swing_model);
+    } catch (const Error& e) {
+      throw Error(ErrorKind::kUsage, std::string("--swing-model: ") + e.what());
+    }
+  }
+  if (swing_time && swing_max_speed)
+    throw Error(ErrorKind::kUsage,
+                "--swing-time and --swing-max-speed: give one (a fixed swing time, or the law)");
+  if (swing_time) w.time = *swing_time, w.max_speed.reset();
+  if (swing_max_speed) w.max_speed = *swing_max_speed, w.time.reset();
+  if (swing_min_time) w.min_time = *swing_min_time;
+  if (swing_height) w.height = *swing_height;
+  if (swing_clearance) w.clearance = *swing_clearance;
+  w.enabled = w.time.has_value() || w.max_speed.has_value();
+  if ((!stance.empty() || !swing_start.empty()) && !w.enabled)
+    throw Error(ErrorKind::kUsage,
+                "--stance and --swing-start need a swing: give --swing-time or --swing-max-speed "
+                "(or swing.time / swing.max_speed in the configuration)");
+  try {
+    w.validate("--swing-");
+  } catch (const Error& e) {
+    std::string m = e.what();
+    for (const auto& [key, flag] :
+         {std::pair<std::string, std::string>{"--swing-min_time", "--swing-min-time"},
+          {"--swing-max_speed", "--swing-max-speed"}})
+      if (m.find(key) != std::string::npos) m.replace(m.find(key), key.size(), flag);
+    throw Error(ErrorKind::kUsage, m);
+  }
   return c;
+}
+
+std::optional<perception::Vec3> CloudArgs::stanceFoot() const {
+  if (stance.empty()) return std::nullopt;
+  return parseVec3(stance, "--stance");
+}
+
+std::optional<perception::Vec3> CloudArgs::swingStart() const {
+  if (swing_start.empty()) return std::nullopt;
+  return parseVec3(swing_start, "--swing-start");
 }
 
 namespace {
@@ -209,6 +251,8 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
     if (!args.direction.empty()) req.direction = std::make_pair(plane.dx(), plane.dy());
   }
   req.sensor_origin = args.origin();
+  req.stance = args.stanceFoot();
+  req.swing_start = args.swingStart();
   req.bag = args.bag();
   if (req.bag && args.message) req.bag->message = args.message;
   // The last result outlives the command: the process exits without tearing it down (its

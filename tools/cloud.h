@@ -31,10 +31,16 @@ struct CloudArgs {
   std::optional<double> time;
   std::optional<std::size_t> message;  // set per message of a bag
   bool quiet = false;
+  // run: the swing (config section `swing`; the stance foot and the swing foot's start in the
+  // world frame).
+  std::string stance, swing_start, swing_model;
+  std::optional<double> swing_time, swing_min_time, swing_max_speed, swing_height, swing_clearance;
 
-  perception::PushPlane plane() const;              ///< --com, --vel, --direction
-  std::optional<perception::Vec3> origin() const;   ///< --sensor-origin
-  std::optional<perception::BagQuery> bag() const;  ///< --topic, --time (a .bag only)
+  perception::PushPlane plane() const;                 ///< --com, --vel, --direction
+  std::optional<perception::Vec3> origin() const;      ///< --sensor-origin
+  std::optional<perception::Vec3> stanceFoot() const;  ///< --stance
+  std::optional<perception::Vec3> swingStart() const;  ///< --swing-start
+  std::optional<perception::BagQuery> bag() const;     ///< --topic, --time (a .bag only)
   /// The configuration, with the frame flags in place of its `frame` section when given.
   pipeline::Config loadConfig() const;
   /// The recording flags over the config's `recording` section: the frames to read the robot's

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -109,6 +110,37 @@ TEST(CaptureProblem, HeightUncertaintyIsReadAndRaisesTheClearance) {
     differ += a[i].violations != b[i].violations ? 1 : 0;
   }
   EXPECT_GT(differ, 0);
+}
+
+TEST(CaptureProblem, ASwingBlockIsReadAndEveryCandidateLandsAfterItsOwnTime) {
+  const CaptureProblem p =
+      parseCaptureProblem(withField(R"("swing": {"stance": [0, 0], "model": "lip", "min_time": 0.1,
+                             "max_speed": 4, "height": 0.12, "clearance": 0.03})"),
+                          "p.json");
+  const capture::SwingOptions& w = p.options.swing;
+  ASSERT_TRUE(w.enabled);
+  EXPECT_EQ(w.model, capture::SwingModel::kLip);
+  EXPECT_DOUBLE_EQ(*w.max_speed, 4.0);
+  EXPECT_FALSE(w.time);
+  EXPECT_DOUBLE_EQ(w.height, 0.12);
+  const CaptureReport rep = solveCaptureProblem(p, {});
+  ASSERT_TRUE(rep.swing);
+  EXPECT_FALSE(rep.straight_path);  // each step its own time: no single straight path
+  const nlohmann::json doc = nlohmann::json::parse(captureResultJson(p, {}, rep));
+  EXPECT_EQ(doc["swing"]["model"], "lip");
+  EXPECT_DOUBLE_EQ(doc["swing"]["vertical_velocity_dropped"].get<double>(), 0.0);
+  ASSERT_FALSE(doc["candidates"].empty());
+  for (const nlohmann::json& c : doc["candidates"])
+    EXPECT_DOUBLE_EQ(c["swing_time"].get<double>(), 0.1 + std::fabs(c["x"].get<double>()) / 4.0);
+  // Bad blocks name the field.
+  expectError(withField(R"("swing": {"time": 0.2, "max_speed": 3})"), ErrorKind::kUsage,
+              "swing.time or swing.max_speed");
+  expectError(withField(R"("swing": {"time": 0.2, "model": "spring"})"), ErrorKind::kUsage,
+              "swing.model");
+  expectError(withField(R"("swing": {"time": 0.2, "stnace": [0, 0]})"), ErrorKind::kUsage,
+              "swing.stnace is not a known key");
+  expectError(withField(R"("swing": {"time": 0.2, "stance": [0]})"), ErrorKind::kInput,
+              "swing.stance must be [x, z]");
 }
 
 TEST(CaptureResult, DocumentEchoesWhatWasUsed) {

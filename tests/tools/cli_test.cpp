@@ -201,6 +201,52 @@ TEST_F(Cli, SliceRealStairs) {
   EXPECT_TRUE(run("slice " + kStairs + kStairsArgs + " --out " + out + " --quiet").err.empty());
 }
 
+TEST_F(Cli, ASwingMovesEveryFootholdToItsTouchdownState) {
+  // The stairs pushed at 1.2 m/s with a 0.3 s swing: every candidate's capture path starts
+  // from the same touchdown state, the CoM ahead of and below where it was pushed.
+  const Outcome r =
+      run("run " + kStairs + kStairsArgs + " --swing-time 0.3 --no-images --out " + dir_ + "/s -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json m = json::parse(slurp(dir_ + "/s/footholds.json"));
+  const json& c = m["capture"];
+  ASSERT_TRUE(c.contains("swing"));
+  EXPECT_EQ(c["swing"]["model"], "pendulum");
+  EXPECT_DOUBLE_EQ(c["swing"]["time"].get<double>(), 0.3);
+  const json& td = c["swing"]["touchdown"];
+  EXPECT_GT(td["x"].get<double>(), 0.2);  // it fell forwards ...
+  EXPECT_LT(td["z"].get<double>(), 1.5);  // ... and down
+  ASSERT_FALSE(c["candidates"].empty());
+  for (const json& k : c["candidates"]) {
+    EXPECT_DOUBLE_EQ(k["swing_time"].get<double>(), 0.3);
+    EXPECT_EQ(k["touchdown"], td);
+  }
+  EXPECT_FALSE(c["straight_path"].is_null());
+  // The chosen step: feasible, and the closest such to the robot.
+  if (c["summary"]["feasible"].get<int>() > 0) {
+    const json& ch = c["chosen"];
+    const json& k = c["candidates"][ch["index"].get<std::size_t>()];
+    EXPECT_TRUE(k["feasible"].get<bool>());
+    for (const json& o : c["candidates"])
+      if (o["feasible"].get<bool>())
+        EXPECT_GE(std::fabs(o["x"].get<double>()), std::fabs(ch["x"].get<double>()));
+    EXPECT_GT(c["most_robust"]["margin"].get<double>(), 0.0);
+  }
+  // Without a swing: the document as before, no swing fields.
+  ASSERT_EQ(run("run " + kStairs + kStairsArgs + " --no-images --out " + dir_ + "/n -q").code, 0);
+  const json n = json::parse(slurp(dir_ + "/n/footholds.json"));
+  EXPECT_FALSE(n["capture"].contains("swing"));
+  EXPECT_FALSE(n["capture"]["candidates"][0].contains("swing_time"));
+  // Bad swing flags: one line, exit 2, naming the flag.
+  const std::string base = "run " + kStairs + kStairsArgs + " --no-images --out " + dir_ + "/e ";
+  expectError(run(base + "--swing-time -1"), 2, "--swing-time");
+  expectError(run(base + "--swing-time 0.3 --swing-max-speed 2"), 2, "--swing-max-speed");
+  expectError(run(base + "--swing-max-speed 0"), 2, "--swing-max-speed");
+  expectError(run(base + "--stance 1.6,0.85,0.6"), 2, "--stance");
+  expectError(run(base + "--swing-time 0.3 --swing-model spring"), 2, "--swing-model");
+  expectError(run(base + "--swing-time 0.3 --stance 1.6,0.85,2.0"), 2, "above the stance foot");
+  EXPECT_TRUE(absentOrEmpty(dir_ + "/e"));
+}
+
 TEST_F(Cli, BagFlagsOnACloudThatIsNotABag) {
   for (const char* flag : {"--topic /points", "--time 1.0"}) {
     const Outcome r = run("run " + kStairs + kStairsArgs + " " + flag + " --out " + dir_ + "/o");
