@@ -20,6 +20,17 @@ std::string show(double v) {
 /// Steps per unit of the pendulum's fastest rate: RK4's error per step goes as (rate h)^5.
 constexpr double kStepsPerRate = 150.0;
 constexpr double kPi = 3.14159265358979323846;
+/// The least height of the CoM over the stance foot [m].
+constexpr double kMinLeg = 0.01;
+/// The most integration steps a fall may take (a fast CoM over a short leg needs many).
+constexpr double kMaxSteps = 4e6;
+
+void checkSteps(double t_max, double step) {
+  FOOTHOLDS_REQUIRE(t_max / step <= kMaxSteps,
+                    "a swing of " + show(t_max) + " s would need " + show(t_max / step) +
+                        " integration steps of the fall (more than 4e6): a shorter swing, a "
+                        "slower CoM or a stance foot farther below it");
+}
 
 }  // namespace
 
@@ -63,14 +74,16 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
   FOOTHOLDS_REQUIRE(std::isfinite(t_max) && t_max >= 0.0 && t_max <= kMaxSwingTime,
                     "the swing time must be in [0, 10] s (got " + show(t_max) + ")");
   const double dx = push.x - stance.x, dz = push.z - stance.z;
-  FOOTHOLDS_REQUIRE(dz > 0.0, "the CoM (z " + show(push.z) + ") must be above the stance foot (z " +
-                                  show(stance.z) + ")");
+  FOOTHOLDS_REQUIRE(dz >= kMinLeg, "the CoM (z " + show(push.z) +
+                                       ") must be at least 1 cm above the stance foot (z " +
+                                       show(stance.z) + ")");
   psi_ = -std::atan(stance_slope);
   if (model == SwingModel::kLip) {
     h_ = dz;
     w_ = std::sqrt(g / h_);
     dropped_ = push.vz;
     step_ = std::min(0.005, 0.02 / w_);
+    checkSteps(t_max, step_);
   } else {
     length_ = std::hypot(dx, dz);
     const double theta = std::atan2(dx, dz);
@@ -80,8 +93,8 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     const double omega = vt / length_;
     const double rate = std::sqrt(omega * omega + 4.0 * g / length_) + std::sqrt(g / length_);
     step_ = 1.0 / (kStepsPerRate * rate);
+    checkSteps(t_max, step_);
     const auto n = static_cast<std::size_t>(std::ceil(t_max / step_)) + 1;
-    samples_.reserve(n + 1);
     samples_.push_back({theta, omega});
     const double k = g / length_;
     for (std::size_t i = 1; i <= n; ++i) {
@@ -109,15 +122,15 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
         },
         [&](double t) { return -legForce(t); });
     if (friction_)
-      friction_lost_ = firstPositive(
-          [&](std::size_t i) { return std::fabs(samples_[i].theta - psi_) - mu; },
-          [&](double t) { return frictionExcess(t); });
+      friction_lost_ =
+          firstPositive([&](std::size_t i) { return std::fabs(samples_[i].theta - psi_) - mu; },
+                        [&](double t) { return frictionExcess(t); });
     return;
   }
   if (friction_)
-    friction_lost_ = firstPositive(
-        [&](std::size_t i) { return frictionExcess(static_cast<double>(i) * step_); },
-        [&](double t) { return frictionExcess(t); });
+    friction_lost_ =
+        firstPositive([&](std::size_t i) { return frictionExcess(static_cast<double>(i) * step_); },
+                      [&](double t) { return frictionExcess(t); });
 }
 
 Fall::Angle Fall::angleAt(double t) const {
