@@ -188,6 +188,8 @@ void solvePushes(Atlas& a) {
                                            "capture.resolution");
       p.candidates = rep.candidates;
       p.straight_path = rep.straight_path;
+      p.choice = rep.choice;
+      p.swing = rep.swing;
       for (const capture::Candidate& c : p.candidates) p.feasible += c.feasible() ? 1 : 0;
       a.pushes.push_back(std::move(p));
     }
@@ -323,6 +325,11 @@ CaptureProblem Atlas::problem(std::size_t direction, double speed) const {
   // The 2D state (INTERFACES.md, "Frames"): x0 = 0, z0 = p.z, vx0 = v . d, vz0 = vz.
   p.state = {0.0, d.plane.com().z, speed, vz};
   p.options = capture_options;
+  // The stance foot and the swing foot's start in this push plane's coordinates (s, z).
+  if (stance) p.options.swing.stance = capture::Point2{d.plane.s(stance->x, stance->y), stance->z};
+  if (swing_start)
+    p.options.swing.start =
+        capture::Point2{d.plane.s(swing_start->x, swing_start->y), swing_start->z};
   return p;
 }
 
@@ -369,6 +376,8 @@ Atlas buildAtlas(const perception::LoadedInput& input, double load_ms, const Atl
   a.speeds = req.speeds;
   a.vz = req.vz;
   a.capture_options = req.config.capture;
+  a.stance = req.stance;
+  a.swing_start = req.swing_start;
   a.perception_options = req.config.perception;
   a.raster.resolution = req.config.atlas.raster_resolution;
   std::vector<perception::PushPlane> planes;
@@ -464,27 +473,33 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) 
       const perception::Vec3 w = plane.toWorld(s, z);
       return std::array<double, 3>{w.x, w.y, w.z};
     };
-    CaptureReport rep;  // the straight path: the candidates are the push's own, below
+    CaptureReport rep;  // the push's candidates (written below), straight path and steps
+    rep.candidates = p.candidates;
     rep.straight_path = p.straight_path;
+    rep.choice = p.choice;
+    rep.swing = p.swing;
     const double v = a.speeds[static_cast<std::size_t>(p.speed)];
     const CaptureProblem problem = a.problem(static_cast<std::size_t>(p.direction), v);
-    const nlohmann::json c = captureResultObject(problem, CaptureRequest{}, rep, &world);
+    const nlohmann::json c = captureResultObject(problem, CaptureRequest{}, rep, &world, false);
     const bool shooting = problem.options.method == capture::Method::kShooting;
     nlohmann::json cands = nlohmann::json::array();
     for (const capture::Candidate& one : p.candidates) {
-      nlohmann::json j = captureCandidateJson(one, shooting, &world);
+      nlohmann::json j = captureCandidateJson(one, shooting, &world, p.swing.has_value());
       j["inferred"] =
           one.polyline >= 0 && d.inferred.covers(static_cast<std::size_t>(one.polyline), one.x);
       cands.push_back(std::move(j));
     }
-    return nlohmann::json{
-        {"direction_index", p.direction},
-        {"direction", {plane.dx(), plane.dy()}},
-        {"speed", v},
-        {"state", c["state"]},
-        {"candidates", std::move(cands)},
-        {"straight_path", c["straight_path"]},
-        {"summary", {{"candidates", p.candidates.size()}, {"feasible", p.feasible}}}};
+    nlohmann::json j{{"direction_index", p.direction},
+                     {"direction", {plane.dx(), plane.dy()}},
+                     {"speed", v},
+                     {"state", c["state"]},
+                     {"candidates", std::move(cands)},
+                     {"straight_path", c["straight_path"]},
+                     {"chosen", c["chosen"]},
+                     {"most_robust", c["most_robust"]},
+                     {"summary", {{"candidates", p.candidates.size()}, {"feasible", p.feasible}}}};
+    if (c.contains("swing")) j["swing"] = c["swing"];
+    return j;
   };
   doc["pushes"] = kStreamedArray;
   const AtlasRaster& r = a.raster;

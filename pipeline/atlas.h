@@ -45,6 +45,9 @@ struct AtlasRequest {
   std::vector<double> speeds;  ///< horizontal push speeds [m/s], > 0
   double vz = 0.0;             ///< the CoM's vertical velocity, the same for every push [m/s]
   std::optional<perception::Vec3> sensor_origin;
+  /// With a swing (config.capture.swing): the stance foot and the swing foot's start in the
+  /// world (default: the terrain point below the CoM of each push plane; the stance foot).
+  std::optional<perception::Vec3> stance, swing_start;
   std::optional<perception::BagQuery> bag;
   Config config;  ///< atlas.raster_resolution: the raster's cell size
   /// Carve free space by ray casting (for a saved map, --save-octomap). Off, the occupied
@@ -70,6 +73,8 @@ struct AtlasPush {
   int speed = 0;                               ///< index into Atlas::speeds
   std::vector<capture::Candidate> candidates;  ///< plane coordinates (s, z)
   std::optional<capture::TerrainCapture> straight_path;
+  capture::StepChoice choice;        ///< the closest and the most robust feasible candidates
+  std::optional<SwingReport> swing;  ///< with a swing
   int feasible = 0;
 };
 
@@ -121,6 +126,7 @@ struct Atlas {
   std::vector<double> speeds;
   double vz = 0.0;
   capture::CaptureOptions capture_options;
+  std::optional<perception::Vec3> stance, swing_start;  ///< with a swing, in the world
   std::vector<AtlasPush> pushes;  ///< direction-major: push(i, j) = pushes[i * speeds + j]
   AtlasRaster raster;
   std::vector<std::string> warnings;  ///< the shared ones, then each direction's (prefixed)

@@ -172,6 +172,16 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     RunRequest req = row.request;
     if (!row.config.empty()) req.config = loadConfig(row.config);
     if (row.frame) req.config.perception.frame = *row.frame;
+    capture::SwingOptions& w = req.config.capture.swing;
+    if (!row.swing_model.empty()) w.model = capture::parseSwingModel(row.swing_model);
+    if (row.swing_time) w.time = *row.swing_time, w.max_speed.reset();
+    if (row.swing_max_speed) w.max_speed = *row.swing_max_speed, w.time.reset();
+    if (row.swing_min_time) w.min_time = *row.swing_min_time;
+    w.enabled = w.time.has_value() || w.max_speed.has_value();
+    if ((req.stance || req.swing_start) && !w.enabled)
+      throw Error(ErrorKind::kUsage,
+                  "stance_* and swing_start_* need a swing: give swing_time or swing_max_speed");
+    w.validate("swing.");
     if (no_images) req.config.report.images = false;
     req.parallel_report = false;
     const RunResult r = runPipeline(req);
@@ -264,12 +274,15 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
   std::vector<std::string> header;
   std::map<std::string, std::size_t> col;
   static const char* kKnown[] = {
-      "name",         "cloud",        "com_x",      "com_y",       "com_z",      "vel_x",
-      "vel_y",        "vel_z",        "origin_x",   "origin_y",    "origin_z",   "dir_x",
-      "dir_y",        "config",       "topic",      "time",        "pose_x",     "pose_y",
-      "pose_z",       "pose_qx",      "pose_qy",    "pose_qz",     "pose_qw",    "up_x",
-      "up_y",         "up_z",         "level",      "fixed_frame", "base_frame", "com_offset_x",
-      "com_offset_y", "com_offset_z", "odom_topic", "push_speed",  "fuse"};
+      "name",          "cloud",        "com_x",           "com_y",          "com_z",
+      "vel_x",         "vel_y",        "vel_z",           "origin_x",       "origin_y",
+      "origin_z",      "dir_x",        "dir_y",           "config",         "topic",
+      "time",          "pose_x",       "pose_y",          "pose_z",         "pose_qx",
+      "pose_qy",       "pose_qz",      "pose_qw",         "up_x",           "up_y",
+      "up_z",          "level",        "fixed_frame",     "base_frame",     "com_offset_x",
+      "com_offset_y",  "com_offset_z", "odom_topic",      "push_speed",     "fuse",
+      "stance_x",      "stance_y",     "stance_z",        "swing_start_x",  "swing_start_y",
+      "swing_start_z", "swing_time",   "swing_max_speed", "swing_min_time", "swing_model"};
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::kUsage, source + ":" + std::to_string(lineno) + ": " + what);
   };
@@ -357,6 +370,23 @@ std::vector<ManifestRow> parseManifest(const std::string& text, const std::strin
       r.request.recording = fr;
     }
     r.request.sensor_origin = optionalTriple("origin_x", "origin_y", "origin_z");
+    // The swing: the stance foot and the swing foot's start (world), its time or speed law.
+    r.request.stance = optionalTriple("stance_x", "stance_y", "stance_z");
+    r.request.swing_start = optionalTriple("swing_start_x", "swing_start_y", "swing_start_z");
+    for (const auto& [name, out] : {std::make_pair("swing_time", &r.swing_time),
+                                    std::make_pair("swing_max_speed", &r.swing_max_speed),
+                                    std::make_pair("swing_min_time", &r.swing_min_time)})
+      if (!cell(name).empty()) *out = number(name);
+    if (r.swing_time && r.swing_max_speed)
+      fail("columns 'swing_time' and 'swing_max_speed': give one (a fixed swing time, or the law)");
+    r.swing_model = cell("swing_model");
+    if (!r.swing_model.empty()) {
+      try {
+        (void)capture::parseSwingModel(r.swing_model);
+      } catch (const Error& e) {
+        fail(std::string("column 'swing_model': ") + e.what());
+      }
+    }
     if (!cell("dir_x").empty() || !cell("dir_y").empty())
       r.request.direction = std::make_pair(number("dir_x"), number("dir_y"));
     {

@@ -23,13 +23,19 @@ struct ManifestRow {
   std::string signature;  ///< the manifest line as written (--resume compares it)
   /// The frame columns (pose_*, up_*, level), in place of the config's `frame` section.
   std::optional<perception::FrameOptions> frame;
+  /// The swing columns (swing_time, swing_max_speed, swing_min_time, swing_model), over the
+  /// config's `swing` section; stance_* and swing_start_* are in `request`.
+  std::optional<double> swing_time, swing_max_speed, swing_min_time;
+  std::string swing_model;
 };
 
 /// Parses a manifest: CSV with a header line. Columns (any order): cloud, com_x, com_y, com_z,
 /// vel_x, vel_y, vel_z (required); name, origin_x, origin_y, origin_z, dir_x, dir_y, config,
 /// topic, time, pose_x, pose_y, pose_z, pose_qx, pose_qy, pose_qz, pose_qw, up_x, up_y, up_z,
 /// level, fixed_frame, base_frame, com_offset_x, com_offset_y, com_offset_z, odom_topic,
-/// push_speed, fuse (optional; a cell may be empty; level is true/false or 1/0). A row with
+/// push_speed, fuse, stance_x, stance_y, stance_z, swing_start_x, swing_start_y, swing_start_z,
+/// swing_time, swing_max_speed, swing_min_time, swing_model (optional; a cell may be empty;
+/// level is true/false or 1/0). A row with
 /// fixed_frame and base_frame reads the robot's state from its recording (com_* then stay
 /// empty, and the columns com_* and vel_* may be absent; vel_* is the push). A recording row
 /// names its topic; without a

@@ -362,7 +362,7 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
   }
   // The steps a controller takes: the closest feasible candidate, and the most robust one.
   auto pick = [&](const std::optional<std::size_t>& i) {
-    if (!i) return json(nullptr);
+    if (!i || *i >= report.candidates.size()) return json(nullptr);
     const capture::Candidate& c = report.candidates[*i];
     json j = {{"index", *i}, {"x", c.x}, {"z", c.z}};
     if (world) {

@@ -94,7 +94,8 @@ py::dict capture(const py::dict& problem, const std::optional<std::string>& meth
 
 py::dict run(const py::array& points, const py::object& com, const py::object& vel,
              const py::object& sensor_origin, const py::object& cfg,
-             const std::optional<std::pair<double, double>>& direction) {
+             const std::optional<std::pair<double, double>>& direction, const py::object& stance,
+             const py::object& swing_start) {
   pipeline::RunRequest req;
   req.cloud = "<numpy>";
   req.com = vec3(com, "com");
@@ -103,6 +104,8 @@ py::dict run(const py::array& points, const py::object& com, const py::object& v
   req.direction = direction;
   req.config = config(cfg);
   req.config.report.images = false;  // the map only: images are the CLI's files
+  if (!stance.is_none()) req.stance = vec3(stance, "stance");
+  if (!swing_start.is_none()) req.swing_start = vec3(swing_start, "swing_start");
   const perception::LoadedInput in = cloudInput(points);
   std::string doc;
   {
@@ -115,7 +118,8 @@ py::dict run(const py::array& points, const py::object& com, const py::object& v
 }
 
 py::dict atlas(const py::array& points, const py::object& com, const std::vector<double>& speeds,
-               int directions, double vz, const py::object& sensor_origin, const py::object& cfg) {
+               int directions, double vz, const py::object& sensor_origin, const py::object& cfg,
+               const py::object& stance, const py::object& swing_start) {
   pipeline::AtlasRequest req;
   req.cloud = "<numpy>";
   req.com = vec3(com, "com");
@@ -124,6 +128,8 @@ py::dict atlas(const py::array& points, const py::object& com, const std::vector
   req.vz = vz;
   if (!sensor_origin.is_none()) req.sensor_origin = vec3(sensor_origin, "sensor_origin");
   req.config = config(cfg);
+  if (!stance.is_none()) req.stance = vec3(stance, "stance");
+  if (!swing_start.is_none()) req.swing_start = vec3(swing_start, "swing_start");
   const perception::LoadedInput in = cloudInput(points);
   std::string doc;
   {
@@ -186,15 +192,18 @@ PYBIND11_MODULE(footholds, m) {
         "for that CoM path; target: (x, z), Algorithm 2.");
   m.def("run", &run, py::arg("points"), py::arg("com"), py::arg("vel"),
         py::arg("sensor_origin") = py::none(), py::arg("config") = py::none(), py::kw_only(),
-        py::arg("direction") = py::none(),
+        py::arg("direction") = py::none(), py::arg("stance") = py::none(),
+        py::arg("swing_start") = py::none(),
         "An (N, 3) array of points in the z-up world frame, the CoM and its velocity -> the "
         "footholds.map/1 document of `footholds run` (without images). config: None, a dict "
-        "(the YAML configuration as a mapping) or a path.");
+        "(the YAML configuration as a mapping) or a path; its `swing` section gives a swing, "
+        "stance and swing_start (world (x, y, z)) its feet.");
   m.def("atlas", &atlas, py::arg("points"), py::arg("com"), py::arg("speeds"), py::kw_only(),
         py::arg("directions") = 36, py::arg("vz") = 0.0, py::arg("sensor_origin") = py::none(),
-        py::arg("config") = py::none(),
+        py::arg("config") = py::none(), py::arg("stance") = py::none(),
+        py::arg("swing_start") = py::none(),
         "The capture atlas of `footholds atlas` for N even push directions and the listed "
-        "speeds -> the footholds.atlas/1 document.");
+        "speeds -> the footholds.atlas/1 document (a swing as for run).");
   m.def("load_cloud", &loadCloud, py::arg("path"), py::kw_only(), py::arg("topic") = py::none(),
         py::arg("time") = py::none(), py::arg("message") = py::none(),
         "A cloud file (.pcd, .ply) or one message of a recording (.bag, .mcap, .db3, a rosbag2 "

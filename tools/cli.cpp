@@ -64,6 +64,34 @@ void addInputFlags(CLI::App* app, CloudArgs& a) {
   app->add_flag("--quiet,-q", a.quiet, "No summary line on stderr");
 }
 
+/// The swing flags of run and atlas (config section `swing`).
+void addSwingFlags(CLI::App* app, CloudArgs& a) {
+  app->add_option("--stance", a.stance,
+                  "With a swing: the stance foot in the world [m] (default: the terrain point "
+                  "below the CoM)")
+      ->type_name("X,Y,Z");
+  app->add_option("--swing-start", a.swing_start,
+                  "With a swing: where the swing foot starts, in the world [m] (default: the "
+                  "stance foot)")
+      ->type_name("X,Y,Z");
+  app->add_option("--swing-time", a.swing_time,
+                  "A swing of this time [s]: each foothold from the CoM's state when the foot "
+                  "lands (swing.time)");
+  app->add_option("--swing-max-speed", a.swing_max_speed,
+                  "Or the swing-time law T = min_time + |xb - start| / this [m/s] "
+                  "(swing.max_speed)");
+  app->add_option("--swing-min-time", a.swing_min_time,
+                  "The law's least swing time [s] (swing.min_time)");
+  app->add_option("--swing-model", a.swing_model,
+                  "The fall about the stance foot: pendulum (rigid leg, default) or lip "
+                  "(swing.model)");
+  app->add_option("--swing-height", a.swing_height,
+                  "The swing foot's apex over the higher end of its way [m] (swing.height)");
+  app->add_option("--swing-clearance", a.swing_clearance,
+                  "The swing foot's least height over the terrain at mid-swing [m] "
+                  "(swing.clearance)");
+}
+
 /// The flags of slice and run: the input's, and the push (--vel, --direction).
 void addCloudFlags(CLI::App* app, CloudArgs& a) {
   addInputFlags(app, a);
@@ -283,30 +311,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
                    "On a recording: each message's map fuses the last K clouds of its topic, each "
                    "placed at its own stamp (default 1; recording.fuse)")
       ->type_name("K");
-  runc->add_option("--stance", ru.stance,
-                   "With a swing: the stance foot in the world [m] (default: the terrain point "
-                   "below the CoM)")
-      ->type_name("X,Y,Z");
-  runc->add_option("--swing-start", ru.swing_start,
-                   "With a swing: where the swing foot starts, in the world [m] (default: the "
-                   "stance foot)")
-      ->type_name("X,Y,Z");
-  runc->add_option("--swing-time", ru.swing_time,
-                   "A swing of this time [s]: each foothold from the CoM's state when the foot "
-                   "lands (swing.time)");
-  runc->add_option("--swing-max-speed", ru.swing_max_speed,
-                   "Or the swing-time law T = min_time + |xb - start| / this [m/s] "
-                   "(swing.max_speed)");
-  runc->add_option("--swing-min-time", ru.swing_min_time,
-                   "The law's least swing time [s] (swing.min_time)");
-  runc->add_option("--swing-model", ru.swing_model,
-                   "The fall about the stance foot: pendulum (rigid leg, default) or lip "
-                   "(swing.model)");
-  runc->add_option("--swing-height", ru.swing_height,
-                   "The swing foot's apex over the higher end of its way [m] (swing.height)");
-  runc->add_option("--swing-clearance", ru.swing_clearance,
-                   "The swing foot's least height over the terrain at mid-swing [m] "
-                   "(swing.clearance)");
+  addSwingFlags(runc, ru);
   bool no_images = false;
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");
@@ -320,6 +325,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       "The capture atlas: footholds for every push direction and speed at once (JSON, raster "
       "layers, PLY, images)");
   addInputFlags(atlas, at);
+  addSwingFlags(atlas, at);
   atlas->add_option("--speeds", aa.speeds, "Push speeds [m/s]: MIN:MAX:STEP, or one speed")
       ->type_name("MIN:MAX:STEP")
       ->required();

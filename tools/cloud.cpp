@@ -330,6 +330,8 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
   req.speeds = pipeline::parseSpeeds(at.speeds);
   req.vz = at.vz;
   req.sensor_origin = args.origin();
+  req.stance = args.stanceFoot();
+  req.swing_start = args.swingStart();
   req.bag = args.bag();
   req.config = args.loadConfig();
   req.carve_free_space = !args.save_octomap.empty();

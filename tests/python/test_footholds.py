@@ -71,6 +71,25 @@ def test_a_numpy_cloud_runs_as_the_same_cloud_from_a_pcd(tmp_path):
     assert sum(c["feasible"] for c in got["capture"]["candidates"]) > 0
 
 
+def test_a_swing_is_the_cli_swing(tmp_path):
+    points = footholds.load_cloud(STAIRS)
+    out = tmp_path / "run"
+    stance = [1.6, 0.85, 0.6]
+    cli("run", STAIRS, "--com", vec(STAIRS_STATE["com"]), "--vel", vec(STAIRS_STATE["vel"]),
+        "--sensor-origin", vec(STAIRS_STATE["sensor_origin"]), "--swing-max-speed", "3",
+        "--swing-min-time", "0.2", "--stance", vec(stance), "--no-images", "--out", str(out), "-q")
+    want = json.loads((out / "footholds.json").read_text())
+    got = footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"],
+                        sensor_origin=STAIRS_STATE["sensor_origin"],
+                        config={"swing": {"max_speed": 3, "min_time": 0.2}}, stance=stance)
+    assert got["capture"]["swing"] == want["capture"]["swing"]
+    assert got["capture"]["candidates"] == want["capture"]["candidates"]
+    assert all(c["swing_time"] > 0.2 for c in got["capture"]["candidates"])
+    with pytest.raises(ValueError):
+        footholds.run(points, STAIRS_STATE["com"], STAIRS_STATE["vel"],
+                      config={"swing": {"time": 0.3, "max_speed": 2}})
+
+
 def test_config_as_a_dict_or_a_file(tmp_path):
     points = footholds.load_cloud(STAIRS)
     cfg = {"terrain": {"tolerance": 0.03}, "capture": {"resolution": 0.02}}

@@ -31,6 +31,40 @@ class AtlasCli : public ::testing::Test {
   std::string dir_;
 };
 
+TEST_F(AtlasCli, WithASwingEveryPushIsTheRunOfItsVelocityWithThatSwing) {
+  // The same swing for atlas and run: push (direction 0, 1.0 m/s) is the run's capture,
+  // candidate for candidate, each from the touchdown state a 0.3 s swing gives.
+  const std::string out = dir_ + "/atlas";
+  const std::string swing = " --swing-time 0.3 --swing-model lip";
+  const auto r = cli("atlas " + kStairs + kPose + swing +
+                     " --directions 4 --speeds 1.0:1.4:0.4 --no-images -q --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json a = json::parse(slurp(out + "/atlas.json"));
+  const json& push = a["pushes"][0];
+  ASSERT_EQ(push["speed"], 1.0);
+  ASSERT_TRUE(push.contains("swing"));
+  EXPECT_EQ(push["swing"]["model"], "lip");
+  const auto rr = cli("run " + kStairs + kPose + " --vel 1.0,0,0" + swing +
+                      " --no-images -q --out " + dir_ + "/run");
+  ASSERT_EQ(rr.code, 0) << rr.err;
+  const json m = json::parse(slurp(dir_ + "/run/footholds.json"));
+  EXPECT_EQ(m["capture"]["swing"], push["swing"]);
+  EXPECT_EQ(m["capture"]["chosen"], push["chosen"]);
+  ASSERT_EQ(m["capture"]["candidates"].size(), push["candidates"].size());
+  for (std::size_t i = 0; i < push["candidates"].size(); ++i) {
+    json c = push["candidates"][i];
+    EXPECT_DOUBLE_EQ(c["swing_time"].get<double>(), 0.3);
+    EXPECT_EQ(c, m["capture"]["candidates"][i]);
+  }
+  // The swing changes what the atlas catches: the pushes' candidates differ from no swing.
+  const auto r0 = cli("atlas " + kStairs + kPose +
+                      " --directions 4 --speeds 1.0:1.4:0.4 --no-images -q --out " + dir_ + "/a0");
+  ASSERT_EQ(r0.code, 0) << r0.err;
+  const json a0 = json::parse(slurp(dir_ + "/a0/atlas.json"));
+  EXPECT_FALSE(a0["pushes"][0].contains("swing"));
+  EXPECT_NE(a0["pushes"][0]["candidates"], push["candidates"]);
+}
+
 TEST_F(AtlasCli, RealStairsEveryOutputAgrees) {
   const std::string out = dir_ + "/atlas";
   const auto r =

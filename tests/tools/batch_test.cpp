@@ -348,6 +348,39 @@ TEST_F(Batch, AByteOrderMarkIsReadAndResumeRedoesRunsWhoseInputsChanged) {
   EXPECT_EQ(statuses(), "ok resumed");
 }
 
+TEST_F(Batch, SwingColumnsGiveEachRowItsSwing) {
+  // A row with a fixed swing time and one with the law and a stance foot: each run's map is
+  // the `footholds run` of the same flags.
+  const std::string m = dir_ + "/swing.csv";
+  std::ofstream(m) << "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,origin_x,origin_y,origin_z,"
+                      "swing_time,swing_max_speed,swing_min_time,swing_model,stance_x,stance_y,"
+                      "stance_z\n"
+                   << "fixed," << kStairsRow << ",0.3,,,lip,,,\n"
+                   << "law," << kStairsRow << ",,3,0.2,,1.6,0.85,0.6\n"
+                   << "none," << kStairsRow << ",,,,,,,\n";
+  std::string err;
+  ASSERT_EQ(cli("batch " + m + " --out " + dir_ + "/out --no-images -q", &err), 0) << err;
+  const json f = json::parse(slurp(dir_ + "/out/fixed/footholds.json"));
+  EXPECT_EQ(f["capture"]["swing"]["model"], "lip");
+  EXPECT_DOUBLE_EQ(f["capture"]["swing"]["time"].get<double>(), 0.3);
+  const json l = json::parse(slurp(dir_ + "/out/law/footholds.json"));
+  EXPECT_DOUBLE_EQ(l["capture"]["swing"]["max_speed"].get<double>(), 3.0);
+  EXPECT_NEAR(l["capture"]["swing"]["stance"][1].get<double>(), 0.6, 1e-12);
+  const json n = json::parse(slurp(dir_ + "/out/none/footholds.json"));
+  EXPECT_FALSE(n["capture"].contains("swing"));
+  // Both a time and a speed, or an unknown model: the manifest's line is named.
+  std::ofstream(dir_ + "/bad.csv")
+      << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,swing_time,swing_max_speed\n"
+      << "x.pcd,0,0,1,1,0,0,0.3,2\n";
+  EXPECT_EQ(cli("batch " + dir_ + "/bad.csv --out " + dir_ + "/o2", &err), 2);
+  EXPECT_NE(err.find("bad.csv:2: columns 'swing_time' and 'swing_max_speed'"), std::string::npos)
+      << err;
+  std::ofstream(dir_ + "/bad2.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,swing_model\n"
+                                    << "x.pcd,0,0,1,1,0,0,spring\n";
+  EXPECT_EQ(cli("batch " + dir_ + "/bad2.csv --out " + dir_ + "/o3", &err), 2);
+  EXPECT_NE(err.find("column 'swing_model'"), std::string::npos) << err;
+}
+
 TEST_F(Batch, ManifestErrorsNameTheLine) {
   std::string err;
   std::ofstream(dir_ + "/a.csv") << "cloud,com_x,com_y,com_z,vel_x,vel_y,speed\n";

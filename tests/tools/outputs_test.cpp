@@ -126,9 +126,12 @@ TEST_F(Outputs, TwoConcurrentRunsIntoOneFolderLeaveOneRunsFiles) {
 
 TEST_F(Outputs, AKilledRunNeverLeavesItsImagesBesideAnotherMap) {
   const std::string out = dir_ + "/out";
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_EQ(runFootholds(runA(out), dir_).code, 0);
+  // Run B's time, warm (a cold first run takes longer than the kills below would reach).
+  ASSERT_EQ(runFootholds(runB(dir_ + "/warm"), dir_).code, 0);
+  auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(runFootholds(runB(dir_ + "/warm"), dir_).code, 0);
   const auto whole = std::chrono::steady_clock::now() - t0;
+  ASSERT_EQ(runFootholds(runA(out), dir_).code, 0);
   const std::string first = slurp(out + "/footholds.json");
   // Kill run B at 16 moments across its run time, the last ones while it writes its outputs.
   int kept = 0;
