@@ -282,6 +282,8 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
                         "method");
   const bool exact = opt.method == Method::kExact;
   const std::optional<ResolvedSwing> swing = resolveSwing(terrain, s, opt);
+  double last_time = -1.0;
+  State last_td;
   for (const TerrainSegment& seg : terrain.segments()) {
     if (seg.vertical) continue;
     const GridRange range = gridRange(c.f.x0, c.f.sigma, res, seg);
@@ -299,7 +301,10 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
         cand.swing_time = opt.swing.timeFor(x, swing->start.x);
         // Beyond kMaxSwingTime, or the CoM fell to the stance foot's height first.
         if (cand.swing_time > swing->fall.horizon()) continue;
-        td = swing->fall.at(cand.swing_time);
+        // (A fixed swing time gives every candidate one touchdown: computed once.)
+        if (cand.swing_time != last_time)
+          last_time = cand.swing_time, last_td = swing->fall.at(last_time);
+        td = last_td;
         if (td.vx == 0.0) continue;
         if (swing->fall.forceLostAt() < cand.swing_time) swing_violations |= kStanceForce;
         if (swing->fall.frictionLostAt() < cand.swing_time) swing_violations |= kStanceFriction;

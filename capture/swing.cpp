@@ -18,7 +18,7 @@ std::string show(double v) {
 }
 
 /// Steps per unit of the pendulum's fastest rate: RK4's error per step goes as (rate h)^5.
-constexpr double kStepsPerRate = 150.0;
+constexpr double kStepsPerRate = 50.0;
 constexpr double kPi = 3.14159265358979323846;
 /// The least height of the CoM over the stance foot [m].
 constexpr double kMinLeg = 0.01;

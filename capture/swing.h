@@ -7,8 +7,8 @@
 //  - pendulum: a rigid leg of length L, the CoM on a circle, L theta'' = g sin theta (theta from
 //    the vertical). The velocity along the leg at the push cannot be kept by a rigid leg: it is
 //    dropped, the tangential part kept. Integrated with classical Runge-Kutta (4th order) at a
-//    step of 1 / (150 (sqrt(theta'^2 + 4 g / L) + sqrt(g / L))): the orbital energy is kept to
-//    about 3e-13 of itself down to the horizontal (measured). A CoM that has fallen to the
+//    step of 1 / (50 (sqrt(theta'^2 + 4 g / L) + sqrt(g / L))): the orbital energy is kept to
+//    about 2e-11 of itself down to the horizontal (measured). A CoM that has fallen to the
 //    stance foot's height has fallen: no step lands after that (horizon()).
 //  - lip: constant height, x'' = w^2 (x - xs), w^2 = g / (z0 - zs), in closed form (cosh, sinh);
 //    the vertical velocity is dropped.
