@@ -95,8 +95,8 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     step_ = 1.0 / (kStepsPerRate * rate);
     checkSteps(t_max, step_);
     const auto n = static_cast<std::size_t>(std::ceil(t_max / step_)) + 1;
-    samples_.push_back({theta, omega});
     const double k = g / length_;
+    samples_.push_back({theta, omega, k * std::sin(theta)});
     for (std::size_t i = 1; i <= n; ++i) {
       const Angle a = samples_.back();
       // Fallen: the CoM at the stance foot's height (no step lands after that).
@@ -110,8 +110,9 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
       const double k2t = a.omega + 0.5 * h * k1w, k2w = k * std::sin(a.theta + 0.5 * h * k1t);
       const double k3t = a.omega + 0.5 * h * k2w, k3w = k * std::sin(a.theta + 0.5 * h * k2t);
       const double k4t = a.omega + h * k3w, k4w = k * std::sin(a.theta + h * k3t);
-      samples_.push_back({a.theta + h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t),
-                          a.omega + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)});
+      const double th = a.theta + h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
+      samples_.push_back(
+          {th, a.omega + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w), k * std::sin(th)});
     }
     // The leg's force and the friction cone, from the stored samples (refined between two).
     const double mu = friction_ ? std::atan(*friction_) : 0.0;
@@ -134,18 +135,28 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
 }
 
 Fall::Angle Fall::angleAt(double t) const {
-  // The stored sample at or before t, then one Runge-Kutta step to t itself.
+  // Between the stored samples at or around t: the quintic Hermite interpolation of theta from
+  // theta, theta' and theta'' = (g / L) sin theta at both (error of order (rate h)^6 / 720,
+  // below the integration's), theta' its derivative.
   const auto i = std::min(samples_.size() - 1, static_cast<std::size_t>(std::floor(t / step_)));
-  const Angle a = samples_[i];
-  const double h = t - static_cast<double>(i) * step_;
-  if (h <= 0.0) return a;
-  const double k = g_ / length_;
-  const double k1t = a.omega, k1w = k * std::sin(a.theta);
-  const double k2t = a.omega + 0.5 * h * k1w, k2w = k * std::sin(a.theta + 0.5 * h * k1t);
-  const double k3t = a.omega + 0.5 * h * k2w, k3w = k * std::sin(a.theta + 0.5 * h * k2t);
-  const double k4t = a.omega + h * k3w, k4w = k * std::sin(a.theta + h * k3t);
-  return {a.theta + h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t),
-          a.omega + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)};
+  const Angle& a = samples_[i];
+  const double h = step_, s = (t - static_cast<double>(i) * h) / h;
+  if (!(s > 0.0) || i + 1 >= samples_.size()) return a;
+  const Angle& b = samples_[i + 1];
+  const double s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
+  const double h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5, h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
+  const double h2 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5,
+               h3 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+  const double h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5, h5 = 0.5 * s3 - s4 + 0.5 * s5;
+  const double d0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4,
+               d1 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
+  const double d2 = s - 4.5 * s2 + 6.0 * s3 - 2.5 * s4, d4 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
+  const double d5 = 1.5 * s2 - 4.0 * s3 + 2.5 * s4;
+  const double theta = a.theta * h0 + a.omega * h * h1 + a.alpha * h * h * h2 + b.theta * h3 +
+                       b.omega * h * h4 + b.alpha * h * h * h5;
+  const double omega = (a.theta - b.theta) * d0 / h + a.omega * d1 + a.alpha * h * d2 +
+                       b.omega * d4 + b.alpha * h * d5;
+  return {theta, omega, 0.0};  // (theta'' unused by the callers)
 }
 
 State Fall::at(double t) const {

@@ -88,7 +88,7 @@ class Fall {
 
  private:
   struct Angle {
-    double theta, omega;
+    double theta, omega, alpha;  ///< theta, theta', theta'' = (g / L) sin theta
   };
   [[nodiscard]] Angle angleAt(double t) const;
   [[nodiscard]] double frictionExcess(double t) const;  // > 0 outside the cone
