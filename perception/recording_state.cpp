@@ -214,6 +214,13 @@ RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
     auto lerp = [w](const std::array<double, 3>& p, const std::array<double, 3>& q) {
       return Vec3{p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1]), p[2] + w * (q[2] - p[2])};
     };
+    // A twist that is not finite names its message and field (not the --vel it becomes).
+    for (const ros2::Odometry* o : {&a, &b})
+      for (const auto& [field, v] :
+           {std::make_pair("twist.linear", &o->linear), std::make_pair("twist.angular", &o->angular)})
+        if (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]) || !std::isfinite((*v)[2]))
+          bad(in, "the odometry message on '" + f.odom_topic + "' at " +
+                      std::to_string(seconds(o->header)) + " s has a non-finite " + field);
     const Vec3 lin = lerp(a.linear, b.linear), ang = lerp(a.angular, b.angular);
     // The twist is in the child frame: rotate it into the fixed frame, and carry the CoM's
     // offset from the child frame's origin (v + w x r).

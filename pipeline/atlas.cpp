@@ -269,9 +269,13 @@ std::vector<double> parseSpeeds(const std::string& text) {
     if (*step <= 0.0) throw Error(ErrorKind::kUsage, "--speeds: STEP must be positive");
     if (*hi < *lo) throw Error(ErrorKind::kUsage, "--speeds: MAX must be at least MIN");
     const double count = std::floor((*hi - *lo) / *step + 1e-9) + 1.0;
-    if (count > 1000)
-      throw Error(ErrorKind::kUsage, "--speeds: at most 1000 speeds (" + text + " gives " +
-                                         std::to_string(static_cast<long>(count)) + ")");
+    if (!(count <= 1000)) {  // also an overflowing count (1:1e300:1e-300)
+      char b[64];
+      std::snprintf(b, sizeof b, "%.3g", count);
+      throw Error(ErrorKind::kUsage,
+                  "--speeds: at most 1000 speeds (" + text + " gives " +
+                      (std::isfinite(count) ? std::string(b) : "infinitely many") + ")");
+    }
     for (long i = 0; i < static_cast<long>(count); ++i)
       v.push_back(*lo + static_cast<double>(i) * *step);
   } else {

@@ -54,7 +54,9 @@ void checkComAboveMap(const perception::PerceptionResult& p, const perception::P
     if (p.map->occupied(c.x, c.y, c.z + dz)) above = std::max(above, c.z + dz);
   for (double dz = 0.0; dz <= depth && !below; dz += res)
     below = p.map->occupied(c.x, c.y, c.z - dz);
-  if (above > -1e300 && !below) perception::throwComBelow(above, c.z);
+  // Nothing beneath, or the CoM inside occupied space (its own voxel and the one above it).
+  if (above > -1e300 && (!below || (p.map->occupied(c.x, c.y, c.z) && above >= c.z + res)))
+    perception::throwComBelow(above, c.z);
 }
 
 std::optional<std::string> sensorBelowTerrain(const perception::PerceptionResult& p,

@@ -336,6 +336,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       atlas->add_option("--direction-list", aa.direction_list, "The push directions, listed")
           ->type_name("DX,DY;DX,DY;...");
   ndirs->excludes(dlist);
+  dlist->each([&aa](const std::string&) { aa.direction_list_given = true; });
   atlas->add_option("--vz", aa.vz, "The CoM's vertical velocity, for every push [m/s] (default 0)");
   atlas->add_option("--raster-resolution", aa.raster_resolution,
                     "Cell edge of the raster layers [m] (atlas.raster_resolution, default 0.02)");

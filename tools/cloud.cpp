@@ -55,6 +55,9 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
                     "(place it with --com-offset)");
   if (!com_offset.empty()) {
     f.com_offset = parseVec3(com_offset, "--com-offset");
+    for (double v : {f.com_offset.x, f.com_offset.y, f.com_offset.z})
+      if (!(std::fabs(v) <= 1e6))
+        throw Error(ErrorKind::kUsage, "--com-offset must be within +-1e6 m of the base frame");
   } else if (c.recording.com_offset) {
     const auto& o = *c.recording.com_offset;
     f.com_offset = {o[0], o[1], o[2]};
@@ -325,8 +328,10 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
   req.cloud = args.cloud;
   FOOTHOLDS_REQUIRE(!args.com.empty(), "--com is required");
   req.com = parseVec3(args.com, "--com");
-  req.directions = at.direction_list.empty() ? pipeline::evenDirections(at.directions)
-                                             : pipeline::parseDirectionList(at.direction_list);
+  // An empty list given is an error, not the default directions.
+  req.directions = !at.direction_list_given && at.direction_list.empty()
+                       ? pipeline::evenDirections(at.directions)
+                       : pipeline::parseDirectionList(at.direction_list);
   req.speeds = pipeline::parseSpeeds(at.speeds);
   req.vz = at.vz;
   req.sensor_origin = args.origin();

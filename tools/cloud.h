@@ -61,6 +61,7 @@ struct AtlasArgs {
   std::string speeds;                       ///< --speeds MIN:MAX:STEP
   int directions = 36;                      ///< --directions N
   std::string direction_list;               ///< --direction-list DX,DY;...
+  bool direction_list_given = false;        ///< --direction-list was given (even empty)
   double vz = 0.0;                          ///< --vz
   std::optional<double> raster_resolution;  ///< --raster-resolution (atlas.raster_resolution)
 };

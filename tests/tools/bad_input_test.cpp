@@ -136,7 +136,8 @@ TEST(BadInputs, EndlessTextInputsAreRefusedNotReadForever) {
 
 TEST(BadInputs, AMapOfHugePrunedLeavesSlicesInTime) {
   // 61 bytes: the root's 8 children occupied leaves of 655 m a side. The slice once visited
-  // each leaf's (2^15)^3 voxels; now only those in the strip.
+  // each leaf's (2^15)^3 voxels; now only those in the strip. The CoM is inside the solid
+  // cube: the CoM-below-terrain error, exit 2 (it was once a terrain of 2 vertices).
   const std::string dir = makeTempDir("footholds_leaves_");
   std::string err, stdout_text;
   const auto t0 = std::chrono::steady_clock::now();
@@ -144,8 +145,9 @@ TEST(BadInputs, AMapOfHugePrunedLeavesSlicesInTime) {
       run("run " + kCorpus + "/huge_leaves.bt --com 0.2,0,1 --vel 1,0,0 -q --out " + dir + "/out",
           dir, err, stdout_text);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
-  EXPECT_EQ(code, 0) << err;
-  EXPECT_TRUE(exists(dir + "/out/footholds.json")) << err;
+  EXPECT_EQ(code, 2) << err;
+  EXPECT_NE(err.find("--com is below the terrain"), std::string::npos) << err;
+  EXPECT_FALSE(exists(dir + "/out/footholds.json")) << err;
   removeTree(dir);
 }
 

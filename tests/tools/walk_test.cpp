@@ -241,6 +241,22 @@ INSTANTIATE_TEST_SUITE_P(Recordings, Walk,
 class WalkErrors : public Walk {};
 
 #ifdef FOOTHOLDS_WRITE_BAG
+TEST_F(WalkErrors, ANonFiniteOdometryTwistNamesItsMessageNotVel) {
+  const std::string bag = dir_ + "/walk_nan_twist.bag";
+  ASSERT_EQ(std::system(("FOOTHOLDS_NAN_TWIST=1 " + std::string(FOOTHOLDS_WRITE_BAG) +
+                         " --from-ros2 " + kDir + "walk_zstd.mcap " + bag)
+                            .c_str()),
+            0);
+  std::string err;
+  EXPECT_EQ(cli("run " + bag + kState + " --odom-topic /odom --time 0.7 --out " + dir_ + "/nan",
+                &err),
+            3);
+  EXPECT_NE(err.find("the odometry message on '/odom'"), std::string::npos) << err;
+  EXPECT_NE(err.find("non-finite twist.linear"), std::string::npos) << err;
+  EXPECT_EQ(err.find("--vel"), std::string::npos) << err;
+  EXPECT_FALSE(exists(dir_ + "/nan/footholds.json"));
+}
+
 TEST_F(WalkErrors, AMessageWithoutTransformsFailsAloneTheOthersRun) {
   const std::string out = dir_ + "/short_tf";
   std::string err;
@@ -336,6 +352,7 @@ TEST_F(WalkErrors, BadStateRequestsAreClearErrors) {
            {" --topic /camera/points --com 0,0,1 --vel 1,0,0 --odom-topic /odom",
             "need --fixed-frame"},
            {state + " --push-speed 1 --fuse 0", "--fuse must be in [1, 1000]"},
+           {state + " --push-speed 1 --com-offset 1e300,0,0", "--com-offset must be within"},
        }) {
     EXPECT_EQ(cli("run " + mcap + flags + " --out " + out, &err), 2) << flags;
     EXPECT_NE(err.find(what), std::string::npos) << flags << ": " << err;

@@ -11,7 +11,8 @@
 // The same recording as a ROS 1 bag: its PointCloud2, TFMessage and Odometry messages, each
 // at its log time (the ROS 2 recording read with footholds' reader); with TF_UNTIL [s since
 // the first message], no /tf message after that time; with LAST_RANGE [m], the last cloud
-// keeps only its points within that range of its origin (a sensor that sees less).
+// keeps only its points within that range of its origin (a sensor that sees less). With
+// FOOTHOLDS_NAN_TWIST=1 in the environment, every Odometry's twist.linear.x is NaN.
 #include <nav_msgs/Odometry.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
@@ -119,7 +120,8 @@ int fromRos2(const char* in, const char* out, double tf_until, double last_range
       o.pose.pose.orientation.y = m.pose.rotation[1];
       o.pose.pose.orientation.z = m.pose.rotation[2];
       o.pose.pose.orientation.w = m.pose.rotation[3];
-      o.twist.twist.linear.x = m.linear[0];
+      // FOOTHOLDS_NAN_TWIST=1: a hostile recording whose twists are not finite.
+      o.twist.twist.linear.x = std::getenv("FOOTHOLDS_NAN_TWIST") ? std::nan("") : m.linear[0];
       o.twist.twist.linear.y = m.linear[1];
       o.twist.twist.linear.z = m.linear[2];
       o.twist.twist.angular.x = m.angular[0];
