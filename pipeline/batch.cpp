@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,6 +68,24 @@ std::string csvField(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
   return q + "\"";
+}
+
+/// A path segment of a link, percent-encoded: every byte but the unreserved ones (RFC 3986:
+/// letters, digits, - . _ ~), so that '#', '?', '%' and ':' stay part of the folder's name.
+std::string urlSegment(const std::string& s) {
+  static const char* kHex = "0123456789ABCDEF";
+  std::string o;
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
+      o += ch;
+    } else {
+      o += '%';
+      o += kHex[c >> 4];
+      o += kHex[c & 15];
+    }
+  }
+  return o;
 }
 
 std::string html(const std::string& s) {
@@ -854,20 +873,20 @@ void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSum
     << "<table>\n<tr><th>run</th><th>status</th><th>feasible / candidates</th><th>side view</th>"
        "<th>top view</th></tr>\n";
   for (const RunOutcome& o : sum.runs) {
-    const std::string id = html(o.id);
+    const std::string id = html(o.id), link = urlSegment(o.id);
     if (o.status == "failed") {
       h << "<tr><td>" << id
         << "</td><td class=\"failed\">failed</td><td colspan=3 class=\"failed\">" << html(o.error)
         << "</td></tr>\n";
     } else {
       // "./": a name such as "javascript:..." stays a relative path, not a URL scheme.
-      h << "<tr><td><a href=\"./" << id << "/footholds.json\">" << id << "</a></td><td>" << o.status
-        << "</td><td>" << o.feasible << " / " << o.candidates << "</td>";
+      h << "<tr><td><a href=\"./" << link << "/footholds.json\">" << id << "</a></td><td>"
+        << o.status << "</td><td>" << o.feasible << " / " << o.candidates << "</td>";
       std::error_code png_ec;
       if (fs::exists(out + "/" + o.id + "/report.png", png_ec)) {
-        h << "<td><a href=\"./" << id << "/report.png\"><img src=\"./" << id
-          << "/report.png\" width=\"480\"></a></td><td><a href=\"./" << id
-          << "/topdown.png\"><img src=\"./" << id
+        h << "<td><a href=\"./" << link << "/report.png\"><img src=\"./" << link
+          << "/report.png\" width=\"480\"></a></td><td><a href=\"./" << link
+          << "/topdown.png\"><img src=\"./" << link
           << "/topdown.png\" width=\"360\"></a></td></tr>\n";
       } else {
         h << "<td colspan=2>no images (report.images: false)</td></tr>\n";

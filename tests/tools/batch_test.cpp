@@ -302,9 +302,21 @@ TEST_F(Batch, NamesAreFoldersNotFormulasLinksOrTheBatchsOwnFiles) {
   std::ofstream(dir_ + "/n.csv") << header << "javascript:alert(document.domain)" << good;
   EXPECT_EQ(cli("batch " + dir_ + "/n.csv --out " + dir_ + "/o -q --no-images", &err), 0) << err;
   const std::string index = slurp(dir_ + "/o/index.html");
-  EXPECT_NE(index.find("href=\"./javascript:alert(document.domain)/footholds.json\""),
-            std::string::npos);
+  EXPECT_NE(index.find("href=\"./javascript%3Aalert%28document.domain%29/footholds.json\""),
+            std::string::npos)
+      << index;
   EXPECT_EQ(index.find("href=\"javascript:"), std::string::npos);
+  // Every path segment of a link is percent-encoded: '#' is no fragment, '?' no query, and
+  // "%2e%2e" no "..".
+  std::ofstream(dir_ + "/n.csv") << header << "run#1" << good << "q?x=1" << good << "%2e%2e"
+                                 << good;
+  EXPECT_EQ(cli("batch " + dir_ + "/n.csv --out " + dir_ + "/u -q --no-images", &err), 0) << err;
+  const std::string links = slurp(dir_ + "/u/index.html");
+  for (const char* want :
+       {"href=\"./run%231/footholds.json\"", "href=\"./q%3Fx%3D1/footholds.json\"",
+        "href=\"./%252e%252e/footholds.json\""})
+    EXPECT_NE(links.find(want), std::string::npos) << want << "\n" << links;
+  EXPECT_TRUE(exists(dir_ + "/u/%2e%2e/footholds.json"));
   // A cloud that is a link to another file: its bytes are never shown.
   ASSERT_EQ(::symlink("/etc/passwd", (dir_ + "/pw.pcd").c_str()), 0);
   std::ofstream(dir_ + "/n.csv") << header << "pw," << dir_ << "/pw.pcd,0,0,1,1,0,0,\n";
