@@ -63,6 +63,13 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
+/// A text cell a spreadsheet would run as a formula (it starts with =, +, -, @, a tab or a
+/// carriage return) gets a leading apostrophe: shown as text.
+std::string notFormula(const std::string& s) {
+  if (!s.empty() && std::string("=+-@\t\r").find(s.front()) != std::string::npos) return "'" + s;
+  return s;
+}
+
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -814,6 +821,16 @@ BatchSummary mergeBatchShards(const std::vector<ManifestRow>& rows, const std::s
       } catch (const std::exception&) {
         bad(where() + " holds a field that is not a number");
       }
+      // nan and inf read as numbers: not what a batch writes.
+      bool finite = std::isfinite(o.ms) && (!o.stamp || std::isfinite(*o.stamp));
+      for (const std::optional<perception::Vec3>& v : {o.com, o.vel})
+        finite =
+            finite && (!v || (std::isfinite(v->x) && std::isfinite(v->y) && std::isfinite(v->z)));
+      if (!finite) bad(where() + " holds a number that is not finite");
+      // An error cell as the batch writes its own: never a formula (a shard could be edited).
+      if (o.error.size() > 1 && o.error.front() == '\'' &&
+          notFormula(o.error.substr(1)) != o.error.substr(1))
+        o.error.erase(0, 1);
       if (o.status != "ok" && o.status != "failed" && o.status != "resumed")
         bad(where() + ": unknown status '" + o.status.substr(0, 24) + "'");
       if (!by_shard[static_cast<std::size_t>(k)].emplace(o.id, o).second)
@@ -853,8 +870,9 @@ void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSum
     return std::string(b);
   };
   for (const RunOutcome& o : sum.runs) {
-    csv << csvField(o.id) << ',' << o.status << ',' << csvField(o.error) << ',' << o.feasible << ','
-        << o.candidates << ',' << (o.status == "resumed" ? "" : num(o.ms, "%.1f")) << ','
+    csv << csvField(o.id) << ',' << o.status << ',' << csvField(notFormula(o.error)) << ','
+        << o.feasible << ',' << o.candidates << ','
+        << (o.status == "resumed" ? "" : num(o.ms, "%.1f")) << ','
         << (o.stamp ? num(*o.stamp, "%.6f") : "");
     for (const std::optional<perception::Vec3>& v : {o.com, o.vel})
       for (int k = 0; k < 3; ++k)

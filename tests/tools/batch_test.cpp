@@ -271,6 +271,37 @@ TEST_F(Batch, MergeCombinesTheShardsAsTheUnshardedBatchWritesThem) {
   EXPECT_NE(err.find("takes no --shard"), std::string::npos) << err;
 }
 
+TEST_F(Batch, MergeNeutralisesFormulasAndRefusesNonFiniteCells) {
+  const std::string m = manifest({"a," + kStairsRow, "b," + kStairsRow});
+  const std::string out = dir_ + "/out";
+  ASSERT_EQ(std::system(("mkdir -p " + out).c_str()), 0);
+  const std::string header =
+      "run,status,error,feasible,candidates,time_ms,stamp,com_x,com_y,com_z,vel_x,vel_y,vel_z\n";
+  // An edited shard: an error cell that is a formula.
+  std::ofstream(out + "/summary-0-of-1.csv")
+      << header << "a,ok,,3,10,5.0,,1.6,0.85,1.5,1.2,0,0\n"
+      << "b,failed,\"=HYPERLINK(\"\"http://x\"\",\"\"y\"\")\",0,0,,,,,,,,\n";
+  std::string err;
+  EXPECT_EQ(cli("batch " + m + " --out " + out + " --merge", &err), 4) << err;
+  const auto csv = readCsv(out + "/summary.csv");
+  ASSERT_EQ(csv.size(), 3u);
+  EXPECT_EQ(csv[2][2].rfind("'=HYPERLINK", 0), 0u) << csv[2][2];
+  // Merging the merged file's own cells again keeps them as they are.
+  std::rename((out + "/summary.csv").c_str(), (out + "/summary-0-of-1.csv").c_str());
+  EXPECT_EQ(cli("batch " + m + " --out " + out + " --merge", &err), 4) << err;
+  EXPECT_EQ(readCsv(out + "/summary.csv")[2][2], csv[2][2]);
+  // nan and inf are no numbers of a batch: one error line, exit 3.
+  for (const char* cell : {"nan", "inf", "-inf"}) {
+    std::remove((out + "/summary.csv").c_str());
+    std::ofstream(out + "/summary-0-of-1.csv")
+        << header << "a,ok,,3,10," << cell << ",,1.6,0.85,1.5,1.2,0,0\n"
+        << "b,ok,,3,10,5.0,,1.6,0.85," << cell << ",1.2,0,0\n";
+    EXPECT_EQ(cli("batch " + m + " --out " + out + " --merge", &err), 3) << cell;
+    EXPECT_NE(err.find("not finite"), std::string::npos) << err;
+    EXPECT_FALSE(exists(out + "/summary.csv"));
+  }
+}
+
 TEST_F(Batch, NamesAreFoldersNotFormulasLinksOrTheBatchsOwnFiles) {
   std::string err;
   const std::string header = "name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,topic\n";
