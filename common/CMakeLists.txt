@@ -1,2 +1,2 @@
 # What every module shares: the error type. Header-only, C++ standard library only.
-footholds_library(common COMPONENT capture HEADERS error.h recording.h)
+footholds_library(common COMPONENT capture HEADERS error.h percent.h recording.h)

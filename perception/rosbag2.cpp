@@ -11,12 +11,14 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
 
 #include "common/error.h"
+#include "common/percent.h"
 #include "common/recording.h"
 
 namespace footholds::perception::ros2 {
@@ -347,7 +349,14 @@ class Db3Source final : public Source {
     std::error_code ec;
     if (!fs::is_regular_file(path_, ec)) bad(path_, "no such file");
     if (fs::file_size(path_, ec) == 0) bad(path_, "the file is empty (0 bytes)");
-    if (sqlite3_open_v2(path_.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    // Read only, and immutable unless a write-ahead log lies beside it (a recording still being
+    // written, or not checkpointed): SQLite then neither locks nor creates the -shm / -wal files
+    // next to the input, and a recording on read-only media opens.
+    const bool wal = fs::exists(path_ + "-wal", ec);
+    const std::string uri = "file:" + percentEncode(fs::absolute(path_, ec).string(), "/") +
+                            (wal ? "?mode=ro" : "?mode=ro&immutable=1");
+    if (sqlite3_open_v2(uri.c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) !=
+        SQLITE_OK) {
       const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
       sqlite3_close(db_);
       db_ = nullptr;

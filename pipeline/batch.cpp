@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "common/error.h"
+#include "common/percent.h"
 #include "common/recording.h"
 #include "pipeline/files.h"
 #include "pipeline/report.h"
@@ -75,24 +76,6 @@ std::string csvField(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
   return q + "\"";
-}
-
-/// A path segment of a link, percent-encoded: every byte but the unreserved ones (RFC 3986:
-/// letters, digits, - . _ ~), so that '#', '?', '%' and ':' stay part of the folder's name.
-std::string urlSegment(const std::string& s) {
-  static const char* kHex = "0123456789ABCDEF";
-  std::string o;
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
-      o += ch;
-    } else {
-      o += '%';
-      o += kHex[c >> 4];
-      o += kHex[c & 15];
-    }
-  }
-  return o;
 }
 
 std::string html(const std::string& s) {
@@ -891,7 +874,7 @@ void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSum
     << "<table>\n<tr><th>run</th><th>status</th><th>feasible / candidates</th><th>side view</th>"
        "<th>top view</th></tr>\n";
   for (const RunOutcome& o : sum.runs) {
-    const std::string id = html(o.id), link = urlSegment(o.id);
+    const std::string id = html(o.id), link = percentEncode(o.id);
     if (o.status == "failed") {
       h << "<tr><td>" << id
         << "</td><td class=\"failed\">failed</td><td colspan=3 class=\"failed\">" << html(o.error)

@@ -115,8 +115,9 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
 
   # ROS 2 recordings written by independent implementations (datasets/ros2).
   add_executable(ros2_tests tools/ros2_test.cpp)
+  find_package(SQLite3 REQUIRED)  # the WAL-mode recording the test makes
   target_link_libraries(ros2_tests PRIVATE footholds::perception GTest::gtest_main
-                                           nlohmann_json::nlohmann_json)
+                                           nlohmann_json::nlohmann_json SQLite::SQLite3)
   target_compile_definitions(ros2_tests PRIVATE
     FOOTHOLDS_CLI="$<TARGET_FILE:footholds>"
     FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")

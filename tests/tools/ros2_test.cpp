@@ -4,6 +4,7 @@
 // serializer and SQLite), checked against what the writer recorded (walk_truth.json) and
 // against the same cloud from a PCD.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <cmath>
 #include <fstream>
@@ -79,6 +80,29 @@ TEST(Ros2Reader, EveryStorageHoldsTheSameMessagesByteForByte) {
       ASSERT_EQ(ref.read(a), rec.read(b)) << i;
     }
   }
+}
+
+TEST(Ros2Reader, AWalModeDb3IsReadWithoutFilesBesideIt) {
+  // The walk's .db3 switched to write-ahead logging (as a recorder may leave it), in a folder
+  // whose name a URI would misread: read as the original, and nothing created beside it.
+  const std::string dir = footholds::testing::makeTempDir("footholds_wal_") + "/a#b?c%2e";
+  ASSERT_EQ(std::system(("mkdir -p '" + dir + "' && cp " + kDir + "walk_db3/walk_db3_0.db3 '" +
+                         dir + "/rec.db3'")
+                            .c_str()),
+            0);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir + "/rec.db3").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA journal_mode=WAL;", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  ASSERT_FALSE(footholds::testing::exists(dir + "/rec.db3-wal"));
+  const ros2::Recording ref(kDir + "walk_db3/walk_db3_0.db3");
+  const ros2::Recording rec(dir + "/rec.db3");
+  ASSERT_EQ(rec.entries().size(), ref.entries().size());
+  for (std::size_t i = 0; i < ref.entries().size(); ++i)
+    ASSERT_EQ(ref.read(ref.entries()[i]), rec.read(rec.entries()[i])) << i;
+  for (const char* side : {"-shm", "-wal", "-journal"})
+    EXPECT_FALSE(footholds::testing::exists(dir + "/rec.db3" + side)) << side;
+  footholds::testing::removeTree(dir.substr(0, dir.rfind('/')));
 }
 
 TEST(Ros2Reader, CloudTimesAndCountsAreTheRecordedOnes) {
