@@ -12,8 +12,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 
@@ -341,6 +343,9 @@ class McapSource final : public Source {
   std::vector<std::uint8_t> cache_;
 };
 
+/// The largest metadata.yaml read [bytes] (a recording's lists its files and topics).
+constexpr std::uintmax_t kMaxMetadataBytes = std::uintmax_t{4} << 20;
+
 // ---- SQLite3 ----
 
 class Db3Source final : public Source {
@@ -362,12 +367,27 @@ class Db3Source final : public Source {
       db_ = nullptr;
       bad(path_, "not a readable SQLite3 file (" + msg + ")");
     }
+    // Every query ends within a time bound (checked every 10,000 virtual machine steps).
+    sqlite3_progress_handler(
+        db_, 10000,
+        [](void* self) {
+          auto* me = static_cast<Db3Source*>(self);
+          return std::chrono::steady_clock::now() > me->deadline_ ? 1 : 0;
+        },
+        this);
   }
   ~Db3Source() override { sqlite3_close(db_); }
   Db3Source(const Db3Source&) = delete;
   Db3Source& operator=(const Db3Source&) = delete;
 
   void index(std::vector<Topic>& topics, std::vector<Entry>& entries) override {
+    // Only the rosbag2 schema's tables are read: a view (a recursive one never ends) is no
+    // recording's.
+    int tables = 0;
+    query("SELECT name FROM sqlite_master WHERE type = 'table' AND name IN ('topics', 'messages')",
+          [&](sqlite3_stmt*) { ++tables; });
+    if (tables != 2)
+      bad(path_, "not a rosbag2 SQLite3 file (its topics and messages are not both tables)");
     std::map<std::int64_t, std::size_t> ids;
     query("SELECT id, name, type, serialization_format FROM topics", [&](sqlite3_stmt* s) {
       const std::string name = text(s, 1);
@@ -417,18 +437,24 @@ class Db3Source final : public Source {
   }
   template <typename Fn>
   void query(const std::string& sql, Fn&& row) {
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::seconds(kQuerySeconds);
     sqlite3_stmt* s = nullptr;
     if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr) != SQLITE_OK)
       bad(path_, std::string("not a rosbag2 SQLite3 file (") + sqlite3_errmsg(db_) + ")");
     std::unique_ptr<sqlite3_stmt, decltype(&sqlite3_finalize)> guard(s, &sqlite3_finalize);
     int rc;
     while ((rc = sqlite3_step(s)) == SQLITE_ROW) row(s);
+    if (rc == SQLITE_INTERRUPT)
+      bad(path_, "a query of the recording took over " + std::to_string(kQuerySeconds) +
+                     " s (not a rosbag2 SQLite3 file as recorded)");
     if (rc != SQLITE_DONE)
       bad(path_, std::string("corrupt SQLite3 file (") + sqlite3_errmsg(db_) + ")");
   }
 
+  static constexpr int kQuerySeconds = 120;
   std::string path_;
   sqlite3* db_ = nullptr;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::now();
   std::mutex mutex_;
 };
 
@@ -488,9 +514,19 @@ Recording::Recording(const std::string& path) : impl_(std::make_unique<Impl>()) 
     const fs::path meta = dir / "metadata.yaml";
     if (!fs::exists(meta, ec))
       bad(path, "a folder without metadata.yaml (not a rosbag2 recording)");
+    // A regular file of bounded size (a FIFO would block the open, a huge file the parser).
+    if (!fs::is_regular_file(meta, ec)) bad(meta.string(), "is not a regular file");
+    const auto size = fs::file_size(meta, ec);
+    if (ec || size > kMaxMetadataBytes)
+      bad(meta.string(), "is larger than " + std::to_string(kMaxMetadataBytes >> 20) +
+                             " MiB: no rosbag2 metadata is");
     YAML::Node info;
     try {
-      info = YAML::LoadFile(meta.string())["rosbag2_bagfile_information"];
+      std::ifstream in(meta, std::ios::binary);
+      std::string text(static_cast<std::size_t>(size), '\0');
+      in.read(text.data(), static_cast<std::streamsize>(size));
+      if (in.gcount() != static_cast<std::streamsize>(size)) bad(meta.string(), "cannot be read");
+      info = YAML::Load(text)["rosbag2_bagfile_information"];
     } catch (const YAML::Exception& e) {
       bad(meta.string(), std::string("malformed YAML: ") + e.what());
     }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -200,6 +201,34 @@ std::string openError(const std::string& path) {
     EXPECT_EQ(e.kind(), footholds::ErrorKind::kInput);
     return e.what();
   }
+}
+
+TEST(Ros2Reader, HostileDb3AndMetadataEndAtOnce) {
+  const std::string dir = makeTempDir("footholds_ros2_hostile_");
+  // A .db3 whose topics is a recursive view without end: refused before any query of it.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir + "/view.db3").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER, "
+                         "timestamp INTEGER, data BLOB);"
+                         "CREATE VIEW topics AS WITH RECURSIVE r(id, name, type, "
+                         "serialization_format) AS (SELECT 1, 'a', 'b', 'cdr' UNION ALL SELECT "
+                         "id + 1, name, type, serialization_format FROM r) SELECT * FROM r;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_NE(openError(dir + "/view.db3").find("not both tables"), std::string::npos);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  // metadata.yaml as a FIFO (it would block the open) and as a 5 MiB file: refused at once.
+  ASSERT_EQ(std::system(("mkdir -p '" + dir + "/fifo' '" + dir + "/big' && mkfifo '" + dir +
+                         "/fifo/metadata.yaml'")
+                            .c_str()),
+            0);
+  EXPECT_NE(openError(dir + "/fifo").find("is not a regular file"), std::string::npos);
+  std::ofstream(dir + "/big/metadata.yaml") << std::string(5 << 20, '#');
+  EXPECT_NE(openError(dir + "/big").find("larger than 4 MiB"), std::string::npos);
+  removeTree(dir);
 }
 
 TEST(Ros2Reader, CorruptRecordingsAreClearErrors) {
