@@ -29,10 +29,20 @@ namespace {
 py::object jsonLoads(const std::string& text) {
   return py::module_::import("json").attr("loads")(text);
 }
-std::string jsonDumps(const py::object& obj) {
-  return py::module_::import("json")
-      .attr("dumps")(obj, py::arg("allow_nan") = false)
-      .cast<std::string>();
+/// A dict as JSON text. What JSON cannot hold (a set, a numpy scalar, NaN, nesting too deep
+/// for Python's encoder) is a ValueError naming `what`, as every other bad argument.
+std::string jsonDumps(const py::object& obj, const char* what) {
+  try {
+    return py::module_::import("json")
+        .attr("dumps")(obj, py::arg("allow_nan") = false)
+        .cast<std::string>();
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_TypeError) && !e.matches(PyExc_ValueError) &&
+        !e.matches(PyExc_RecursionError) && !e.matches(PyExc_OverflowError))
+      throw;
+    const std::string why = e.matches(PyExc_RecursionError) ? "it is nested too deep" : e.what();
+    throw Error(ErrorKind::kUsage, std::string(what) + " is not a JSON document: " + why);
+  }
 }
 
 perception::Vec3 vec3(const py::object& v, const char* what) {
@@ -51,7 +61,7 @@ perception::Vec3 vec3(const py::object& v, const char* what) {
 pipeline::Config config(const py::object& c) {
   if (c.is_none()) return {};
   if (py::isinstance<py::str>(c)) return pipeline::loadConfig(c.cast<std::string>());
-  if (py::isinstance<py::dict>(c)) return pipeline::parseConfig(jsonDumps(c), "config");
+  if (py::isinstance<py::dict>(c)) return pipeline::parseConfig(jsonDumps(c, "config"), "config");
   throw Error(ErrorKind::kUsage, "config must be None, a dict or a path to a YAML file");
 }
 
@@ -75,7 +85,8 @@ perception::LoadedInput cloudInput(const py::array& points) {
 py::dict capture(const py::dict& problem, const std::optional<std::string>& method,
                  const std::optional<double>& curvature,
                  const std::optional<std::pair<double, double>>& target) {
-  pipeline::CaptureProblem p = pipeline::parseCaptureProblem(jsonDumps(problem), "problem");
+  pipeline::CaptureProblem p =
+      pipeline::parseCaptureProblem(jsonDumps(problem, "problem"), "problem");
   if (method) p.options.method = footholds::capture::parseMethod(*method);
   pipeline::CaptureRequest request;
   if (curvature) {
@@ -143,6 +154,8 @@ py::dict atlas(const py::array& points, const py::object& com, const std::vector
 py::array_t<float> loadCloud(const std::string& path, const std::optional<std::string>& topic,
                              const std::optional<double>& time,
                              const std::optional<std::size_t>& message) {
+  if (time && !std::isfinite(*time))
+    throw Error(ErrorKind::kUsage, "time must be a finite number of seconds");
   std::vector<perception::Point3f> pts;
   {
     py::gil_scoped_release release;

@@ -139,6 +139,22 @@ def test_bad_input_is_a_clear_exception(tmp_path):
         footholds.run(np.zeros((10, 3)), [0, 0, float("nan")], [1, 0, 0])
     with pytest.raises(footholds.InputError):
         footholds.capture({"terrain": "not a terrain"})
+    # What JSON cannot hold is a ValueError naming the argument, as every bad argument.
+    with open(os.path.join(DATA, "capture", "fig9_uneven.json")) as f:
+        problem = json.load(f)
+    for bad in ({1, 2}, np.float32(0.01)):
+        with pytest.raises(ValueError, match="problem is not a JSON document"):
+            footholds.capture(dict(problem, resolution=bad))
+        with pytest.raises(ValueError, match="config is not a JSON document"):
+            footholds.run(np.zeros((10, 3)), [0, 0, 1], [1, 0, 0], config={"terrain": {"tolerance": bad}})
+    deep = {}
+    for _ in range(100000):
+        deep = {"a": deep}
+    with pytest.raises(ValueError, match="nested too deep"):
+        footholds.run(np.zeros((10, 3)), [0, 0, 1], [1, 0, 0], config=deep)
+    with pytest.raises(ValueError, match="time must be a finite"):
+        footholds.load_cloud(os.path.join(DATA, "ros2", "walk_zstd.mcap"), topic="/camera/points",
+                             time=float("nan"))
 
 
 def test_the_gil_is_released_while_a_run_works():
