@@ -1,5 +1,6 @@
 #include "perception/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,10 +11,21 @@
 
 namespace footholds::perception {
 
+int createNewFile(const std::string& path) {
+  if (::unlink(path.c_str()) != 0 && errno != ENOENT) return -1;
+  return ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+}
+
 void writeViaTemporary(const std::string& path,
                        const std::function<bool(const std::string& tmp)>& write,
                        const std::string& suffix) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + suffix;
+  const int fd = createNewFile(tmp);
+  if (fd < 0) {
+    const std::string why = std::strerror(errno);
+    throw Error(ErrorKind::kInput, "cannot write '" + path + "': " + why);
+  }
+  ::close(fd);
   bool ok = false;
   try {
     ok = write(tmp);

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <ext/stdio_filebuf.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -67,17 +68,16 @@ namespace {
 /// Writes a file through a buffered stream; returns 0 or the errno of the failure (a full disk
 /// may show only when the buffer is flushed).
 int writeStream(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  std::vector<char> buffer(std::size_t{1} << 20);
-  std::ofstream out;
-  out.rdbuf()->pubsetbuf(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+  // Created new, never opened through what lay at the name (a planted link or file).
   errno = 0;
-  out.open(path, std::ios::binary | std::ios::trunc);
-  if (!out) return errno ? errno : EIO;
+  const int fd = perception::createNewFile(path);
+  if (fd < 0) return errno ? errno : EIO;
+  __gnu_cxx::stdio_filebuf<char> file(fd, std::ios::out | std::ios::binary, std::size_t{1} << 20);
+  std::ostream out(&file);
   write(out);
   out.flush();
   if (!out) return errno ? errno : EIO;
-  out.close();
-  return out ? 0 : (errno ? errno : EIO);
+  return file.close() ? 0 : (errno ? errno : EIO);
 }
 
 /// The PID in a temporary's name NAME.tmp.PID for one of `names`, or 0 when it is not one.

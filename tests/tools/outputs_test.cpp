@@ -109,6 +109,62 @@ class Outputs : public ::testing::Test {
   std::string dir_;
 };
 
+/// Runs `footholds ARGS` as a process that first plants, for its own PID, a link named
+/// DIR/NAME.tmp.PID to `victim` for each of `names` (what an attacker with the folder could do
+/// just before `exec footholds`); returns its exit code.
+int runWithPlantedLinks(const std::string& args, const std::string& dir,
+                        const std::vector<std::string>& names, const std::string& victim) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    for (const std::string& n : names)
+      if (::symlink(victim.c_str(),
+                    (dir + "/" + n + ".tmp." + std::to_string(::getpid())).c_str()) != 0)
+        ::_exit(126);
+    ::execl("/bin/sh", "sh", "-c",
+            ("exec " + std::string(FOOTHOLDS_CLI) + " " + args + " >/dev/null 2>&1").c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return finish(pid);
+}
+
+bool isLink(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
+}
+
+TEST_F(Outputs, APlantedLinkAtATemporarysNameIsNeverWrittenThrough) {
+  const std::string victim = dir_ + "/victim.txt";
+  std::ofstream(victim) << "precious\n";
+  // A run: its map and images.
+  const std::string out = dir_ + "/o";
+  ASSERT_EQ(::mkdir(out.c_str(), 0755), 0);
+  EXPECT_EQ(
+      runWithPlantedLinks(runA(out), out, {"footholds.json", "report.png", "topdown.png"}, victim),
+      0);
+  EXPECT_EQ(slurp(victim), "precious\n");
+  for (const char* f : {"footholds.json", "report.png", "topdown.png"}) {
+    EXPECT_FALSE(isLink(out + "/" + f)) << f;
+    EXPECT_TRUE(exists(out + "/" + f)) << f;
+  }
+  EXPECT_EQ(mismatch(out), "");
+  EXPECT_TRUE(temporaries(out).empty()) << temporaries(out).front();
+  // capture --out, and --save-octomap.
+  const std::string sample =
+      std::string(FOOTHOLDS_SOURCE_DIR) + "/datasets/capture/fig9_uneven.json";
+  EXPECT_EQ(runWithPlantedLinks("capture " + sample + " --out " + dir_ + "/c.json", dir_,
+                                {"c.json"}, victim),
+            0);
+  EXPECT_EQ(slurp(victim), "precious\n");
+  EXPECT_FALSE(isLink(dir_ + "/c.json"));
+  EXPECT_EQ(
+      runWithPlantedLinks(runA(dir_ + "/o2") + " --no-images --save-octomap " + dir_ + "/m.bt",
+                          dir_, {"m.bt"}, victim),
+      0);
+  EXPECT_EQ(slurp(victim), "precious\n");
+  EXPECT_FALSE(isLink(dir_ + "/m.bt"));
+}
+
 TEST_F(Outputs, TwoConcurrentRunsIntoOneFolderLeaveOneRunsFiles) {
   const std::string out = dir_ + "/out";
   for (int round = 0; round < 4; ++round) {
