@@ -47,6 +47,8 @@ class Source {
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
 /// Chunks larger than this when uncompressed are refused (a corrupt size, not a recording).
 constexpr std::uint64_t kMaxChunk = std::uint64_t{1} << 32;
+/// ... and so are chunks that would inflate by more than this (beyond their first MiB).
+constexpr std::uint64_t kMaxRatio = 1000;
 
 /// A little-endian field reader over one record's body.
 class Fields {
@@ -207,6 +209,12 @@ class McapSource final : public Source {
     if (c.usize > kMaxChunk)
       bad(path_, "the chunk at byte " + std::to_string(at) + " claims " + std::to_string(c.usize) +
                      " bytes uncompressed");
+    // A decompression bomb (gigabytes of zeros in kilobytes) is refused before it is inflated:
+    // no recorded message compresses by more than kMaxRatio.
+    if (!c.compression.empty() && c.usize > kMaxRatio * c.size + (std::uint64_t{1} << 20))
+      bad(path_, "the chunk at byte " + std::to_string(at) + " claims " + std::to_string(c.usize) +
+                     " bytes uncompressed from " + std::to_string(c.size) +
+                     " (more than 1000 to 1: a decompression bomb, not a recording)");
     chunks_.push_back(c);
     const std::vector<std::uint8_t> records = decompress(chunks_.back());
     const std::uint64_t id = chunks_.size();

@@ -250,6 +250,16 @@ TEST(Ros2Reader, CorruptRecordingsAreClearErrors) {
   flipped[chunk + 200] = static_cast<char>(flipped[chunk + 200] ^ 0x5a);
   const std::string e = openError(write("flipped.mcap", flipped));
   EXPECT_TRUE(e.find("corrupt") != std::string::npos) << e;
+  // The first chunk claiming 2 GiB uncompressed from its few kilobytes (as 16 chunks of 1 GiB of
+  // zeros would, each inflated whole): refused at once, before any inflation.
+  std::string bomb = zstd;
+  const std::uint64_t huge = std::uint64_t{1} << 31;
+  for (int b = 0; b < 8; ++b)
+    bomb[chunk + 1 + 8 + 16 + static_cast<std::size_t>(b)] = static_cast<char>(huge >> (8 * b));
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string eb = openError(write("bomb.mcap", bomb));
+  EXPECT_NE(eb.find("a decompression bomb"), std::string::npos) << eb;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
   EXPECT_NE(openError(write("garbage.db3", "SQLite format 3 but not really")).find("SQLite3"),
             std::string::npos);
   // Folders.
