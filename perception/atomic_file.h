@@ -22,4 +22,8 @@ void writeViaTemporary(const std::string& path,
 /// descriptor, or -1 with errno set.
 int createNewFile(const std::string& path);
 
+/// Removes every temporary this process created with createNewFile and has not renamed (the
+/// last 64): async-signal-safe, for a process ended by a signal.
+void removeOwnTemporaries() noexcept;
+
 }  // namespace footholds::perception

@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,9 +13,11 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -25,6 +28,7 @@
 #include "common/error.h"
 #include "common/percent.h"
 #include "common/recording.h"
+#include "perception/atomic_file.h"
 #include "pipeline/files.h"
 #include "pipeline/report.h"
 
@@ -172,6 +176,65 @@ bool inputsUnchanged(const ManifestRow& row, const std::string& dir) {
     return false;
   }
 }
+
+// ---- Worker processes and signals ----
+
+/// The batch's worker processes, for the signal handler (async-signal-safe: a fixed array).
+constexpr int kMaxWorkers = 256;
+std::atomic<pid_t> g_workers[kMaxWorkers];
+std::atomic<int> g_worker_count{0};
+
+void trackWorker(pid_t pid) {
+  const int i = g_worker_count.fetch_add(1);
+  if (i < kMaxWorkers) g_workers[i] = pid;
+}
+
+/// The batch's handler of SIGTERM, SIGINT and SIGHUP: the signal to every worker, then the
+/// default action (the batch ends as the signal says).
+void batchSignal(int sig) {
+  const int n = std::min(g_worker_count.load(), kMaxWorkers);
+  for (int i = 0; i < n; ++i)
+    if (const pid_t p = g_workers[i].load(); p > 0) ::kill(p, SIGTERM);
+  perception::removeOwnTemporaries();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+/// A worker's handler: its temporaries removed, then the end (no run folder written after).
+void workerSignal(int sig) {
+  perception::removeOwnTemporaries();
+  ::_exit(128 + sig);
+}
+
+constexpr int kEndSignals[] = {SIGTERM, SIGINT, SIGHUP};
+
+/// In a worker right after fork: its handlers, and it ends with its parent (PR_SET_PDEATHSIG;
+/// a parent already gone is seen at once).
+void workerSignals(pid_t parent) {
+  for (const int sig : kEndSignals) std::signal(sig, workerSignal);
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != parent) ::_exit(1);
+}
+
+/// The batch's handlers while its workers run; the previous ones back after.
+class WorkerSignals {
+ public:
+  WorkerSignals() {
+    g_worker_count = 0;
+    for (std::size_t i = 0; i < std::size(kEndSignals); ++i)
+      previous_[i] = std::signal(kEndSignals[i], batchSignal);
+  }
+  ~WorkerSignals() {
+    for (std::size_t i = 0; i < std::size(kEndSignals); ++i)
+      std::signal(kEndSignals[i], previous_[i]);
+    g_worker_count = 0;
+  }
+  WorkerSignals(const WorkerSignals&) = delete;
+  WorkerSignals& operator=(const WorkerSignals&) = delete;
+
+ private:
+  void (*previous_[std::size(kEndSignals)])(int) = {};
+};
 
 RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images) {
   RunOutcome o;
@@ -632,11 +695,15 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
     };
     std::vector<Worker> ws(static_cast<std::size_t>(workers));
     progress.flush();
+    // A signal that ends the batch ends its workers too (each removes its temporaries).
+    const pid_t parent = ::getpid();
+    const WorkerSignals guard;
     for (Worker& w : ws) {
       int fds[2];
       if (::pipe(fds) != 0) break;
       const pid_t pid = ::fork();
       if (pid == 0) {  // the worker
+        workerSignals(parent);
         ::close(fds[0]);
         for (std::size_t k; (k = counter->fetch_add(1)) < todo.size();) {
           if (!writeAll(fds[1], "start\t" + std::to_string(k) + "\n")) ::_exit(1);
@@ -651,6 +718,7 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
         break;
       }
       w.pid = pid, w.fd = fds[0];
+      trackWorker(pid);
     }
     std::vector<bool> reported(todo.size(), false);
     for (;;) {

@@ -170,6 +170,67 @@ TEST_F(Batch, WorkerProcessesGiveWhatThreadsGiveAndACrashFailsOneRun) {
   expectComplete(dir_ + "/k/good2");
 }
 
+/// Every file under `dir` whose name holds ".tmp." (a temporary left behind).
+std::vector<std::string> temporariesUnder(const std::string& dir) {
+  std::vector<std::string> out;
+  const std::string cmd = "find '" + dir + "' -name '*.tmp.*' 2>/dev/null > '" + dir + ".tmps'";
+  if (std::system(cmd.c_str()) == 0) {
+    std::istringstream in(slurp(dir + ".tmps"));
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+  }
+  return out;
+}
+
+TEST_F(Batch, ATermSignalToAProcessesBatchEndsItsWorkers) {
+  // Many rows, two worker processes; SIGTERM to the batch while they run: no run folder is
+  // written after it ended, and no temporary is left.
+  std::vector<std::string> rows;
+  for (int i = 0; i < 16; ++i)
+    rows.push_back("r" + std::to_string(i) + "," + kStairs + ",1.6,0.85,1.5," +
+                   std::to_string(0.8 + 0.05 * i) + ",0,0,-0.029,-0.006,0.988");
+  const std::string m = manifest(rows), out = dir_ + "/term";
+  const pid_t batch = ::fork();
+  if (batch == 0) {
+    const std::string cmd =
+        std::string(FOOTHOLDS_CLI) + " batch " + m + " --out " + out + " -j 2 --processes -q";
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd + " 2>/dev/null").c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Once a run is written the workers are busy: end the batch.
+  bool started = false;
+  for (int i = 0; i < 400 && !started; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    started = exists(out + "/r0/footholds.json") || exists(out + "/r1/footholds.json");
+  }
+  ASSERT_TRUE(started);
+  std::istringstream kids(
+      slurp("/proc/" + std::to_string(batch) + "/task/" + std::to_string(batch) + "/children"));
+  std::vector<pid_t> workers;
+  for (pid_t k; kids >> k;) workers.push_back(k);
+  ASSERT_EQ(::kill(batch, SIGTERM), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(batch, &status, 0), batch);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << status;
+  // Its workers are gone soon after (they are not our children: poll their /proc entries).
+  for (int i = 0; i < 100; ++i) {
+    bool alive = false;
+    for (pid_t w : workers)
+      alive = alive || (::kill(w, 0) == 0 && exists("/proc/" + std::to_string(w)));
+    if (!alive) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::size_t folders = 0;
+  for (int i = 0; i < 16; ++i) folders += exists(out + "/r" + std::to_string(i)) ? 1 : 0;
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // a straggler would write now
+  std::size_t later = 0;
+  for (int i = 0; i < 16; ++i) later += exists(out + "/r" + std::to_string(i)) ? 1 : 0;
+  EXPECT_EQ(later, folders) << "a worker went on writing after the batch ended";
+  EXPECT_LT(folders, 16u) << "the batch had finished before the signal: the test did not test";
+  const std::vector<std::string> left = temporariesUnder(out);
+  EXPECT_TRUE(left.empty()) << left.front();
+}
+
 TEST_F(Batch, ResumeAfterKill9CompletesEveryRun) {
   std::vector<std::string> rows;
   for (int i = 0; i < 8; ++i) rows.push_back("r" + std::to_string(i) + "," + kStairsRow);
