@@ -189,11 +189,12 @@ TEST_F(Outputs, AKilledRunNeverLeavesItsImagesBesideAnotherMap) {
   const auto whole = std::chrono::steady_clock::now() - t0;
   ASSERT_EQ(runFootholds(runA(out), dir_).code, 0);
   const std::string first = slurp(out + "/footholds.json");
-  // Kill run B at 16 moments across its run time, the last ones while it writes its outputs.
+  // Kill run B at 16 moments across its run time (from a tenth of it: some surely before its
+  // outputs, whatever the load), the last ones while it writes them.
   int kept = 0;
   for (int i = 0; i < 16; ++i) {
     const pid_t b = start(runB(out));
-    std::this_thread::sleep_for(whole * (0.5 + i / 16.0));
+    std::this_thread::sleep_for(whole * (0.1 + 1.3 * i / 16.0));
     ::kill(b, SIGKILL);
     finish(b);
     if (!exists(out + "/footholds.json")) continue;  // killed between two renames: incomplete
