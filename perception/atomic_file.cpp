@@ -26,7 +26,7 @@ std::atomic<int> g_next{0};
 int createNewFile(const std::string& path) {
   if (::unlink(path.c_str()) != 0 && errno != ENOENT) return -1;
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-  if (fd >= 0 && path.size() < kPathMax) {
+  if (fd >= 0 && path.size() + 2 <= kPathMax) {  // the mark, the path, its NUL
     char* slot = g_temporaries[g_next.fetch_add(1) % kTracked];
     slot[0] = '\0';
     std::memcpy(slot + 1, path.c_str(), path.size() + 1);
