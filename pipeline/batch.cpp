@@ -258,8 +258,9 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     req.parallel_report = false;
     const RunResult r = runPipeline(req);
     const std::string dir = out + "/" + row.id;
-    std::error_code ec;
-    fs::remove_all(dir, ec);  // an earlier, incomplete attempt
+    // An earlier, incomplete attempt is replaced by the output set itself, under the folder's
+    // lock (its files, and a dead writer's temporaries): never removed outside it, where a
+    // second batch resuming the same folder may be writing.
     // With the set: what the run was made from, which --resume compares.
     writeRunOutputs(dir, req, r, {{kInputsFile, inputsStamp(row)}});
     recordOutcome(r, &o);

@@ -268,6 +268,40 @@ TEST_F(Batch, ResumeAfterKill9CompletesEveryRun) {
   EXPECT_GE(resumed, 2);
 }
 
+TEST_F(Batch, TwoResumesOfOneFolderAtOnceLeaveEveryRunWhole) {
+  std::vector<std::string> rows;
+  for (int i = 0; i < 8; ++i)
+    rows.push_back("r" + std::to_string(i) + "," + kStairs + ",1.6,0.85,1.5," +
+                   std::to_string(0.8 + 0.05 * i) + ",0,0,-0.029,-0.006,0.988");
+  const std::string m = manifest(rows);
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const std::string out = dir_ + "/race" + std::to_string(attempt);
+    std::vector<pid_t> pids;
+    for (int b = 0; b < 2; ++b) {
+      const pid_t p = ::fork();
+      if (p == 0) {
+        const std::string cmd = std::string(FOOTHOLDS_CLI) + " batch " + m + " --out " + out +
+                                " --resume -j 2 -q 2>" + out + ".err" + std::to_string(b);
+        ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      pids.push_back(p);
+    }
+    for (pid_t p : pids) {
+      int status = 0;
+      ASSERT_EQ(::waitpid(p, &status, 0), p);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+          << "attempt " << attempt << ": " << slurp(out + ".err0") << slurp(out + ".err1");
+    }
+    for (int i = 0; i < 8; ++i) expectComplete(out + "/r" + std::to_string(i));
+    const auto csv = readCsv(out + "/summary.csv");
+    ASSERT_EQ(csv.size(), 9u);
+    std::set<std::string> runs;
+    for (std::size_t r = 1; r < csv.size(); ++r) runs.insert(csv[r][0]);
+    EXPECT_EQ(runs.size(), 8u);  // every row once
+  }
+}
+
 TEST_F(Batch, ShardsCoverEveryRunExactlyOnce) {
   std::vector<std::string> rows;
   for (int i = 0; i < 7; ++i)
