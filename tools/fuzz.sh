@@ -11,7 +11,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${FOOTHOLDS_FUZZ_BUILD_DIR:-${FOOTHOLDS_ASAN_BUILD_DIR:-$root/build-asan}}"
 source "$root/tools/asan_build.sh"
 asan_configure "$root" "$build"
-harnesses=(${FOOTHOLDS_FUZZ_HARNESSES:-capture_problem config pcd ply solver edges mcap cdr octomap ros1_cloud manifest})
+harnesses=(${FOOTHOLDS_FUZZ_HARNESSES:-capture_problem config pcd ply solver edges mcap cdr octomap ros1_cloud manifest rosbag2})
 cmake --build "$build" -j "$(nproc)" --target "${harnesses[@]/#/fuzz_}"
 
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0"

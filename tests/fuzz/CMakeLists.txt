@@ -23,6 +23,10 @@ foreach(h mcap cdr)  # the ROS 2 recording reader and the CDR decoders
   target_link_libraries(fuzz_${h} PRIVATE footholds::perception)
   target_link_options(fuzz_${h} PRIVATE -fsanitize=fuzzer)
 endforeach()
+add_executable(fuzz_rosbag2 fuzz_rosbag2.cpp)  # a .db3 (SQLite) and a recording's metadata.yaml
+target_link_libraries(fuzz_rosbag2 PRIVATE footholds::perception)
+target_compile_definitions(fuzz_rosbag2 PRIVATE FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
+target_link_options(fuzz_rosbag2 PRIVATE -fsanitize=fuzzer)
 add_executable(fuzz_octomap fuzz_octomap.cpp)  # the .bt / .ot readers and the slice of a map
 target_link_libraries(fuzz_octomap PRIVATE footholds::perception)
 target_link_options(fuzz_octomap PRIVATE -fsanitize=fuzzer)
