@@ -157,6 +157,52 @@ def test_bad_input_is_a_clear_exception(tmp_path):
                              time=float("nan"))
 
 
+def test_every_entry_point_raises_the_documented_class_for_each_kind_of_bad_argument():
+    """INTERFACES.md: a wrong type is TypeError, a wrong value ValueError, a bad file or
+    recording footholds.InputError."""
+    pts = np.zeros((10, 3))
+    with open(os.path.join(DATA, "capture", "fig9_uneven.json")) as f:
+        problem = json.load(f)
+    mcap = os.path.join(DATA, "ros2", "walk_zstd.mcap")
+    cases = [
+        # capture
+        (TypeError, lambda: footholds.capture([1, 2])),
+        (TypeError, lambda: footholds.capture(problem, target="x")),
+        (ValueError, lambda: footholds.capture(problem, method="euler")),
+        (ValueError, lambda: footholds.capture(problem, curvature=float("nan"))),
+        (ValueError, lambda: footholds.capture(dict(problem, resolution=-1))),
+        (ValueError, lambda: footholds.capture(dict(problem, resolution={1}))),
+        (footholds.InputError, lambda: footholds.capture(dict(problem, state="x"))),
+        # run
+        (TypeError, lambda: footholds.run("abc", [0, 0, 1], [1, 0, 0])),
+        (ValueError, lambda: footholds.run(pts, "abc", [1, 0, 0])),
+        (ValueError, lambda: footholds.run(pts, [0, 1], [1, 0, 0])),
+        (ValueError, lambda: footholds.run(pts, [0, 0, 1], [1, 0, 0], config=5)),
+        (ValueError, lambda: footholds.run(pts, [0, 0, 1], [1, 0, 0], direction=(0, 0))),
+        (ValueError, lambda: footholds.run(pts, [0, 0, 1], [1, 0, 0], stance=[1, 2])),
+        (ValueError, lambda: footholds.run(pts, [0, 0, 1], [1, 0, 0], config={"swing": {"time": -1}})),
+        (footholds.InputError, lambda: footholds.run(pts, [0, 0, 1], [1, 0, 0], config="/no/such.yaml")),
+        (footholds.InputError, lambda: footholds.run(np.full((10, 3), np.nan), [0, 0, 1], [1, 0, 0])),
+        # atlas
+        (TypeError, lambda: footholds.atlas(pts, [0, 0, 1], "fast")),
+        (ValueError, lambda: footholds.atlas(pts, [0, 0, 1], [])),
+        (ValueError, lambda: footholds.atlas(pts, [0, 0, 1], [float("nan")])),
+        (ValueError, lambda: footholds.atlas(pts, [0, 0, 1], [1.0], directions=0)),
+        # load_cloud
+        (TypeError, lambda: footholds.load_cloud(5)),
+        (TypeError, lambda: footholds.load_cloud(mcap, topic="/camera/points", message=-1)),
+        (ValueError, lambda: footholds.load_cloud(mcap, topic="/camera/points", time=float("inf"))),
+        (footholds.InputError, lambda: footholds.load_cloud("/no/such.pcd")),
+        (footholds.InputError, lambda: footholds.load_cloud(mcap, topic="/nope")),
+    ]
+    for i, (cls, call) in enumerate(cases):
+        with pytest.raises(Exception) as info:
+            call()
+        assert type(info.value) is cls or (cls is not footholds.InputError and isinstance(info.value, cls)
+                                           and not isinstance(info.value, footholds.InputError)), \
+            (i, cls, type(info.value), str(info.value))
+
+
 def test_the_gil_is_released_while_a_run_works():
     points = footholds.load_cloud(STAIRS)
     done = threading.Event()

@@ -274,7 +274,8 @@ TEST_F(Batch, TwoResumesOfOneFolderAtOnceLeaveEveryRunWhole) {
     rows.push_back("r" + std::to_string(i) + "," + kStairs + ",1.6,0.85,1.5," +
                    std::to_string(0.8 + 0.05 * i) + ",0,0,-0.029,-0.006,0.988");
   const std::string m = manifest(rows);
-  for (int attempt = 0; attempt < 5; ++attempt) {
+  // Eight times: the old code lost a run's files in 2 of 5 such races.
+  for (int attempt = 0; attempt < 8; ++attempt) {
     const std::string out = dir_ + "/race" + std::to_string(attempt);
     std::vector<pid_t> pids;
     for (int b = 0; b < 2; ++b) {

@@ -5,6 +5,7 @@
 // against the same cloud from a PCD.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -257,9 +258,13 @@ TEST(Ros2Reader, CorruptRecordingsAreClearErrors) {
   for (int b = 0; b < 8; ++b)
     bomb[chunk + 1 + 8 + 16 + static_cast<std::size_t>(b)] = static_cast<char>(huge >> (8 * b));
   const auto t0 = std::chrono::steady_clock::now();
+  struct rusage before {}, after {};
+  ::getrusage(RUSAGE_SELF, &before);
   const std::string eb = openError(write("bomb.mcap", bomb));
+  ::getrusage(RUSAGE_SELF, &after);
   EXPECT_NE(eb.find("a decompression bomb"), std::string::npos) << eb;
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 100 * 1024) << "kB more at the peak";
   EXPECT_NE(openError(write("garbage.db3", "SQLite format 3 but not really")).find("SQLite3"),
             std::string::npos);
   // Folders.
