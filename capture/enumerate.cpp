@@ -248,7 +248,7 @@ std::uint32_t evaluateLimits(const TerrainIndex& terrain, const State& s, double
 }
 
 void enumerateCandidates(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
-                         std::vector<Candidate>& out) {
+                         std::vector<Candidate>& out, const ResolvedSwing* resolved) {
   opt.validate();
   validateState(s);
   out.clear();
@@ -281,7 +281,10 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
                         "shooting.dt or resolution, fewer shooting.max_iterations, or the exact "
                         "method");
   const bool exact = opt.method == Method::kExact;
-  const std::optional<ResolvedSwing> swing = resolveSwing(terrain, s, opt);
+  // The swing: the caller's, already resolved, or resolved here.
+  std::optional<ResolvedSwing> mine;
+  if (!resolved) mine = resolveSwing(terrain, s, opt);
+  const ResolvedSwing* swing = resolved ? resolved : (mine ? &*mine : nullptr);
   double last_time = -1.0;
   State last_td;
   for (const TerrainSegment& seg : terrain.segments()) {
@@ -311,7 +314,10 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
         if (!swingClears(terrain, swing->start, {x, zb}, opt.swing.height, opt.swing.clearance))
           swing_violations |= kSwingClearance;
       }
-      const Context ct = swing ? Context(terrain, td, opt.gravity, opt.limits) : c;
+      // Without a swing the push's own context (no copy per candidate).
+      std::optional<Context> own;
+      if (swing) own.emplace(terrain, td, opt.gravity, opt.limits);
+      const Context& ct = own ? *own : c;
       // (From the push's own position, the grid's distance itself: a swing of no time gives
       // the instantaneous candidates bit for bit.)
       const double d =

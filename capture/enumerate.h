@@ -100,8 +100,10 @@ std::optional<ResolvedSwing> resolveSwing(const TerrainIndex& terrain, const Sta
 /// into `out` (cleared first). Does not allocate when `out` already has the capacity (reuse
 /// the buffer across calls). vx = 0: the single terrain point below the CoM, at k = 0.
 /// @throws Error (usage) for invalid options, state, or a grid over max_grid_points.
+/// With `swing`, that resolved swing (resolveSwing of the same terrain, state and options) is
+/// used rather than resolved again.
 void enumerateCandidates(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
-                         std::vector<Candidate>& out);
+                         std::vector<Candidate>& out, const ResolvedSwing* swing = nullptr);
 
 /// The violations of a capture at (xb, zb) on `segment` with path coefficient a: the checks of
 /// feasibility.h. Requires a valid capture (vx != 0, D > 0, H > 0, gamma > 0).

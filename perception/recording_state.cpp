@@ -135,6 +135,10 @@ void RecordingFrames::validate() const {
                     "--fixed-frame and --base-frame go together (recording.fixed_frame, "
                     "recording.base_frame)");
   FOOTHOLDS_REQUIRE(finite(com_offset), "--com-offset must be finite");
+  for (double v : {com_offset.x, com_offset.y, com_offset.z})
+    FOOTHOLDS_REQUIRE(
+        std::fabs(v) <= 1e6,
+        "--com-offset must be within +-1e6 m of the base frame (recording.com_offset)");
   FOOTHOLDS_REQUIRE(!(push_speed && push_velocity),
                     "give the push as --push-speed or as --vel, not both");
   FOOTHOLDS_REQUIRE(!push_speed || std::isfinite(*push_speed), "--push-speed must be finite");
@@ -216,8 +220,8 @@ RecordedState recordedState(const LoadedInput& in, const RecordingFrames& f) {
     };
     // A twist that is not finite names its message and field (not the --vel it becomes).
     for (const ros2::Odometry* o : {&a, &b})
-      for (const auto& [field, v] :
-           {std::make_pair("twist.linear", &o->linear), std::make_pair("twist.angular", &o->angular)})
+      for (const auto& [field, v] : {std::make_pair("twist.linear", &o->linear),
+                                     std::make_pair("twist.angular", &o->angular)})
         if (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]) || !std::isfinite((*v)[2]))
           bad(in, "the odometry message on '" + f.odom_topic + "' at " +
                       std::to_string(seconds(o->header)) + " s has a non-finite " + field);

@@ -240,9 +240,12 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
   const capture::TerrainIndex index(problem.terrain, problem.vertex_uncertainty,
                                     problem.vertex_height_uncertainty);
   CaptureReport r;
-  capture::enumerateCandidates(index, problem.state, problem.options, r.candidates);
+  // The swing's fall integrated once, for the candidates and the report.
+  const auto sw = capture::resolveSwing(index, problem.state, problem.options);
+  capture::enumerateCandidates(index, problem.state, problem.options, r.candidates,
+                               sw ? &*sw : nullptr);
   r.choice = capture::chooseSteps(r.candidates, index, problem.state);
-  if (const auto sw = capture::resolveSwing(index, problem.state, problem.options)) {
+  if (sw) {
     SwingReport& w = r.swing.emplace();
     w.stance = sw->stance;
     w.start = sw->start;

@@ -55,9 +55,6 @@ std::optional<perception::RecordingFrames> CloudArgs::recording(const pipeline::
                     "(place it with --com-offset)");
   if (!com_offset.empty()) {
     f.com_offset = parseVec3(com_offset, "--com-offset");
-    for (double v : {f.com_offset.x, f.com_offset.y, f.com_offset.z})
-      if (!(std::fabs(v) <= 1e6))
-        throw Error(ErrorKind::kUsage, "--com-offset must be within +-1e6 m of the base frame");
   } else if (c.recording.com_offset) {
     const auto& o = *c.recording.com_offset;
     f.com_offset = {o[0], o[1], o[2]};

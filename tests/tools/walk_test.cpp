@@ -248,9 +248,9 @@ TEST_F(WalkErrors, ANonFiniteOdometryTwistNamesItsMessageNotVel) {
                             .c_str()),
             0);
   std::string err;
-  EXPECT_EQ(cli("run " + bag + kState + " --odom-topic /odom --time 0.7 --out " + dir_ + "/nan",
-                &err),
-            3);
+  EXPECT_EQ(
+      cli("run " + bag + kState + " --odom-topic /odom --time 0.7 --out " + dir_ + "/nan", &err),
+      3);
   EXPECT_NE(err.find("the odometry message on '/odom'"), std::string::npos) << err;
   EXPECT_NE(err.find("non-finite twist.linear"), std::string::npos) << err;
   EXPECT_EQ(err.find("--vel"), std::string::npos) << err;
@@ -357,6 +357,13 @@ TEST_F(WalkErrors, BadStateRequestsAreClearErrors) {
     EXPECT_EQ(cli("run " + mcap + flags + " --out " + out, &err), 2) << flags;
     EXPECT_NE(err.find(what), std::string::npos) << flags << ": " << err;
   }
+  // The same bound from the configuration (checked where the recording request is).
+  std::ofstream(dir_ + "/far.yaml") << "recording: {com_offset: [1.0e300, 0, 0]}\n";
+  EXPECT_EQ(
+      cli("run " + mcap + state + " --push-speed 1 --config " + dir_ + "/far.yaml --out " + out,
+          &err),
+      2);
+  EXPECT_NE(err.find("--com-offset must be within"), std::string::npos) << err;
   EXPECT_EQ(
       cli("run " + kDir + "walk_cloud0.pcd --fixed-frame odom --base-frame base_link --out " + out,
           &err),
