@@ -32,6 +32,13 @@ struct Context {
       : terrain(t), limits(l), f(ForwardFrame::of(s, g)), b_world(s.vz / s.vx) {
     if (l.max_slope && *l.max_slope < 90.0) tan_max_slope = std::tan(*l.max_slope * kPi / 180.0);
   }
+  /// The same terrain and limits from another state (a touchdown): no limit recomputed.
+  Context(const Context& other, const State& s, double g)
+      : terrain(other.terrain),
+        limits(other.limits),
+        f(ForwardFrame::of(s, g)),
+        b_world(s.vz / s.vx),
+        tan_max_slope(other.tan_max_slope) {}
 };
 
 /// Whether the CoM path z(x) = a u^2 + b u + z0 (u = x - x0) stays at least `margin` above
@@ -311,12 +318,10 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
         if (td.vx == 0.0) continue;
         if (swing->fall.forceLostAt() < cand.swing_time) swing_violations |= kStanceForce;
         if (swing->fall.frictionLostAt() < cand.swing_time) swing_violations |= kStanceFriction;
-        if (!swingClears(terrain, swing->start, {x, zb}, opt.swing.height, opt.swing.clearance))
-          swing_violations |= kSwingClearance;
       }
       // Without a swing the push's own context (no copy per candidate).
       std::optional<Context> own;
-      if (swing) own.emplace(terrain, td, opt.gravity, opt.limits);
+      if (swing) own.emplace(c, td, opt.gravity);
       const Context& ct = own ? *own : c;
       // (From the push's own position, the grid's distance itself: a swing of no time gives
       // the instantaneous candidates bit for bit.)
@@ -335,6 +340,11 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
         cand.com_height = r.value * d * d + (ct.f.z0 + ct.f.b * d - zb);
         cand.iterations = r.iterations;
       }
+      // (The swing foot's way only for a foothold that captures: most grid points of a swing
+      // law lie behind the CoM at their touchdown.)
+      if (swing &&
+          !swingClears(terrain, swing->start, {x, zb}, opt.swing.height, opt.swing.clearance))
+        swing_violations |= kSwingClearance;
       cand.x = x;
       cand.z = zb;
       cand.polyline = seg.polyline;

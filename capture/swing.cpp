@@ -17,18 +17,40 @@ std::string show(double v) {
   return buf;
 }
 
-/// Steps per unit of the pendulum's fastest rate: RK4's error per step goes as (rate h)^5.
-constexpr double kStepsPerRate = 50.0;
+/// The fall's step in units of 1 / rate (rate = sqrt(theta'^2 + 4 g / L) + sqrt(g / L), above
+/// the pendulum's fastest angular rate): its Taylor series of order kOrder (swing.h) then
+/// converges to rounding within the step.
+constexpr double kStepRate = 0.15;
 constexpr double kPi = 3.14159265358979323846;
 /// The least height of the CoM over the stance foot [m].
 constexpr double kMinLeg = 0.01;
-/// The most integration steps a fall may take (a fast CoM over a short leg needs many).
-constexpr double kMaxSteps = 4e6;
+/// The most steps a fall may take (a fast CoM over a short leg needs many): a fall of
+/// 8e4 / rate seconds (what 4e6 of the earlier 1 / (50 rate) steps covered).
+constexpr double kMaxSteps = 8e4 / kStepRate;
+
+/// 1 / (m + 1), for the series' recurrences (products, not divisions).
+constexpr double kInverse[] = {1.0,      1.0 / 2,  1.0 / 3,  1.0 / 4,  1.0 / 5,
+                               1.0 / 6,  1.0 / 7,  1.0 / 8,  1.0 / 9,  1.0 / 10,
+                               1.0 / 11, 1.0 / 12, 1.0 / 13, 1.0 / 14, 1.0 / 15};
+static_assert(sizeof kInverse / sizeof kInverse[0] >= Fall::kOrder, "kInverse too short");
+
+/// theta at tau into a step whose series is a (Horner's rule), and its rate theta'.
+double series(const double* a, double tau) {
+  double v = a[Fall::kOrder];
+  for (int m = Fall::kOrder - 1; m >= 0; --m) v = v * tau + a[m];
+  return v;
+}
+double seriesRate(const double* a, double tau) {
+  double v = Fall::kOrder * a[Fall::kOrder];
+  for (int m = Fall::kOrder - 1; m >= 1; --m) v = v * tau + m * a[m];
+  return v;
+}
 
 void checkSteps(double t_max, double step) {
   FOOTHOLDS_REQUIRE(t_max / step <= kMaxSteps,
                     "a swing of " + show(t_max) + " s would need " + show(t_max / step) +
-                        " integration steps of the fall (more than 4e6): a shorter swing, a "
+                        " integration steps of the fall (more than " + show(kMaxSteps) +
+                        "): a shorter swing, a "
                         "slower CoM or a stance foot farther below it");
 }
 
@@ -92,71 +114,81 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     dropped_ = push.vx * std::sin(theta) + push.vz * std::cos(theta);
     const double omega = vt / length_;
     const double rate = std::sqrt(omega * omega + 4.0 * g / length_) + std::sqrt(g / length_);
-    step_ = 1.0 / (kStepsPerRate * rate);
+    step_ = kStepRate / rate;
     checkSteps(t_max, step_);
     const auto n = static_cast<std::size_t>(std::ceil(t_max / step_)) + 1;
     const double k = g / length_;
-    samples_.push_back({theta, omega, k * std::sin(theta)});
-    for (std::size_t i = 1; i <= n; ++i) {
-      const Angle a = samples_.back();
-      // Fallen: the CoM at the stance foot's height (no step lands after that).
-      if (std::fabs(a.theta) >= 0.5 * kPi) {
-        t_max_ = static_cast<double>(i - 1) * step_;
+    coeffs_.reserve(std::min<std::size_t>(n + 1, 1u << 12) * kStride);
+    // Each step: the Taylor series of theta about its start, from the recurrences of
+    // theta'' = k s, s' = c theta', c' = -s theta' (s = sin theta, c = cos theta).
+    double th = theta, om = omega;
+    for (std::size_t i = 0; i <= n; ++i) {
+      const std::size_t at = coeffs_.size();
+      coeffs_.resize(at + kStride);
+      double* a = &coeffs_[at];
+      double sc[kOrder + 1], cc[kOrder + 1], da[kOrder + 1];  // s_n, c_n, (n + 1) a_{n+1}
+      a[0] = th;
+      a[1] = om;
+      sc[0] = std::sin(th);
+      cc[0] = std::cos(th);
+      a[kOrder + 1] = cc[0];
+      da[0] = om;
+      for (int m = 0; m + 2 <= kOrder; ++m) {
+        a[m + 2] = k * sc[m] * kInverse[m] * kInverse[m + 1];
+        da[m + 1] = (m + 2.0) * a[m + 2];
+        double ss = 0.0, cs = 0.0;
+        for (int j = 0; j <= m; ++j) {
+          ss += cc[m - j] * da[j];
+          cs -= sc[m - j] * da[j];
+        }
+        sc[m + 1] = ss * kInverse[m];
+        cc[m + 1] = cs * kInverse[m];
+      }
+      // Fallen: the CoM at the stance foot's height within this step (no step lands after).
+      const double end_theta = series(a, step_);
+      if (std::fabs(end_theta) >= 0.5 * kPi) {
+        const double side = end_theta > 0.0 ? 0.5 * kPi : -0.5 * kPi;
+        double lo = 0.0, hi = step_;
+        for (int it = 0; it < 80 && hi - lo > 1e-16 * std::max(1.0, hi); ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (std::fabs(series(a, mid)) >= std::fabs(side) ? hi : lo) = mid;
+        }
+        t_max_ = std::min(t_max_, static_cast<double>(i) * step_ + lo);
         break;
       }
-      // Classical Runge-Kutta for theta'' = (g / L) sin theta.
-      const double h = step_;
-      const double k1t = a.omega, k1w = k * std::sin(a.theta);
-      const double k2t = a.omega + 0.5 * h * k1w, k2w = k * std::sin(a.theta + 0.5 * h * k1t);
-      const double k3t = a.omega + 0.5 * h * k2w, k3w = k * std::sin(a.theta + 0.5 * h * k2t);
-      const double k4t = a.omega + h * k3w, k4w = k * std::sin(a.theta + h * k3t);
-      const double th = a.theta + h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
-      samples_.push_back(
-          {th, a.omega + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w), k * std::sin(th)});
+      th = end_theta;
+      om = seriesRate(a, step_);
+      if (static_cast<double>(i + 1) * step_ > t_max_) break;
     }
     // The leg's force and the friction cone, from the stored samples (refined between two).
     const double mu = friction_ ? std::atan(*friction_) : 0.0;
+    // (At every step's start, from its series' first terms, and at its middle.)
     force_lost_ = firstPositive(
         [&](std::size_t i) {
-          const Angle& a = samples_[i];
-          return -(g_ * std::cos(a.theta) - length_ * a.omega * a.omega);
+          const double* a = &coeffs_[i * kStride];
+          return -(g_ * a[kOrder + 1] - length_ * a[1] * a[1]);
         },
-        [&](double t) { return -legForce(t); });
+        [&](double t) { return -legForce(t); }, true);
     if (friction_)
       friction_lost_ =
-          firstPositive([&](std::size_t i) { return std::fabs(samples_[i].theta - psi_) - mu; },
-                        [&](double t) { return frictionExcess(t); });
+          firstPositive([&](std::size_t i) { return std::fabs(coeffs_[i * kStride] - psi_) - mu; },
+                        [&](double t) { return std::fabs(angleAt(t).theta - psi_) - mu; }, true);
     return;
   }
   if (friction_)
     friction_lost_ =
         firstPositive([&](std::size_t i) { return frictionExcess(static_cast<double>(i) * step_); },
-                      [&](double t) { return frictionExcess(t); });
+                      [&](double t) { return frictionExcess(t); }, false);
 }
 
 Fall::Angle Fall::angleAt(double t) const {
-  // Between the stored samples at or around t: the quintic Hermite interpolation of theta from
-  // theta, theta' and theta'' = (g / L) sin theta at both (error of order (rate h)^6 / 720,
-  // below the integration's), theta' its derivative.
-  const auto i = std::min(samples_.size() - 1, static_cast<std::size_t>(std::floor(t / step_)));
-  const Angle& a = samples_[i];
-  const double h = step_, s = (t - static_cast<double>(i) * h) / h;
-  if (!(s > 0.0) || i + 1 >= samples_.size()) return a;
-  const Angle& b = samples_[i + 1];
-  const double s2 = s * s, s3 = s2 * s, s4 = s3 * s, s5 = s4 * s;
-  const double h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5, h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
-  const double h2 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5,
-               h3 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-  const double h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5, h5 = 0.5 * s3 - s4 + 0.5 * s5;
-  const double d0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4,
-               d1 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
-  const double d2 = s - 4.5 * s2 + 6.0 * s3 - 2.5 * s4, d4 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
-  const double d5 = 1.5 * s2 - 4.0 * s3 + 2.5 * s4;
-  const double theta = a.theta * h0 + a.omega * h * h1 + a.alpha * h * h * h2 + b.theta * h3 +
-                       b.omega * h * h4 + b.alpha * h * h * h5;
-  const double omega = (a.theta - b.theta) * d0 / h + a.omega * d1 + a.alpha * h * d2 +
-                       b.omega * d4 + b.alpha * h * d5;
-  return {theta, omega, 0.0};  // (theta'' unused by the callers)
+  // The Taylor series of the step holding t, about the step's start.
+  const std::size_t steps = coeffs_.size() / kStride;
+  const auto i =
+      std::min(steps - 1, static_cast<std::size_t>(std::max(0.0, std::floor(t / step_))));
+  const double* a = &coeffs_[i * kStride];
+  const double tau = t - static_cast<double>(i) * step_;
+  return {series(a, tau), seriesRate(a, tau)};
 }
 
 State Fall::at(double t) const {
@@ -164,7 +196,7 @@ State Fall::at(double t) const {
   if (t == 0.0) {
     // The push's own position, its velocity less what the model drops.
     if (model_ == SwingModel::kLip) return {push_.x, push_.z, push_.vx, 0.0};
-    const double th = samples_.front().theta, v = length_ * samples_.front().omega;
+    const double th = coeffs_[0], v = length_ * coeffs_[1];
     return {push_.x, push_.z, v * std::cos(th), -v * std::sin(th)};
   }
   if (model_ == SwingModel::kLip) {
@@ -205,19 +237,23 @@ double Fall::frictionExcess(double t) const {
 }
 
 template <class Fk, class Ft>
-double Fall::firstPositive(Fk&& at_sample, Ft&& at_time) const {
+double Fall::firstPositive(Fk&& at_sample, Ft&& at_time, bool midpoints) const {
   if (at_sample(0) > 0.0) return 0.0;
+  auto refine = [&](double lo, double hi) {
+    for (int k = 0; k < 60 && hi - lo > 1e-15 * std::max(1.0, hi); ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (at_time(mid) > 0.0 ? hi : lo) = mid;
+    }
+    return hi;
+  };
   const auto n = static_cast<std::size_t>(std::ceil(t_max_ / step_));
   for (std::size_t i = 1; i <= n; ++i) {
+    const double lo = static_cast<double>(i - 1) * step_;
     const double t = std::min(t_max_, static_cast<double>(i) * step_);
-    if ((t == static_cast<double>(i) * step_ ? at_sample(i) : at_time(t)) > 0.0) {
-      double lo = static_cast<double>(i - 1) * step_, hi = t;
-      for (int k = 0; k < 60 && hi - lo > 1e-15 * std::max(1.0, hi); ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (at_time(mid) > 0.0 ? hi : lo) = mid;
-      }
-      return hi;
-    }
+    const double mid = lo + 0.5 * step_;
+    if (midpoints && mid < t && at_time(mid) > 0.0) return refine(lo, mid);
+    if ((t == static_cast<double>(i) * step_ ? at_sample(i) : at_time(t)) > 0.0)
+      return refine(lo, t);
   }
   return kInf;
 }

@@ -6,10 +6,12 @@
 // Two models of the fall about the stance foot (xs, zs):
 //  - pendulum: a rigid leg of length L, the CoM on a circle, L theta'' = g sin theta (theta from
 //    the vertical). The velocity along the leg at the push cannot be kept by a rigid leg: it is
-//    dropped, the tangential part kept. Integrated with classical Runge-Kutta (4th order) at a
-//    step of 1 / (50 (sqrt(theta'^2 + 4 g / L) + sqrt(g / L))): the orbital energy is kept to
-//    about 2e-11 of itself down to the horizontal (measured). A CoM that has fallen to the
-//    stance foot's height has fallen: no step lands after that (horizon()).
+//    dropped, the tangential part kept. Integrated by its Taylor series (order 14, from the
+//    recurrences of theta'' = (g / L) sin theta, sin and cos carried as series too) in steps
+//    of 0.15 / (sqrt(theta'^2 + 4 g / L) + sqrt(g / L)), each step's series the state at any
+//    time within it: the orbital energy is kept to rounding (measured below 1e-14 of itself
+//    down to the horizontal). A CoM that has fallen to the stance foot's height has fallen (the
+//    time found within its step): no step lands after that (horizon()).
 //  - lip: constant height, x'' = w^2 (x - xs), w^2 = g / (z0 - zs), in closed form (cosh, sinh);
 //    the vertical velocity is dropped.
 // The stance leg is checked as any leg: its force must never pull (pendulum: g cos theta -
@@ -19,6 +21,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,6 +63,11 @@ struct SwingOptions {
 /// The fall about the stance foot from the state at the push, over [0, t_max].
 class Fall {
  public:
+  /// The order of each step's Taylor series of theta (pendulum).
+  static constexpr int kOrder = 14;
+  /// Per step: the series' coefficients a_0 .. a_kOrder, then cos a_0.
+  static constexpr std::size_t kStride = kOrder + 2;
+
   /// `stance_slope`: dz/dx of the terrain under the stance foot (its friction cone's axis);
   /// `friction`: its coefficient (empty: not checked). @throws Error (usage) when the CoM is
   /// not above the stance foot or t_max is outside [0, kMaxSwingTime].
@@ -88,14 +96,14 @@ class Fall {
 
  private:
   struct Angle {
-    double theta, omega, alpha;  ///< theta, theta', theta'' = (g / L) sin theta
+    double theta, omega;  ///< theta, theta'
   };
   [[nodiscard]] Angle angleAt(double t) const;
   [[nodiscard]] double frictionExcess(double t) const;  // > 0 outside the cone
-  /// The first t in [0, t_max] where f > 0: f at the stored samples (index), refined by
-  /// bisection on f(t) between two (+inf: none).
+  /// The first t in [0, t_max] where f > 0: f at every step's start (index) and middle,
+  /// refined by bisection on f(t) (+inf: none).
   template <class Fk, class Ft>
-  double firstPositive(Fk&& at_sample, Ft&& at_time) const;
+  double firstPositive(Fk&& at_sample, Ft&& at_time, bool midpoints) const;
 
   State push_;
   Point2 stance_;
@@ -105,7 +113,7 @@ class Fall {
   std::optional<double> friction_;
   double length_ = 0.0, w_ = 0.0, h_ = 0.0, dropped_ = 0.0;
   double step_ = 0.0;
-  std::vector<Angle> samples_;  ///< pendulum: theta, theta' every step_
+  std::vector<double> coeffs_;  ///< pendulum: kStride values per step (kOrder)
   double force_lost_ = kInf, friction_lost_ = kInf;
 };
 

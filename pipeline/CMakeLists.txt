@@ -18,7 +18,7 @@ target_link_libraries(footholds_png PUBLIC footholds::perception footholds::capt
 
 # The image renderers (OpenCV): linked into programs that link the pipeline library, loaded
 # on demand by the CLI's cloud module from footholds-report.so (report_backend.h).
-footholds_pipeline_part(footholds_report report.cpp)
+footholds_pipeline_part(footholds_report report.cpp plot.cpp)
 target_link_libraries(footholds_report PUBLIC footholds::perception footholds::capture
                       PRIVATE footholds_png ${OpenCV_LIBS})
 target_include_directories(footholds_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

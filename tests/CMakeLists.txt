@@ -195,3 +195,22 @@ add_test(NAME repo.no_outside_paths
 add_test(NAME repo.fresh_clone_configures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo/fresh_clone.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(repo.fresh_clone_configures PROPERTIES TIMEOUT 300)
+
+# Footholds replayed in the physics engine (DART): built when DART was found.
+if(TARGET footholds_verify)
+  add_executable(sim_tests sim/replay_test.cpp)
+  target_link_libraries(sim_tests PRIVATE footholds_verify GTest::gtest_main
+                                          nlohmann_json::nlohmann_json)
+  target_compile_definitions(sim_tests PRIVATE FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
+  gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
+
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  add_executable(verify_cli_tests tools/verify_cli_test.cpp)
+  target_link_libraries(verify_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                                                 ${OpenCV_LIBS})
+  target_include_directories(verify_cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(verify_cli_tests PRIVATE
+    FOOTHOLDS_CLI="$<TARGET_FILE:footholds>" FOOTHOLDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(verify_cli_tests footholds)
+  gtest_discover_tests(verify_cli_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -25,10 +25,14 @@
 #include "tools/args.h"
 #include "tools/cloud.h"
 #include "tools/library_output.h"
+#include "tools/verify.h"
 
 #ifdef FOOTHOLDS_CLOUD_LINKED
 extern "C" int footholds_cloud_main(const footholds::tools::CloudCommand& command,
                                     std::ostream& err);
+#endif
+#ifdef FOOTHOLDS_VERIFY_LINKED
+extern "C" int footholds_verify_main(const footholds::tools::VerifyArgs& args, std::ostream& err);
 #endif
 
 namespace footholds::tools {
@@ -112,47 +116,69 @@ std::string binaryDir() {
   return slash == std::string::npos ? "." : p.substr(0, slash);
 }
 
-/// Runs a cloud command in its module: footholds-cloud-bag.so for ROS bags and batch runs
-/// (whose manifests may name bags), footholds-cloud.so otherwise (no ROS library loaded).
-/// Looked for beside the binary (a build tree), else where `cmake --install` puts it
-/// (FOOTHOLDS_MODULE_DIR, relative to the binary's folder).
-int runCloudModule(const CloudCommand& command, std::ostream& err) {
-#ifdef FOOTHOLDS_CLOUD_LINKED
-  return footholds_cloud_main(command, err);  // FOOTHOLDS_CLOUD_MODULE=OFF: in the binary
-#endif
-#ifdef FOOTHOLDS_BAG_MODULE
-  const bool bags = command.kind == CloudCommand::Kind::kBatch || isRos1Bag(command.cloud.cloud);
-#else
-  const bool bags = false;
-#endif
-  const std::string file = bags ? "footholds-cloud-bag.so" : "footholds-cloud.so";
+/// Opens a module of the binary (`what` names it in messages), checking its version. Looked
+/// for beside the binary (a build tree), else where `cmake --install` puts it
+/// (FOOTHOLDS_MODULE_DIR, relative to the binary's folder). It stays loaded until exit.
+[[maybe_unused]] void* openModule(const std::string& file, const std::string& what) {
   const std::string dir = binaryDir();
   std::string tried;
-  void* module = nullptr;
   for (const std::string& path :
        {dir + "/" + file, dir + "/" + FOOTHOLDS_MODULE_DIR + "/" + file}) {
     if (::access(path.c_str(), F_OK) != 0) {
       tried += (tried.empty() ? "" : ", ") + path;
       continue;
     }
-    module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    void* module = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!module)
       throw Error(ErrorKind::kInternal,
-                  "cannot load the cloud module " + path + ": " + oneLine(::dlerror()));
+                  "cannot load " + what + " " + path + ": " + oneLine(::dlerror()));
     const auto* version =
         reinterpret_cast<const char* const*>(::dlsym(module, kCloudVersionSymbol));
     if (!version || std::string(*version) != FOOTHOLDS_VERSION)
       throw Error(ErrorKind::kInternal,
-                  "the cloud module " + path + " is version " + (version ? *version : "(unknown)") +
+                  what + " " + path + " is version " + (version ? *version : "(unknown)") +
                       ", this footholds is " + FOOTHOLDS_VERSION + ": reinstall footholds");
-    break;
+    return module;
   }
-  if (!module)
-    throw Error(ErrorKind::kInternal, "the cloud module " + file + " is missing (looked for " +
-                                          tried + "): reinstall footholds");
+  throw Error(ErrorKind::kInternal,
+              what + " " + file + " is missing (looked for " + tried + "): reinstall footholds");
+}
+
+/// Runs a cloud command in its module: footholds-cloud-bag.so for ROS bags and batch runs
+/// (whose manifests may name bags), footholds-cloud.so otherwise (no ROS library loaded).
+int runCloudModule(const CloudCommand& command, std::ostream& err) {
+#ifdef FOOTHOLDS_CLOUD_LINKED
+  return footholds_cloud_main(command, err);  // FOOTHOLDS_CLOUD_MODULE=OFF: in the binary
+#else
+#ifdef FOOTHOLDS_BAG_MODULE
+  const bool bags = command.kind == CloudCommand::Kind::kBatch || isRos1Bag(command.cloud.cloud);
+#else
+  const bool bags = false;
+#endif
+  void* module = openModule(bags ? "footholds-cloud-bag.so" : "footholds-cloud.so",
+                            "the cloud module");
   const auto main = reinterpret_cast<CloudMain>(::dlsym(module, kCloudMainSymbol));
   if (!main) throw Error(ErrorKind::kInternal, "the cloud module has no entry point");
-  return main(command, err);  // the module stays loaded until exit
+  return main(command, err);
+#endif
+}
+
+/// `footholds verify`, in footholds-verify.so (or linked in; or, without DART, refused).
+int runVerifyCommand(const VerifyArgs& args, std::ostream& err) {
+#if defined(FOOTHOLDS_VERIFY_LINKED)
+  return footholds_verify_main(args, err);
+#elif defined(FOOTHOLDS_HAVE_VERIFY)
+  void* module = openModule("footholds-verify.so", "the verify module");
+  const auto main = reinterpret_cast<VerifyMain>(::dlsym(module, kVerifyMainSymbol));
+  if (!main) throw Error(ErrorKind::kInternal, "the verify module has no entry point");
+  return main(args, err);
+#else
+  (void)args;
+  (void)err;
+  throw Error(ErrorKind::kInternal,
+              "verify needs the physics engine DART, and this footholds was built without it: "
+              "install libdart-dev and build footholds again");
+#endif
 }
 
 /// With --verbose: what the libraries printed (library_output.h), at most 50 lines.
@@ -379,6 +405,35 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
                   "Each worker a process of its own (default: threads of this process); a run "
                   "that crashes its worker then fails alone");
 
+  VerifyArgs ve;
+  bool chosen_flag = false;
+  CLI::App* verify = app.add_subcommand(
+      "verify",
+      "Replay footholds in a physics engine (DART): does the robot come to rest? verify.json, "
+      "verify.png");
+  verify
+      ->add_option("input", ve.input,
+                   "A run's output folder or its footholds.json, or a capture problem file")
+      ->required();
+  verify->add_option("--out", ve.out, "Output directory: verify.json, verify.png")->required();
+  CLI::Option* v_chosen =
+      verify->add_flag("--chosen", chosen_flag, "Replay the chosen step (capture.chosen; default)");
+  CLI::Option* v_cand =
+      verify->add_option("--candidate", ve.candidate, "Replay candidate K (its index in the map)")
+          ->type_name("K");
+  CLI::Option* v_feas =
+      verify->add_flag("--all-feasible", ve.all_feasible, "Replay every feasible candidate");
+  CLI::Option* v_all = verify->add_flag(
+      "--all", ve.all, "Replay every candidate (the agreement of feasible and infeasible)");
+  v_chosen->excludes(v_cand)->excludes(v_feas)->excludes(v_all);
+  v_cand->excludes(v_feas)->excludes(v_all);
+  v_feas->excludes(v_all);
+  verify->add_option("--time-step", ve.time_step,
+                     "The engine's time step [s] (default 0.0001; DART loses orbital energy in "
+                     "proportion to it)");
+  verify->add_flag("--no-images", ve.no_images, "Write verify.json only, no verify.png");
+  verify->add_flag("--quiet,-q", ve.quiet, "No summary line on stderr");
+
   TerrainArgs te;
   CLI::App* terrain = app.add_subcommand(
       "terrain", "Polygonal terrain from a profile (CGAL simplification with a max deviation)");
@@ -410,6 +465,7 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
       return runCloudCommand(ruc, err);
     }
     if (batch->parsed()) return runCloudCommand(bac, err);
+    if (verify->parsed()) return runVerifyCommand(ve, err);
     if (atlas->parsed()) {
       at.no_images = atlas_no_images;
       return runCloudCommand(atc, err);

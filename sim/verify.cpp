@@ -1,0 +1,303 @@
+#include "sim/verify.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "capture/feasibility.h"
+#include "common/error.h"
+#include "pipeline/capture_io.h"
+#include "pipeline/files.h"
+#include "pipeline/json_util.h"
+
+namespace footholds::sim {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void malformed(const std::string& source, const std::string& what) {
+  throw Error(ErrorKind::kInput, "'" + source + "': " + what);
+}
+
+bool isDirectory(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+std::vector<std::string> violationNames(std::uint32_t bits) {
+  std::vector<std::string> names;
+  for (int i = 0; i < capture::kViolationCount; ++i)
+    if (bits & (1u << i)) names.emplace_back(capture::violationName(i));
+  return names;
+}
+
+/// The capture problem a foothold map was solved from: its terrain, its terrain's shape, and
+/// its capture section's state, limits and swing, as a problem document.
+json problemOfMap(const json& map, const std::string& source) {
+  auto need = [&](const json& j, const char* key, const char* where) -> const json& {
+    if (!j.is_object() || !j.contains(key))
+      malformed(source, std::string(where) + " has no '" + key + "'");
+    return j.at(key);
+  };
+  const json& capture = need(map, "capture", "the map");
+  json problem;
+  problem["terrain"] = need(map, "terrain", "the map");
+  for (const char* key : {"vertex_uncertainty", "vertex_height_uncertainty"})
+    if (map.contains(key)) problem[key] = map.at(key);
+  for (const char* key : {"gravity", "state", "resolution", "limits", "method"})
+    problem[key] = need(capture, key, "the map's capture");
+  if (capture.contains("swing") && !capture.at("swing").is_null()) {
+    const json& swing = capture.at("swing");
+    if (!swing.is_object()) malformed(source, "capture.swing is not an object");
+    json s;
+    for (const char* key :
+         {"stance", "start", "model", "time", "min_time", "max_speed", "height", "clearance"})
+      if (swing.contains(key) && !swing.at(key).is_null()) s[key] = swing.at(key);
+    if (s.contains("max_speed")) s.erase("time");
+    problem["swing"] = s;
+  }
+  return problem;
+}
+
+/// The map's candidates must be the solution of its problem (the same list, in order): a map
+/// that was edited, or written by another version, is refused rather than replayed wrongly.
+void matchCandidates(const json& map, const std::vector<capture::Candidate>& solved,
+                     const std::string& source, std::vector<VerifyCandidate>& out) {
+  const json& list =
+      map.at("capture").contains("candidates") ? map.at("capture").at("candidates") : json();
+  if (!list.is_array()) malformed(source, "capture.candidates is not a list");
+  if (list.size() != solved.size())
+    malformed(source, "its " + std::to_string(list.size()) +
+                          " candidates are not the solution of its terrain and state (" +
+                          std::to_string(solved.size()) + " candidates): was the map edited?");
+  for (std::size_t i = 0; i < solved.size(); ++i) {
+    const json& c = list[i];
+    const capture::Candidate& s = solved[i];
+    const bool same = c.is_object() && c.contains("x") && c.at("x").is_number() &&
+                      c.contains("z") && c.at("z").is_number() && c.contains("feasible") &&
+                      c.at("feasible").is_boolean() &&
+                      std::fabs(c.at("x").get<double>() - s.x) <= 1e-9 &&
+                      std::fabs(c.at("z").get<double>() - s.z) <= 1e-9 &&
+                      c.at("feasible").get<bool>() == s.feasible();
+    if (!same)
+      malformed(source, "candidate " + std::to_string(i) +
+                            " is not the solution of the map's terrain and state: was the map "
+                            "edited?");
+    VerifyCandidate& v = out[i];
+    if (c.contains("world") && c.at("world").is_array() && c.at("world").size() == 3) {
+      std::array<double, 3> w{};
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (!c.at("world")[k].is_number())
+          malformed(source, "candidate " + std::to_string(i) + ": world is not 3 numbers");
+        w[k] = c.at("world")[k].get<double>();
+      }
+      v.world = w;
+    }
+  }
+}
+
+json stateJson(const capture::State& s) {
+  return {{"x", s.x}, {"z", s.z}, {"vx", s.vx}, {"vz", s.vz}};
+}
+
+json orNull(double v, bool present) { return present ? json(v) : json(nullptr); }
+
+}  // namespace
+
+const char* selectionName(Selection s) {
+  switch (s) {
+    case Selection::kChosen:
+      return "chosen";
+    case Selection::kCandidate:
+      return "candidate";
+    case Selection::kAllFeasible:
+      return "all_feasible";
+    case Selection::kAll:
+      return "all";
+  }
+  return "?";
+}
+
+VerifyInput loadVerifyInput(const std::string& path) {
+  VerifyInput in;
+  in.path = isDirectory(path) ? path + "/footholds.json" : path;
+  if (isDirectory(path) && ::access(in.path.c_str(), F_OK) != 0) {
+    if (::access((path + "/msg-0000").c_str(), F_OK) == 0)
+      throw Error(ErrorKind::kInput, "'" + path +
+                                         "' holds a recording's runs, one folder per "
+                                         "message: name one of them (e.g. " +
+                                         path + "/msg-0000)");
+    throw Error(ErrorKind::kInput, "'" + path +
+                                       "' holds no footholds.json (a run's output folder "
+                                       "was expected)");
+  }
+  const json doc = pipeline::parseJsonDocument(pipeline::readFile(in.path), in.path);
+  if (!doc.is_object()) malformed(in.path, "not a JSON object");
+  const std::string schema = doc.contains("schema") && doc.at("schema").is_string()
+                                 ? doc.at("schema").get<std::string>()
+                                 : "";
+  pipeline::CaptureProblem problem;
+  if (schema == "footholds.map/1") {
+    in.kind = "map";
+    problem = pipeline::parseCaptureProblem(pipeline::dumpJson(problemOfMap(doc, in.path)),
+                                            in.path + " (its capture problem)");
+  } else if (schema.empty()) {
+    in.kind = "problem";
+    problem = pipeline::parseCaptureProblem(pipeline::dumpJson(doc), in.path);
+  } else if (schema == "footholds.capture/1") {
+    malformed(in.path,
+              "a footholds.capture/1 result holds no terrain: verify the problem file "
+              "it was solved from");
+  } else {
+    malformed(in.path, "a " + schema +
+                           " document: verify reads a run's footholds.json "
+                           "(footholds.map/1) or a capture problem");
+  }
+  const pipeline::CaptureReport report = pipeline::solveCaptureProblem(problem, {});
+  in.terrain = problem.terrain;
+  in.gravity = problem.options.gravity;
+  in.friction = problem.options.limits.friction;
+  in.push = problem.state;
+  in.swing = problem.options.swing.enabled;
+  in.model = problem.options.swing.model;
+  if (report.swing) in.stance = report.swing->stance;
+  in.candidates.resize(report.candidates.size());
+  for (std::size_t i = 0; i < report.candidates.size(); ++i) {
+    in.candidates[i].index = static_cast<long>(i);
+    in.candidates[i].candidate = report.candidates[i];
+    in.candidates[i].violations = violationNames(report.candidates[i].violations);
+  }
+  if (report.choice.chosen) in.chosen = static_cast<long>(*report.choice.chosen);
+  if (in.kind == "map") matchCandidates(doc, report.candidates, in.path, in.candidates);
+  return in;
+}
+
+std::vector<long> selectCandidates(const VerifyInput& input, Selection selection,
+                                   std::optional<long> index) {
+  const long n = static_cast<long>(input.candidates.size());
+  std::vector<long> out;
+  switch (selection) {
+    case Selection::kCandidate:
+      if (!index || *index < 0 || *index >= n)
+        throw Error(ErrorKind::kUsage,
+                    "--candidate " + (index ? std::to_string(*index) : std::string("?")) +
+                        " is out of range: '" + input.path + "' has " + std::to_string(n) +
+                        " candidate(s)" + (n ? ", 0 to " + std::to_string(n - 1) : std::string()));
+      out.push_back(*index);
+      break;
+    case Selection::kChosen:
+      if (input.chosen) out.push_back(*input.chosen);
+      break;
+    case Selection::kAllFeasible:
+    case Selection::kAll:
+      for (long i = 0; i < n; ++i)
+        if (selection == Selection::kAll ||
+            input.candidates[static_cast<std::size_t>(i)].candidate.feasible())
+          out.push_back(i);
+      break;
+  }
+  return out;
+}
+
+Step stepOf(const VerifyInput& input, const VerifyCandidate& v) {
+  const capture::Candidate& c = v.candidate;
+  Step s;
+  s.push = input.push;
+  s.swing = input.swing;
+  s.model = input.model;
+  s.stance = input.stance;
+  s.swing_time = c.swing_time;
+  s.foothold = {c.x, c.z};
+  s.a = c.a;
+  s.b = c.b;
+  s.touchdown = input.swing ? c.touchdown : input.push;
+  return s;
+}
+
+std::string verifyJson(const VerifyInput& input, Selection selection, const Options& options,
+                       const std::vector<Replayed>& replayed, const std::string& note) {
+  json doc;
+  doc["schema"] = "footholds.verify/1";
+  doc["input"] = {
+      {"file", input.path}, {"kind", input.kind}, {"candidates", input.candidates.size()}};
+  doc["engine"] = engineName();
+  doc["model"] = {
+      {"mass", options.mass},
+      {"foot_radius", options.foot_radius},
+      {"time_step", options.time_step},
+      {"max_time", options.max_time},
+      {"gravity", input.gravity},
+      {"friction", input.friction ? json(*input.friction) : json(nullptr)},
+      {"swing", input.swing ? json(capture::swingModelName(input.model)) : json(nullptr)},
+      {"rest_speed", options.rest_speed},
+      {"rest_distance", options.rest_distance},
+      {"max_slip", options.max_slip},
+      {"lift_off", options.lift_off}};
+  doc["selection"] = selectionName(selection);
+  json list = json::array();
+  long captured = 0, feasible = 0, feasible_captured = 0, friction_only = 0, friction_slipped = 0;
+  for (const Replayed& r : replayed) {
+    const VerifyCandidate& v = *r.candidate;
+    const capture::Candidate& c = v.candidate;
+    const Result& res = r.result;
+    json e;
+    e["index"] = v.index;
+    e["x"] = c.x;
+    e["z"] = c.z;
+    if (v.world) e["world"] = *v.world;
+    e["feasible"] = c.feasible();
+    e["violations"] = v.violations;
+    if (input.swing) e["swing_time"] = c.swing_time;
+    e["captured"] = res.captured;
+    e["outcome"] = res.outcome;
+    e["time_to_rest"] = orNull(res.time, res.captured);
+    e["end_time"] = res.time;
+    e["distance"] = res.distance;
+    e["speed"] = res.speed;
+    e["max_slip"] = res.max_slip;
+    e["stance_slip"] = res.stance_slip;
+    e["step_slip"] = res.step_slip;
+    e["min_leg_force_g"] = res.min_leg_force_g;
+    e["min_stance_force_g"] = orNull(res.min_stance_force_g, input.swing);
+    if (res.touchdown) {
+      e["touchdown"] = stateJson(*res.touchdown);
+      e["touchdown_error"] = {{"position", std::hypot(res.touchdown->x - c.touchdown.x,
+                                                      res.touchdown->z - c.touchdown.z)},
+                              {"velocity", std::hypot(res.touchdown->vx - c.touchdown.vx,
+                                                      res.touchdown->vz - c.touchdown.vz)}};
+    } else {
+      e["touchdown"] = nullptr;
+    }
+    list.push_back(std::move(e));
+    captured += res.captured ? 1 : 0;
+    if (c.feasible()) {
+      ++feasible;
+      feasible_captured += res.captured ? 1 : 0;
+    }
+    const bool only_friction = v.violations.size() == 1 && (v.violations[0] == "friction" ||
+                                                            v.violations[0] == "stance_friction");
+    if (only_friction) {
+      ++friction_only;
+      friction_slipped += (!res.captured && res.max_slip > options.max_slip) ? 1 : 0;
+    }
+  }
+  doc["candidates"] = std::move(list);
+  const long judged = feasible + friction_only;
+  doc["summary"] = {
+      {"replayed", replayed.size()},
+      {"captured", captured},
+      {"feasible", feasible},
+      {"feasible_captured", feasible_captured},
+      {"friction_only", friction_only},
+      {"friction_only_slipped", friction_slipped},
+      {"agreement", judged ? json(static_cast<double>(feasible_captured + friction_slipped) /
+                                  static_cast<double>(judged))
+                           : json(nullptr)}};
+  doc["note"] = note.empty() ? json(nullptr) : json(note);
+  return pipeline::dumpJson(doc, 2) + "\n";
+}
+
+}  // namespace footholds::sim
