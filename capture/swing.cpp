@@ -20,7 +20,7 @@ std::string show(double v) {
 /// The fall's step in units of 1 / rate (rate = sqrt(theta'^2 + 4 g / L) + sqrt(g / L), above
 /// the pendulum's fastest angular rate): its Taylor series of order kOrder (swing.h) then
 /// converges to rounding within the step.
-constexpr double kStepRate = 0.15;
+constexpr double kStepRate = 0.3;
 constexpr double kPi = 3.14159265358979323846;
 /// The least height of the CoM over the stance foot [m].
 constexpr double kMinLeg = 0.01;
@@ -132,6 +132,8 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
       sc[0] = std::sin(th);
       cc[0] = std::cos(th);
       a[kOrder + 1] = cc[0];
+      step_x_.push_back(stance.x + length_ * sc[0]);
+      step_omega_.push_back(om);
       da[0] = om;
       for (int m = 0; m + 2 <= kOrder; ++m) {
         a[m + 2] = k * sc[m] * kInverse[m] * kInverse[m + 1];
@@ -160,25 +162,50 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
       om = seriesRate(a, step_);
       if (static_cast<double>(i + 1) * step_ > t_max_) break;
     }
+    {  // the last step's end (t_max, or where the CoM fell)
+      const std::size_t last = coeffs_.size() / kStride - 1;
+      const double tau = t_max_ - static_cast<double>(last) * step_;
+      step_x_.push_back(stance.x + length_ * std::sin(series(&coeffs_[last * kStride], tau)));
+      step_omega_.push_back(seriesRate(&coeffs_[last * kStride], tau));
+    }
     // The leg's force and the friction cone, from the stored samples (refined between two).
     const double mu = friction_ ? std::atan(*friction_) : 0.0;
-    // (At every step's start, from its series' first terms, and at its middle.)
+    // theta' changes sign at most once along a fall (theta'' has the sign of theta): where it
+    // does, theta turns, and |theta - psi| may peak between two steps' starts.
+    double turn = kInf;
+    for (std::size_t i = 0; i + 1 < step_omega_.size(); ++i) {
+      if ((step_omega_[i] > 0.0) == (step_omega_[i + 1] > 0.0)) continue;
+      const double* a = &coeffs_[i * kStride];
+      double lo = 0.0, hi = std::min(step_, t_max_ - static_cast<double>(i) * step_);
+      const bool rising = step_omega_[i] > 0.0;
+      for (int it = 0; it < 60 && hi - lo > 1e-16 * std::max(1.0, hi); ++it) {
+        const double mid = 0.5 * (lo + hi);
+        ((seriesRate(a, mid) > 0.0) == rising ? lo : hi) = mid;
+      }
+      turn = static_cast<double>(i) * step_ + lo;
+      break;
+    }
+    // The leg's force per unit mass, g cos theta - L theta'^2, has the derivative
+    // -3 g theta' sin theta: it rises while theta and theta' differ in sign and falls after,
+    // so once negative it stays so, and the steps' starts find where it turns negative.
     force_lost_ = firstPositive(
         [&](std::size_t i) {
           const double* a = &coeffs_[i * kStride];
           return -(g_ * a[kOrder + 1] - length_ * a[1] * a[1]);
         },
-        [&](double t) { return -legForce(t); }, true);
+        [&](double t) { return -legForce(t); }, kInf);
+    // |theta - psi| - atan(mu): monotone pieces between theta's turn and its crossing of psi,
+    // so the steps' starts and the turn find where it turns positive.
     if (friction_)
       friction_lost_ =
           firstPositive([&](std::size_t i) { return std::fabs(coeffs_[i * kStride] - psi_) - mu; },
-                        [&](double t) { return std::fabs(angleAt(t).theta - psi_) - mu; }, true);
+                        [&](double t) { return std::fabs(angleAt(t).theta - psi_) - mu; }, turn);
     return;
   }
   if (friction_)
     friction_lost_ =
         firstPositive([&](std::size_t i) { return frictionExcess(static_cast<double>(i) * step_); },
-                      [&](double t) { return frictionExcess(t); }, false);
+                      [&](double t) { return frictionExcess(t); }, kInf);
 }
 
 Fall::Angle Fall::angleAt(double t) const {
@@ -188,7 +215,24 @@ Fall::Angle Fall::angleAt(double t) const {
       std::min(steps - 1, static_cast<std::size_t>(std::max(0.0, std::floor(t / step_))));
   const double* a = &coeffs_[i * kStride];
   const double tau = t - static_cast<double>(i) * step_;
-  return {series(a, tau), seriesRate(a, tau)};
+  // theta and theta' by Horner's rule in one pass (two independent chains).
+  double v = a[kOrder], r = kOrder * a[kOrder];
+  for (int m = kOrder - 1; m >= 1; --m) {
+    v = v * tau + a[m];
+    r = r * tau + m * a[m];
+  }
+  return {v * tau + a[0], r};
+}
+
+double Fall::forwardBound(double t, double sigma) const {
+  if (model_ != SwingModel::kPendulum || !(t >= 0.0 && t <= t_max_)) return -kInf;
+  const std::size_t steps = coeffs_.size() / kStride;
+  const auto i = std::min(steps - 1, static_cast<std::size_t>(std::floor(t / step_)));
+  // theta' changes sign at most once along a fall (theta'' has the sign of theta): the same
+  // sign at both ends of the step holds all through it, and so does x's motion (x' = L
+  // theta' cos theta, cos theta > 0 before the CoM has fallen).
+  if (!(sigma * step_omega_[i] > 0.0 && sigma * step_omega_[i + 1] > 0.0)) return -kInf;
+  return sigma * step_x_[i];
 }
 
 State Fall::at(double t) const {
@@ -237,7 +281,7 @@ double Fall::frictionExcess(double t) const {
 }
 
 template <class Fk, class Ft>
-double Fall::firstPositive(Fk&& at_sample, Ft&& at_time, bool midpoints) const {
+double Fall::firstPositive(Fk&& at_sample, Ft&& at_time, double also) const {
   if (at_sample(0) > 0.0) return 0.0;
   auto refine = [&](double lo, double hi) {
     for (int k = 0; k < 60 && hi - lo > 1e-15 * std::max(1.0, hi); ++k) {
@@ -250,8 +294,7 @@ double Fall::firstPositive(Fk&& at_sample, Ft&& at_time, bool midpoints) const {
   for (std::size_t i = 1; i <= n; ++i) {
     const double lo = static_cast<double>(i - 1) * step_;
     const double t = std::min(t_max_, static_cast<double>(i) * step_);
-    const double mid = lo + 0.5 * step_;
-    if (midpoints && mid < t && at_time(mid) > 0.0) return refine(lo, mid);
+    if (also > lo && also < t && at_time(also) > 0.0) return refine(lo, also);
     if ((t == static_cast<double>(i) * step_ ? at_sample(i) : at_time(t)) > 0.0)
       return refine(lo, t);
   }

@@ -8,7 +8,7 @@
 //    the vertical). The velocity along the leg at the push cannot be kept by a rigid leg: it is
 //    dropped, the tangential part kept. Integrated by its Taylor series (order 14, from the
 //    recurrences of theta'' = (g / L) sin theta, sin and cos carried as series too) in steps
-//    of 0.15 / (sqrt(theta'^2 + 4 g / L) + sqrt(g / L)), each step's series the state at any
+//    of 0.3 / (sqrt(theta'^2 + 4 g / L) + sqrt(g / L)), each step's series the state at any
 //    time within it: the orbital energy is kept to rounding (measured below 1e-14 of itself
 //    down to the horizontal). A CoM that has fallen to the stance foot's height has fallen (the
 //    time found within its step): no step lands after that (horizon()).
@@ -91,6 +91,11 @@ class Fall {
   /// The orbital energy per unit mass at time t (pendulum: L^2 theta'^2 / 2 + g L cos theta;
   /// lip: the LIP's orbital energy vx^2 / 2 - w^2 (x - xs)^2 / 2): constant along the fall.
   [[nodiscard]] double energy(double t) const;
+  /// Pendulum: a bound b with sigma x >= b for the CoM at every time of the integration step
+  /// that holds t, when the CoM moves along sigma (+1 or -1) throughout that step; -inf
+  /// otherwise (and for lip). A grid point x with sigma x < b lies behind the CoM whenever its
+  /// foot lands within that step: no capture (enumerateCandidates skips it without a fall).
+  [[nodiscard]] double forwardBound(double t, double sigma) const;
   [[nodiscard]] Point2 stance() const { return stance_; }
   [[nodiscard]] SwingModel model() const { return model_; }
 
@@ -100,10 +105,11 @@ class Fall {
   };
   [[nodiscard]] Angle angleAt(double t) const;
   [[nodiscard]] double frictionExcess(double t) const;  // > 0 outside the cone
-  /// The first t in [0, t_max] where f > 0: f at every step's start (index) and middle,
-  /// refined by bisection on f(t) (+inf: none).
+  /// The first t in [0, t_max] where f > 0: f at every step's start (index) and at `also`
+  /// (a time where f may peak between two: theta's turn), refined by bisection on f(t)
+  /// (+inf: none).
   template <class Fk, class Ft>
-  double firstPositive(Fk&& at_sample, Ft&& at_time, bool midpoints) const;
+  double firstPositive(Fk&& at_sample, Ft&& at_time, double also) const;
 
   State push_;
   Point2 stance_;
@@ -114,6 +120,8 @@ class Fall {
   double length_ = 0.0, w_ = 0.0, h_ = 0.0, dropped_ = 0.0;
   double step_ = 0.0;
   std::vector<double> coeffs_;  ///< pendulum: kStride values per step (kOrder)
+  /// pendulum: the CoM's x and theta' at every step's start, and at the last step's end
+  std::vector<double> step_x_, step_omega_;
   double force_lost_ = kInf, friction_lost_ = kInf;
 };
 

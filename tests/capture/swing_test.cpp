@@ -5,12 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include "capture/enumerate.h"
 #include "capture/exact.h"
+#include "capture/terrain_index.h"
 #include "common/error.h"
 
 namespace footholds::capture {
@@ -194,6 +196,65 @@ TEST(Swing, EachCandidateStartsFromItsOwnTouchdown) {
       EXPECT_GT(f.distance(c.x), 0.0);  // ahead of the CoM when the foot lands
     }
   }
+}
+
+// Every grid point where a capture exists is listed (none skipped): with the swing-time law
+// most grid points lie behind the CoM at their touchdown, and the enumeration leaves them out
+// without evaluating the fall (Fall::forwardBound); a brute force over every grid point, each
+// from its own fall, finds the same candidates.
+TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
+  const std::vector<Terrain> terrains = {
+      Terrain{{{1.0, 0.0}, {3.0, 0.0}}},
+      Terrain{{{-1.0, 0.0}, {0.6, 0.0}, {0.6, 0.15}, {0.9, 0.15}, {0.9, 0.3}, {3.0, 0.3}}},
+      Terrain{{{-3.0, 0.2}, {-0.2, 0.0}, {2.5, 0.4}}}};
+  const std::vector<State> states = {
+      {1.0, 0.8, 1.0, -0.4}, {0.0, 1.0, 1.5, 0.0}, {0.0, 0.9, -1.2, 0.1}, {0.3, 0.9, 0.4, 0.0}};
+  int listed = 0, skipped_checked = 0;
+  for (const Terrain& t : terrains) {
+    const TerrainIndex terrain(t);
+    for (const State& s : states) {
+      for (double v : {0.8, 3.0, 8.0}) {
+        CaptureOptions opt = withSwing(SwingModel::kPendulum, std::nullopt, v);
+        opt.swing.min_time = 0.1;
+        std::vector<Candidate> out;
+        try {
+          enumerateCandidates(terrain, s, opt, out);
+        } catch (const Error&) {
+          continue;  // no terrain below this CoM for the stance foot
+        }
+        const auto rs = resolveSwing(terrain, s, opt);
+        ASSERT_TRUE(rs);
+        std::size_t next = 0;
+        const ForwardFrame push = ForwardFrame::of(s, g);
+        for (const TerrainSegment& seg : terrain.segments()) {
+          if (seg.vertical) continue;
+          const GridRange r = gridRange(push.x0, push.sigma, opt.resolution, seg);
+          for (long k = r.first; k <= r.last; ++k) {
+            const double x = push.worldX(static_cast<double>(k) * opt.resolution);
+            const double z = seg.zAt(std::clamp(x, seg.x_lo, seg.x_hi));
+            const double T = opt.swing.timeFor(x, rs->start.x);
+            if (T > rs->fall.horizon()) continue;
+            const State td = rs->fall.at(T);
+            if (td.vx == 0.0) continue;
+            const ForwardFrame f = ForwardFrame::of(td, g);
+            if (!exactCurvature(f, f.distance(x), z)) continue;
+            // This grid point captures: the enumeration lists it, in grid order.
+            auto it = std::find_if(out.begin(), out.end(), [&](const Candidate& c) {
+              return c.k == k && c.polyline == seg.polyline && c.segment == seg.segment;
+            });
+            ASSERT_NE(it, out.end()) << "x " << x << " v " << v;
+            EXPECT_EQ(it->x, x);
+            ++next;
+          }
+        }
+        EXPECT_EQ(next, out.size());
+        listed += static_cast<int>(out.size());
+        ++skipped_checked;
+      }
+    }
+  }
+  EXPECT_GT(listed, 200);
+  EXPECT_GT(skipped_checked, 10);
 }
 
 TEST(Swing, TheSwingFootMustClearWhatLiesBetween) {
