@@ -28,6 +28,40 @@ constexpr double kMinLeg = 0.01;
 /// 8e4 / rate seconds (what 4e6 of the earlier 1 / (50 rate) steps covered).
 constexpr double kMaxSteps = 8e4 / kStepRate;
 
+/// The first point of (lo, hi] where f turns positive, f(lo) <= 0 < f(hi) given as flo, fhi:
+/// the Illinois variant of regula falsi, a bisection whenever the bracket fails to halve,
+/// down to a bracket of 1e-15 of hi (or 1e-16 s): hi is returned (and the bracket's lo, where f
+/// is still <= 0, in *last_below).
+template <class F>
+double firstCrossing(F&& f, double lo, double hi, double flo, double fhi,
+                     double* last_below = nullptr) {
+  int side = 0;  // which end was kept last: -1 lo, +1 hi
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * std::max(1.0, hi) && hi - lo > 1e-16; ++it) {
+    const double width = hi - lo;
+    double x = (lo * fhi - hi * flo) / (fhi - flo);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    const double fx = f(x);
+    if (fx > 0.0) {
+      hi = x;
+      fhi = fx;
+      if (side == +1) flo *= 0.5;
+      side = +1;
+    } else {
+      lo = x;
+      flo = fx;
+      if (side == -1) fhi *= 0.5;
+      side = -1;
+    }
+    if (hi - lo > 0.5 * width) {  // a bisection too
+      const double mid = 0.5 * (lo + hi), fm = f(mid);
+      (fm > 0.0 ? hi : lo) = mid;
+      (fm > 0.0 ? fhi : flo) = fm;
+    }
+  }
+  if (last_below) *last_below = lo;
+  return hi;
+}
+
 /// 1 / (m + 1), for the series' recurrences (products, not divisions).
 constexpr double kInverse[] = {1.0,      1.0 / 2,  1.0 / 3,  1.0 / 4,  1.0 / 5,
                                1.0 / 6,  1.0 / 7,  1.0 / 8,  1.0 / 9,  1.0 / 10,
@@ -119,6 +153,8 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     const auto n = static_cast<std::size_t>(std::ceil(t_max / step_)) + 1;
     const double k = g / length_;
     coeffs_.reserve(std::min<std::size_t>(n + 1, 1u << 12) * kStride);
+    step_x_.reserve(std::min<std::size_t>(n + 2, 1u << 12));
+    step_omega_.reserve(std::min<std::size_t>(n + 2, 1u << 12));
     // Each step: the Taylor series of theta about its start, from the recurrences of
     // theta'' = k s, s' = c theta', c' = -s theta' (s = sin theta, c = cos theta).
     double th = theta, om = omega;
@@ -149,13 +185,18 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
       // Fallen: the CoM at the stance foot's height within this step (no step lands after).
       const double end_theta = series(a, step_);
       if (std::fabs(end_theta) >= 0.5 * kPi) {
-        const double side = end_theta > 0.0 ? 0.5 * kPi : -0.5 * kPi;
-        double lo = 0.0, hi = step_;
-        for (int it = 0; it < 80 && hi - lo > 1e-16 * std::max(1.0, hi); ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (std::fabs(series(a, mid)) >= std::fabs(side) ? hi : lo) = mid;
-        }
-        t_max_ = std::min(t_max_, static_cast<double>(i) * step_ + lo);
+        // (|theta| - pi / 2 from below; the step's start is below it.)
+        auto above = [&](double tau) { return std::fabs(series(a, tau)) - 0.5 * kPi; };
+        // (The search is for |theta| >= pi / 2: above >= 0 counts as fallen.)
+        auto fallen = [&](double tau) {
+          const double v = above(tau);
+          return v >= 0.0 ? std::max(v, 1e-300) : v;
+        };
+        double lo = 0.0;  // the last time before: |theta| < pi / 2
+        firstCrossing(fallen, 0.0, step_, fallen(0.0), fallen(step_), &lo);
+        // (Strictly inside this step: the steps' starts after it hold no series.)
+        t_max_ = std::min({t_max_, static_cast<double>(i) * step_ + lo,
+                           std::nextafter(static_cast<double>(i + 1) * step_, 0.0)});
         break;
       }
       th = end_theta;
@@ -190,6 +231,7 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     // so once negative it stays so, and the steps' starts find where it turns negative.
     force_lost_ = firstPositive(
         [&](std::size_t i) {
+          if ((i + 1) * kStride > coeffs_.size()) return -legForce(static_cast<double>(i) * step_);
           const double* a = &coeffs_[i * kStride];
           return -(g_ * a[kOrder + 1] - length_ * a[1] * a[1]);
         },
@@ -197,9 +239,14 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     // |theta - psi| - atan(mu): monotone pieces between theta's turn and its crossing of psi,
     // so the steps' starts and the turn find where it turns positive.
     if (friction_)
-      friction_lost_ =
-          firstPositive([&](std::size_t i) { return std::fabs(coeffs_[i * kStride] - psi_) - mu; },
-                        [&](double t) { return std::fabs(angleAt(t).theta - psi_) - mu; }, turn);
+      friction_lost_ = firstPositive(
+          [&](std::size_t i) {
+            const double th = (i + 1) * kStride > coeffs_.size()
+                                  ? angleAt(static_cast<double>(i) * step_).theta
+                                  : coeffs_[i * kStride];
+            return std::fabs(th - psi_) - mu;
+          },
+          [&](double t) { return std::fabs(angleAt(t).theta - psi_) - mu; }, turn);
     return;
   }
   if (friction_)
@@ -284,11 +331,7 @@ template <class Fk, class Ft>
 double Fall::firstPositive(Fk&& at_sample, Ft&& at_time, double also) const {
   if (at_sample(0) > 0.0) return 0.0;
   auto refine = [&](double lo, double hi) {
-    for (int k = 0; k < 60 && hi - lo > 1e-15 * std::max(1.0, hi); ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (at_time(mid) > 0.0 ? hi : lo) = mid;
-    }
-    return hi;
+    return firstCrossing(at_time, lo, hi, at_time(lo), at_time(hi));
   };
   const auto n = static_cast<std::size_t>(std::ceil(t_max_ / step_));
   for (std::size_t i = 1; i <= n; ++i) {

@@ -206,6 +206,23 @@ double rodForce(double m, double g, const State& s, Point2 base, double length, 
 
 const char* engineName() { return "DART " DART_VERSION; }
 
+void Options::validate() const {
+  auto positive = [](double v, double hi, const char* what) {
+    if (!(std::isfinite(v) && v > 0.0 && v <= hi))
+      throw Error(ErrorKind::kUsage, std::string("replay: ") + what + " is out of range");
+  };
+  positive(mass, 1e6, "the mass");
+  positive(foot_radius, 0.1, "the foot radius");
+  if (!(std::isfinite(time_step) && time_step >= 1e-6 && time_step <= 1e-2))
+    throw Error(ErrorKind::kUsage, "replay: the time step must be in [1e-6, 0.01] s");
+  positive(max_time, 60.0, "max_time");
+  positive(rest_speed, 1e3, "rest_speed");
+  positive(rest_distance, 1e3, "rest_distance");
+  positive(max_slip, 1e3, "max_slip");
+  positive(lift_off, 1e3, "lift_off");
+  positive(film_period, 60.0, "film_period");
+}
+
 Result replay(const capture::Terrain& terrain, double g, std::optional<double> friction,
               const Step& step, const Options& options) {
   for (double v : {step.push.x, step.push.z, step.push.vx, step.push.vz, step.foothold.x,
@@ -219,6 +236,7 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
     if (!(step.push.z > step.stance.z))
       throw Error(ErrorKind::kUsage, "replay: the CoM is not above the stance foot");
   }
+  options.validate();
   const double mu = friction ? *friction : kUnboundedFriction;
   const double dt = options.time_step;
 
@@ -232,8 +250,7 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
   world->addSkeleton(robot.skeleton);
 
   Result r;
-  r.min_leg_force_g = std::numeric_limits<double>::infinity();
-  r.min_stance_force_g = step.swing ? std::numeric_limits<double>::infinity() : 0.0;
+  auto least = [](std::optional<double>& m, double f) { m = m ? std::min(*m, f) : f; };
   double t = 0.0, next_frame = 0.0;
   Point2 anchor;  // where the foot in contact stands
   Point2 normal;
@@ -284,8 +301,6 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
     r.speed = std::hypot(s.vx, s.vz);
     r.captured = r.outcome == "rest";
     record(true);
-    if (!std::isfinite(r.min_leg_force_g)) r.min_leg_force_g = 0.0;
-    if (!std::isfinite(r.min_stance_force_g)) r.min_stance_force_g = 0.0;
     return r;
   };
 
@@ -306,7 +321,7 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
       const double h = i < n ? dt : rest;
       if (h <= 1e-12) break;
       const double f = advance(h);
-      r.min_stance_force_g = std::min(r.min_stance_force_g, f);
+      least(r.min_stance_force_g, f);
       double slip = 0.0, lift = 0.0;
       slipAndLift(&slip, &lift);
       r.stance_slip = std::max(r.stance_slip, slip);
@@ -321,15 +336,19 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
   // The step's foot lands: the CoM's state (position and velocity) as it is.
   const State landing = r.touchdown ? *r.touchdown : step.push;
   swing = false;
-  normal = groundNormal(terrain, step.foothold);
+  normal = step.foothold_normal ? *step.foothold_normal : groundNormal(terrain, step.foothold);
   robot.leg->setActuatorType(dart::dynamics::Joint::FORCE);
   robot.place(step.foothold, normal, landing, false);
   anchor = robot.pivot();
   record(true);
-  const double ahead = step.foothold.x >= landing.x ? 1.0 : -1.0;
-  while (t < options.max_time) {
+  // Forward: the way the CoM moves at touchdown (the capture path's, in the core).
+  const double ahead = step.touchdown.vx != 0.0       ? (step.touchdown.vx > 0.0 ? 1.0 : -1.0)
+                       : step.foothold.x >= landing.x ? 1.0
+                                                      : -1.0;
+  const double t_end = t + options.max_time;
+  while (t < t_end) {
     const double f = advance(dt);
-    r.min_leg_force_g = std::min(r.min_leg_force_g, f);
+    least(r.min_leg_force_g, f);
     double slip = 0.0, lift = 0.0;
     slipAndLift(&slip, &lift);
     r.step_slip = std::max(r.step_slip, slip);
@@ -341,7 +360,9 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
     if (slip > kSlipAbort) return finish("slipped");
     if (s.z <= robot.pivot().z + 0.05) return finish("fell");
     if (std::fabs(along) < options.rest_distance && std::hypot(s.vx, s.vz) < options.rest_speed)
-      return finish(r.max_slip <= options.max_slip ? "rest" : "slipped");
+      return finish(r.step_slip > options.max_slip     ? "slipped"
+                    : r.stance_slip > options.max_slip ? "stance_slipped"
+                                                       : "rest");
     if (along > options.rest_distance && forward > 0.0) return finish("overshot");
     if (along < -options.rest_distance && forward < 0.0) return finish("fell_back");
     record(false);

@@ -45,18 +45,24 @@ struct Step {
   capture::Point2 foothold;  ///< where the step's foot lands
   double a = 0.0, b = 0.0;   ///< the capture path, eq. (15), from `touchdown`
   capture::State touchdown;  ///< the path's start (the push without a swing)
+  /// The ground's normal at the foothold (its segment's); empty: the nearest segment's.
+  std::optional<capture::Point2> foothold_normal;
 };
 
 struct Options {
   double mass = 50.0;           ///< [kg] (the results are per unit weight)
   double foot_radius = 0.005;   ///< [m]
   double time_step = 1e-4;      ///< [s] DART loses orbital energy in proportion to it
-  double max_time = 6.0;        ///< [s] after the push
+  double max_time = 6.0;        ///< [s] after the touchdown
   double rest_speed = 0.05;     ///< [m/s]
   double rest_distance = 0.03;  ///< [m] horizontal, from above the foothold
   double max_slip = 0.005;      ///< [m] a foot that slid more has slipped
   double lift_off = 0.001;      ///< [m] a foot that rose more off its ground has lifted off
   double film_period = 0.005;   ///< [s] between the recorded frames
+
+  /// @throws Error (usage) naming the field: time_step in [1e-6, 0.01] s, max_time in
+  /// (0, 60] s, the others positive and finite.
+  void validate() const;
 };
 
 /// A recorded frame: where the CoM and the foot in contact are.
@@ -72,21 +78,24 @@ struct Result {
   /// "overshot" (passed the foothold moving on), "fell_back" (turned back short of it),
   /// "fell" (the CoM came down to the foot's height), "timeout".
   std::string outcome;
-  double time = 0.0;             ///< [s] after the push, when it came to rest (or the replay ended)
-  double distance = 0.0;         ///< [m] horizontal, CoM from above the foothold, at that time
-  double speed = 0.0;            ///< [m/s] the CoM's, at that time
-  double max_slip = 0.0;         ///< [m] the largest slide of a foot in contact (both phases)
-  double stance_slip = 0.0;      ///< [m] the stance foot's, during the swing
-  double step_slip = 0.0;        ///< [m] the step's foot's, after touchdown
-  double min_leg_force_g = 0.0;  ///< the least force along the step's leg / weight
-  double min_stance_force_g = 0.0;  ///< the same for the stance leg during the swing (0 if none)
+  double time = 0.0;         ///< [s] after the push, when it came to rest (or the replay ended)
+  double distance = 0.0;     ///< [m] horizontal, CoM from above the foothold, at that time
+  double speed = 0.0;        ///< [m/s] the CoM's, at that time
+  double max_slip = 0.0;     ///< [m] the largest slide of a foot in contact (both phases)
+  double stance_slip = 0.0;  ///< [m] the stance foot's, during the swing
+  double step_slip = 0.0;    ///< [m] the step's foot's, after touchdown
+  /// The least force along the step's leg / weight, after touchdown (empty: no step ran).
+  std::optional<double> min_leg_force_g;
+  /// The same for the stance leg during the swing (empty: no swing, or one of no time).
+  std::optional<double> min_stance_force_g;
   std::optional<capture::State> touchdown;  ///< the engine's CoM state when the foot landed
   std::vector<Frame> film;                  ///< every film_period, and the last state
 };
 
 /// Replays one step on `terrain` (gravity g along -z, `friction` the coefficient of every
 /// surface; empty: 100, unbounded in practice). @throws Error (usage) for a step that cannot
-/// be set up (a non-finite value, a CoM at or below a foot).
+/// be set up (a non-finite value, a CoM not above the stance foot) or options out of range
+/// (Options::validate). A CoM that lands at or below its foothold is replayed and falls.
 Result replay(const capture::Terrain& terrain, double g, std::optional<double> friction,
               const Step& step, const Options& options = {});
 

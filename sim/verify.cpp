@@ -49,6 +49,8 @@ json problemOfMap(const json& map, const std::string& source) {
     if (map.contains(key)) problem[key] = map.at(key);
   for (const char* key : {"gravity", "state", "resolution", "limits", "method"})
     problem[key] = need(capture, key, "the map's capture");
+  if (capture.contains("shooting") && !capture.at("shooting").is_null())
+    problem["shooting"] = capture.at("shooting");
   if (capture.contains("swing") && !capture.at("swing").is_null()) {
     const json& swing = capture.at("swing");
     if (!swing.is_object()) malformed(source, "capture.swing is not an object");
@@ -56,7 +58,6 @@ json problemOfMap(const json& map, const std::string& source) {
     for (const char* key :
          {"stance", "start", "model", "time", "min_time", "max_speed", "height", "clearance"})
       if (swing.contains(key) && !swing.at(key).is_null()) s[key] = swing.at(key);
-    if (s.contains("max_speed")) s.erase("time");
     problem["swing"] = s;
   }
   return problem;
@@ -87,14 +88,13 @@ void matchCandidates(const json& map, const std::vector<capture::Candidate>& sol
                             " is not the solution of the map's terrain and state: was the map "
                             "edited?");
     VerifyCandidate& v = out[i];
-    if (c.contains("world") && c.at("world").is_array() && c.at("world").size() == 3) {
-      std::array<double, 3> w{};
-      for (std::size_t k = 0; k < 3; ++k) {
-        if (!c.at("world")[k].is_number())
-          malformed(source, "candidate " + std::to_string(i) + ": world is not 3 numbers");
-        w[k] = c.at("world")[k].get<double>();
-      }
-      v.world = w;
+    if (c.contains("world")) {
+      const json& wj = c.at("world");
+      if (!wj.is_array() || wj.size() != 3 || !wj[0].is_number() || !wj[1].is_number() ||
+          !wj[2].is_number())
+        malformed(source, "candidate " + std::to_string(i) + ": world is not 3 numbers");
+      v.world =
+          std::array<double, 3>{wj[0].get<double>(), wj[1].get<double>(), wj[2].get<double>()};
     }
   }
 }
@@ -161,7 +161,8 @@ VerifyInput loadVerifyInput(const std::string& path) {
   in.gravity = problem.options.gravity;
   in.friction = problem.options.limits.friction;
   in.push = problem.state;
-  in.swing = problem.options.swing.enabled;
+  // (A swing from a CoM at rest is no swing: the core resolves none.)
+  in.swing = report.swing.has_value();
   in.model = problem.options.swing.model;
   if (report.swing) in.stance = report.swing->stance;
   in.candidates.resize(report.candidates.size());
@@ -214,6 +215,14 @@ Step stepOf(const VerifyInput& input, const VerifyCandidate& v) {
   s.a = c.a;
   s.b = c.b;
   s.touchdown = input.swing ? c.touchdown : input.push;
+  // The ground under the foothold: its own segment's normal (at a vertex the nearest segment
+  // could be the neighbour).
+  const capture::Point2 p =
+      input.terrain[static_cast<std::size_t>(c.polyline)][static_cast<std::size_t>(c.segment)];
+  const capture::Point2 q =
+      input.terrain[static_cast<std::size_t>(c.polyline)][static_cast<std::size_t>(c.segment) + 1];
+  const double len = std::hypot(q.x - p.x, q.z - p.z);
+  if (len > 0.0) s.foothold_normal = capture::Point2{-(q.z - p.z) / len, (q.x - p.x) / len};
   return s;
 }
 
@@ -260,8 +269,9 @@ std::string verifyJson(const VerifyInput& input, Selection selection, const Opti
     e["max_slip"] = res.max_slip;
     e["stance_slip"] = res.stance_slip;
     e["step_slip"] = res.step_slip;
-    e["min_leg_force_g"] = res.min_leg_force_g;
-    e["min_stance_force_g"] = orNull(res.min_stance_force_g, input.swing);
+    e["min_leg_force_g"] = res.min_leg_force_g ? json(*res.min_leg_force_g) : json(nullptr);
+    e["min_stance_force_g"] =
+        res.min_stance_force_g ? json(*res.min_stance_force_g) : json(nullptr);
     if (res.touchdown) {
       e["touchdown"] = stateJson(*res.touchdown);
       e["touchdown_error"] = {{"position", std::hypot(res.touchdown->x - c.touchdown.x,
@@ -281,7 +291,9 @@ std::string verifyJson(const VerifyInput& input, Selection selection, const Opti
                                                             v.violations[0] == "stance_friction");
     if (only_friction) {
       ++friction_only;
-      friction_slipped += (!res.captured && res.max_slip > options.max_slip) ? 1 : 0;
+      // (The foot whose friction fails: the stance foot's during the swing, else the step's.)
+      const double slid = v.violations[0] == "stance_friction" ? res.stance_slip : res.step_slip;
+      friction_slipped += (!res.captured && slid > options.max_slip) ? 1 : 0;
     }
   }
   doc["candidates"] = std::move(list);

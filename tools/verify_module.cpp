@@ -11,6 +11,17 @@
 namespace footholds::tools {
 namespace {
 
+/// The most engine steps one verify may take (about an hour at 2-3 us a step).
+constexpr double kMaxEngineSteps = 1e9;
+
+/// Keeps every `every`-th frame and the last.
+void thinFilm(std::vector<sim::Frame>& film, std::size_t every) {
+  std::vector<sim::Frame> kept;
+  for (std::size_t i = 0; i < film.size(); ++i)
+    if (i % every == 0 || i + 1 == film.size()) kept.push_back(film[i]);
+  film.swap(kept);
+}
+
 int runVerify(const VerifyArgs& args, std::ostream& err) {
   if (!std::isfinite(args.time_step) || args.time_step < 1e-6 || args.time_step > 1e-2)
     throw Error(ErrorKind::kUsage, "--time-step must be in [1e-6, 0.01] s");
@@ -26,12 +37,28 @@ int runVerify(const VerifyArgs& args, std::ostream& err) {
   const std::vector<long> picks = sim::selectCandidates(input, selection, args.candidate);
   sim::Options options;
   options.time_step = args.time_step;
+  // The engine's work, refused at once when absurd: each replay runs up to its swing time plus
+  // max_time in steps of time_step.
+  double steps = 0.0;
+  for (long k : picks)
+    steps +=
+        (input.candidates[static_cast<std::size_t>(k)].candidate.swing_time + options.max_time) /
+        options.time_step;
+  if (steps > kMaxEngineSteps)
+    throw Error(ErrorKind::kUsage,
+                std::to_string(picks.size()) + " replay(s) could take " +
+                    std::to_string(static_cast<long long>(steps)) +
+                    " engine steps (more than 1e9, hours): select fewer candidates (--chosen, "
+                    "--candidate K) or a longer --time-step");
   std::vector<sim::Replayed> replayed;
   replayed.reserve(picks.size());
   for (long k : picks) {
     const sim::VerifyCandidate& c = input.candidates[static_cast<std::size_t>(k)];
     replayed.push_back({&c, sim::replay(input.terrain, input.gravity, input.friction,
                                         sim::stepOf(input, c), options)});
+    // The picture draws the first replay's frames and the others' traces: those keep a frame
+    // every 50 ms (and their last), so that many replays hold little memory.
+    if (replayed.size() > 1) thinFilm(replayed.back().result.film, 10);
   }
   std::string note;
   if (picks.empty()) {

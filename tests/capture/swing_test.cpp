@@ -209,7 +209,7 @@ TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
       Terrain{{{-3.0, 0.2}, {-0.2, 0.0}, {2.5, 0.4}}}};
   const std::vector<State> states = {
       {1.0, 0.8, 1.0, -0.4}, {0.0, 1.0, 1.5, 0.0}, {0.0, 0.9, -1.2, 0.1}, {0.3, 0.9, 0.4, 0.0}};
-  int listed = 0, skipped_checked = 0;
+  int listed = 0, skipped_checked = 0, skippable = 0;
   for (const Terrain& t : terrains) {
     const TerrainIndex terrain(t);
     for (const State& s : states) {
@@ -234,6 +234,8 @@ TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
             const double z = seg.zAt(std::clamp(x, seg.x_lo, seg.x_hi));
             const double T = opt.swing.timeFor(x, rs->start.x);
             if (T > rs->fall.horizon()) continue;
+            // (The points the enumeration skips without a fall: checked here not to capture.)
+            if (push.sigma * x < rs->fall.forwardBound(T, push.sigma) - 1e-9) ++skippable;
             const State td = rs->fall.at(T);
             if (td.vx == 0.0) continue;
             const ForwardFrame f = ForwardFrame::of(td, g);
@@ -255,6 +257,7 @@ TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
   }
   EXPECT_GT(listed, 200);
   EXPECT_GT(skipped_checked, 10);
+  EXPECT_GT(skippable, 100);  // the skip is exercised
 }
 
 TEST(Swing, TheSwingFootMustClearWhatLiesBetween) {

@@ -48,6 +48,7 @@ struct Case {
   const char* file;
   json swing;                // null: no swing
   bool has_feasible = true;  // false: a case for the friction test only
+  bool mirrored = false;     // the problem mirrored about x = 0: the push along -x
 };
 
 std::vector<Case> cases() {
@@ -58,6 +59,8 @@ std::vector<Case> cases() {
       {"stairs_up", "stairs_up.json", nullptr},
       {"stairs_up_pendulum", "stairs_up.json", {{"time", 0.1}}},
       {"stairs_up_law", "stairs_up.json", {{"min_time", 0.05}, {"max_speed", 8.0}}},
+      {"stairs_up_mirrored", "stairs_up.json", nullptr, true, true},
+      {"stairs_up_pendulum_mirrored", "stairs_up.json", {{"time", 0.1}}, true, true},
       {"stairs_down", "stairs_down.json", nullptr},
       {"stairs_down_pendulum", "stairs_down.json", {{"time", 0.15}}},
       {"slope15", "slope15_mu03.json", nullptr},
@@ -74,13 +77,33 @@ json withSwing(json doc, const json& swing) {
   return doc;
 }
 
+/// The problem mirrored about x = 0 (each polyline reversed, so x still increases along it).
+json mirror(json doc) {
+  doc["state"]["x"] = -doc["state"]["x"].get<double>();
+  doc["state"]["vx"] = -doc["state"]["vx"].get<double>();
+  json terrain = json::array();
+  for (const json& line : doc["terrain"]) {
+    json out = json::array();
+    for (auto it = line.rbegin(); it != line.rend(); ++it)
+      out.push_back({-(*it)[0].get<double>(), (*it)[1].get<double>()});
+    terrain.push_back(out);
+  }
+  doc["terrain"] = terrain;
+  return doc;
+}
+
+json caseProblem(const Case& c) {
+  json doc = withSwing(problem(c.file), c.swing);
+  return c.mirrored ? mirror(doc) : doc;
+}
+
 class Agreement : public ::testing::TestWithParam<Case> {};
 
 // Every feasible candidate comes to rest above its foothold: speed under 0.05 m/s within
 // 0.03 m, its foot sliding less than 5 mm, no lift-off, and its leg never pulling.
 TEST_P(Agreement, EveryFeasibleCandidateComesToRest) {
   const Case& c = GetParam();
-  const VerifyInput in = solve(withSwing(problem(c.file), c.swing));
+  const VerifyInput in = solve(caseProblem(c));
   int feasible = 0, rested = 0;
   for (const VerifyCandidate& v : in.candidates) {
     if (!v.candidate.feasible()) continue;
@@ -92,10 +115,12 @@ TEST_P(Agreement, EveryFeasibleCandidateComesToRest) {
     EXPECT_LT(r.speed, 0.05);
     EXPECT_LT(r.distance, 0.03);
     EXPECT_LT(r.max_slip, 0.005);
-    EXPECT_GT(r.min_leg_force_g, 0.0) << "the leg pulled";
+    ASSERT_TRUE(r.min_leg_force_g);
+    EXPECT_GT(*r.min_leg_force_g, 0.0) << "the leg pulled";
     if (in.swing) {
       ASSERT_TRUE(r.touchdown);
-      EXPECT_GT(r.min_stance_force_g, 0.0);
+      ASSERT_TRUE(r.min_stance_force_g);
+      EXPECT_GT(*r.min_stance_force_g, 0.0);
       // The engine's fall and the core's agree at touchdown (the engine's integrator, the
       // held leg's spring, the foot's contact: to a millimetre and a centimetre per second).
       EXPECT_NEAR(r.touchdown->x, v.candidate.touchdown.x, 1e-3);
@@ -124,7 +149,7 @@ double frictionRatioOf(const VerifyInput& in, const capture::Candidate& c) {
 // limits com_height and leg_length kept, the others left out).
 TEST_P(Agreement, CandidatesInfeasibleOnlyByFrictionSlip) {
   const Case& c = GetParam();
-  json doc = withSwing(problem(c.file), c.swing);
+  json doc = caseProblem(c);
   const json limits = doc["limits"];
   const double mu0 = limits["friction"].get<double>();
   int only = 0, slipped = 0, marginal = 0, feasible = 0, rested = 0;
@@ -219,13 +244,28 @@ TEST(Replay, RefusesWhatCannotBeSetUp) {
   s.push = {0.0, 0.9, 1.0, 0.0};
   s.touchdown = s.push;
   s.foothold = {0.3, 0.0};
+  auto kind = [&](const Step& step, const Options& o) {
+    try {
+      replay(flat, 9.81, 0.8, step, o);
+    } catch (const Error& e) {
+      return static_cast<int>(e.kind());
+    }
+    return 0;
+  };
+  const int usage = static_cast<int>(ErrorKind::kUsage);
   s.a = std::nan("");
-  EXPECT_THROW(replay(flat, 9.81, 0.8, s), Error);
+  EXPECT_EQ(kind(s, {}), usage);
   s.a = 0.0;
+  Options o;
+  o.time_step = 0.0;  // would never end
+  EXPECT_EQ(kind(s, o), usage);
+  o = Options{};
+  o.max_time = -1.0;
+  EXPECT_EQ(kind(s, o), usage);
   s.swing = true;
   s.stance = {0.0, 1.0};  // above the CoM
   s.swing_time = 0.1;
-  EXPECT_THROW(replay(flat, 9.81, 0.8, s), Error);
+  EXPECT_EQ(kind(s, {}), usage);
 }
 
 }  // namespace

@@ -99,7 +99,52 @@ TEST_F(VerifyCli, ReplaysAProblemsCandidates) {
   ASSERT_EQ(w["candidates"].size(), 1u);
   EXPECT_EQ(w["candidates"][0]["index"], 0);
   EXPECT_EQ(w["candidates"][0]["feasible"], cap["candidates"][0]["feasible"]);
+  // Candidate 0 lies 1 cm ahead of the CoM: its path climbs kilometres (com_height, leg_length
+  // and leg_force fail); the engine does not bring it to rest there either.
+  EXPECT_FALSE(w["candidates"][0]["captured"].get<bool>());
+  EXPECT_NE(w["candidates"][0]["outcome"], "rest");
   EXPECT_TRUE(exists(dir_ + "/w/verify.png"));
+}
+
+// --all on flat ground with little friction: the candidates the core rejects only for
+// friction slide in the engine; the summary counts them.
+TEST_F(VerifyCli, AllCandidatesAgreeOnFriction) {
+  write("flat.json", {{"state", {{"x", 0.0}, {"z", 0.9}, {"vx", 1.0}, {"vz", 0.0}}},
+                      {"terrain", {{{-1.0, 0.0}, {3.0, 0.0}}}},
+                      {"resolution", 0.02},
+                      {"limits", {{"friction", 0.3}, {"leg_force_g", {0.0, 3.0}}}}});
+  const auto r =
+      runFootholds("verify " + dir_ + "/flat.json --all --no-images -q --out " + dir_ + "/v", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json v = json::parse(slurp(dir_ + "/v/verify.json"));
+  const json& sum = v["summary"];
+  EXPECT_EQ(sum["replayed"].get<std::size_t>(), v["candidates"].size());
+  EXPECT_GE(sum["friction_only"].get<int>(), 5);
+  EXPECT_EQ(sum["feasible_captured"], sum["feasible"]);
+  EXPECT_EQ(sum["friction_only_slipped"], sum["friction_only"]);
+  EXPECT_EQ(sum["agreement"].get<double>(), 1.0);
+  for (const json& c : v["candidates"])
+    if (c["violations"] == json::array({"friction"})) {
+      EXPECT_FALSE(c["captured"].get<bool>());
+      EXPECT_GT(c["step_slip"].get<double>(), 0.005);
+      EXPECT_TRUE(c["min_stance_force_g"].is_null());  // no swing
+    }
+}
+
+// A map from a shooting run (its shooting options in the map) is re-solved with them.
+TEST_F(VerifyCli, ReplaysAShootingRunsMap) {
+  std::ofstream(dir_ + "/shoot.yaml") << "capture:\n  method: shooting\n  shooting: {dt: 0.002}\n";
+  const auto run = runFootholds("run " + kData +
+                                    "/real/ori_entrance_stairs_06.pcd --com 1.6,0.85,1.5 "
+                                    "--vel 1.2,0,0 --config " +
+                                    dir_ + "/shoot.yaml --no-images -q --out " + dir_ + "/run",
+                                dir_);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto r = runFootholds("verify " + dir_ + "/run --no-images -q --out " + dir_ + "/v", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json v = json::parse(slurp(dir_ + "/v/verify.json"));
+  ASSERT_EQ(v["candidates"].size(), 1u);
+  EXPECT_TRUE(v["candidates"][0]["captured"].get<bool>());
 }
 
 // No feasible candidate: exit 0, a clear note, no made-up result (no candidates, no picture).
