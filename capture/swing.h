@@ -6,7 +6,7 @@
 // Two models of the fall about the stance foot (xs, zs):
 //  - pendulum: a rigid leg of length L, the CoM on a circle, L theta'' = g sin theta (theta from
 //    the vertical). The velocity along the leg at the push cannot be kept by a rigid leg: it is
-//    dropped, the tangential part kept. Integrated by its Taylor series (order 14, from the
+//    dropped, the tangential part kept. Integrated by its Taylor series (order 12, from the
 //    recurrences of theta'' = (g / L) sin theta, sin and cos carried as series too) in steps
 //    of 0.3 / (sqrt(theta'^2 + 4 g / L) + sqrt(g / L)), each step's series the state at any
 //    time within it: the orbital energy is kept to rounding (measured below 1e-14 of itself
@@ -64,7 +64,7 @@ struct SwingOptions {
 class Fall {
  public:
   /// The order of each step's Taylor series of theta (pendulum).
-  static constexpr int kOrder = 14;
+  static constexpr int kOrder = 12;
   /// Per step: the series' coefficients a_0 .. a_kOrder, then cos a_0.
   static constexpr std::size_t kStride = kOrder + 2;
 
