@@ -312,10 +312,12 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
         // Beyond kMaxSwingTime, or the CoM fell to the stance foot's height first.
         if (cand.swing_time > swing->fall.horizon()) continue;
         // A grid point the CoM is past, by more than rounding, whenever within the
-        // integration step its foot lands: D <= 0, no capture (the exact method's test, done
-        // without evaluating the fall; most grid points of a swing law are such).
+        // integration step its foot lands (D <= 0), or one beyond its reach then: no capture
+        // (the exact method's tests, done without evaluating the fall; most grid points of a
+        // swing law are such).
         if (exact && opt.swing.max_speed &&
-            c.f.sigma * x < swing->fall.forwardBound(cand.swing_time, c.f.sigma) - 1e-9)
+            (c.f.sigma * x < swing->fall.forwardBound(cand.swing_time, c.f.sigma) - 1e-9 ||
+             swing->fall.beyondReach(cand.swing_time, c.f.sigma, x, zb, opt.gravity)))
           continue;
         // (A fixed swing time gives every candidate one touchdown: computed once.)
         if (cand.swing_time != last_time)

@@ -170,6 +170,7 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
       a[kOrder + 1] = cc[0];
       step_x_.push_back(stance.x + length_ * sc[0]);
       step_omega_.push_back(om);
+      step_theta_.push_back({th, sc[0], cc[0]});
       da[0] = om;
       for (int m = 0; m + 2 <= kOrder; ++m) {
         a[m + 2] = k * sc[m] * kInverse[m] * kInverse[m + 1];
@@ -206,8 +207,10 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
     {  // the last step's end (t_max, or where the CoM fell)
       const std::size_t last = coeffs_.size() / kStride - 1;
       const double tau = t_max_ - static_cast<double>(last) * step_;
-      step_x_.push_back(stance.x + length_ * std::sin(series(&coeffs_[last * kStride], tau)));
+      const double th_end = series(&coeffs_[last * kStride], tau);
+      step_x_.push_back(stance.x + length_ * std::sin(th_end));
       step_omega_.push_back(seriesRate(&coeffs_[last * kStride], tau));
+      step_theta_.push_back({th_end, std::sin(th_end), std::cos(th_end)});
     }
     // The leg's force and the friction cone, from the stored samples (refined between two).
     const double mu = friction_ ? std::atan(*friction_) : 0.0;
@@ -280,6 +283,35 @@ double Fall::forwardBound(double t, double sigma) const {
   // theta' cos theta, cos theta > 0 before the CoM has fallen).
   if (!(sigma * step_omega_[i] > 0.0 && sigma * step_omega_[i + 1] > 0.0)) return -kInf;
   return sigma * step_x_[i];
+}
+
+bool Fall::beyondReach(double t, double sigma, double x, double zb, double g) const {
+  if (model_ != SwingModel::kPendulum || !(t >= 0.0 && t <= t_max_)) return false;
+  const std::size_t steps = coeffs_.size() / kStride;
+  const auto i = std::min(steps - 1, static_cast<std::size_t>(std::floor(t / step_)));
+  if (!(sigma * step_omega_[i] > 0.0 && sigma * step_omega_[i + 1] > 0.0)) return false;
+  // Within the step theta moves one way (theta' keeps its sign) and u = sigma theta with it;
+  // the bound needs u not to cross 0 in the step.
+  const StepAngle& p = step_theta_[i];
+  const StepAngle& q = step_theta_[i + 1];
+  const double u0 = sigma * p.theta, u1 = sigma * q.theta;
+  if ((u0 < 0.0) != (u1 < 0.0) && u0 != 0.0 && u1 != 0.0) return false;
+  // The forward distance D = sigma (x - X) over the step, X the CoM's x (monotone).
+  const double d_lo = sigma * x - sigma * step_x_[i + 1];
+  const double d_hi = sigma * x - sigma * step_x_[i];
+  if (!(d_lo > 0.0)) return false;
+  // At touchdown: vx = L theta' cos theta, and the path's slope vz / |vx| = -tan u, so
+  // 2 vx^2 H = 2 L^2 theta'^2 cos^2 u ((zs - zb) + L cos u - tan u D). Its bound over the step:
+  // theta'^2 at its largest (an end), cos u at its largest, tan u D at its least.
+  const double w2 =
+      std::max(step_omega_[i] * step_omega_[i], step_omega_[i + 1] * step_omega_[i + 1]);
+  const double c_max = std::max(p.cos, q.cos);
+  const double t0 = sigma * p.sin / p.cos, t1 = sigma * q.sin / q.cos;  // tan u at the ends
+  const double tan_d = std::min({t0 * d_lo, t0 * d_hi, t1 * d_lo, t1 * d_hi});
+  const double h_max = std::max(0.0, (stance_.z - zb) + length_ * c_max - tan_d);
+  const double bound = 2.0 * length_ * length_ * w2 * c_max * c_max * h_max;
+  // No capture when g D^2 >= 2 vx^2 H (exactCurvature's test), with a margin for rounding.
+  return g * d_lo * d_lo > bound * (1.0 + 1e-9) + 1e-12;
 }
 
 State Fall::at(double t) const {

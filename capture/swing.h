@@ -96,6 +96,11 @@ class Fall {
   /// otherwise (and for lip). A grid point x with sigma x < b lies behind the CoM whenever its
   /// foot lands within that step: no capture (enumerateCandidates skips it without a fall).
   [[nodiscard]] double forwardBound(double t, double sigma) const;
+  /// Pendulum: whether a foothold at (x, zb) is out of the CoM's reach whenever its foot
+  /// lands within the integration step that holds t (the CoM moving along sigma all through
+  /// it): 2 vx^2 H <= g D^2 for every state of the step (exactCurvature's test fails), from
+  /// bounds of the step's angle, rate and position. False when no bound holds (and for lip).
+  [[nodiscard]] bool beyondReach(double t, double sigma, double x, double zb, double g) const;
   [[nodiscard]] Point2 stance() const { return stance_; }
   [[nodiscard]] SwingModel model() const { return model_; }
 
@@ -122,6 +127,10 @@ class Fall {
   std::vector<double> coeffs_;  ///< pendulum: kStride values per step (kOrder)
   /// pendulum: the CoM's x and theta' at every step's start, and at the last step's end
   std::vector<double> step_x_, step_omega_;
+  struct StepAngle {
+    double theta, sin, cos;
+  };
+  std::vector<StepAngle> step_theta_;  ///< pendulum: theta at the same times
   double force_lost_ = kInf, friction_lost_ = kInf;
 };
 

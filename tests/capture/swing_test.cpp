@@ -199,9 +199,10 @@ TEST(Swing, EachCandidateStartsFromItsOwnTouchdown) {
 }
 
 // Every grid point where a capture exists is listed (none skipped): with the swing-time law
-// most grid points lie behind the CoM at their touchdown, and the enumeration leaves them out
-// without evaluating the fall (Fall::forwardBound); a brute force over every grid point, each
-// from its own fall, finds the same candidates.
+// most grid points lie behind the CoM at their touchdown or beyond its reach, and the
+// enumeration leaves them out without evaluating the fall (Fall::forwardBound,
+// Fall::beyondReach); a brute force over every grid point, each from its own fall, finds the
+// same candidates.
 TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
   const std::vector<Terrain> terrains = {
       Terrain{{{1.0, 0.0}, {3.0, 0.0}}},
@@ -209,7 +210,7 @@ TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
       Terrain{{{-3.0, 0.2}, {-0.2, 0.0}, {2.5, 0.4}}}};
   const std::vector<State> states = {
       {1.0, 0.8, 1.0, -0.4}, {0.0, 1.0, 1.5, 0.0}, {0.0, 0.9, -1.2, 0.1}, {0.3, 0.9, 0.4, 0.0}};
-  int listed = 0, skipped_checked = 0, skippable = 0;
+  int listed = 0, skipped_checked = 0, skippable = 0, beyond = 0;
   for (const Terrain& t : terrains) {
     const TerrainIndex terrain(t);
     for (const State& s : states) {
@@ -236,6 +237,7 @@ TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
             if (T > rs->fall.horizon()) continue;
             // (The points the enumeration skips without a fall: checked here not to capture.)
             if (push.sigma * x < rs->fall.forwardBound(T, push.sigma) - 1e-9) ++skippable;
+            if (rs->fall.beyondReach(T, push.sigma, x, z, g)) ++beyond;
             const State td = rs->fall.at(T);
             if (td.vx == 0.0) continue;
             const ForwardFrame f = ForwardFrame::of(td, g);
@@ -257,7 +259,8 @@ TEST(Swing, TheLawListsEveryGridPointThatCaptures) {
   }
   EXPECT_GT(listed, 200);
   EXPECT_GT(skipped_checked, 10);
-  EXPECT_GT(skippable, 100);  // the skip is exercised
+  EXPECT_GT(skippable, 100);  // the skips are exercised
+  EXPECT_GT(beyond, 100);
 }
 
 TEST(Swing, TheSwingFootMustClearWhatLiesBetween) {
