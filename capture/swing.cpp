@@ -188,13 +188,8 @@ Fall::Fall(const State& push, Point2 stance, SwingModel model, double g, double 
       if (std::fabs(end_theta) >= 0.5 * kPi) {
         // (|theta| - pi / 2 from below; the step's start is below it.)
         auto above = [&](double tau) { return std::fabs(series(a, tau)) - 0.5 * kPi; };
-        // (The search is for |theta| >= pi / 2: above >= 0 counts as fallen.)
-        auto fallen = [&](double tau) {
-          const double v = above(tau);
-          return v >= 0.0 ? std::max(v, 1e-300) : v;
-        };
-        double lo = 0.0;  // the last time before: |theta| < pi / 2
-        firstCrossing(fallen, 0.0, step_, fallen(0.0), fallen(step_), &lo);
+        double lo = 0.0;  // the last time before: |theta| <= pi / 2
+        firstCrossing(above, 0.0, step_, above(0.0), above(step_), &lo);
         // (Strictly inside this step: the steps' starts after it hold no series.)
         t_max_ = std::min({t_max_, static_cast<double>(i) * step_ + lo,
                            std::nextafter(static_cast<double>(i + 1) * step_, 0.0)});
@@ -274,22 +269,26 @@ Fall::Angle Fall::angleAt(double t) const {
   return {v * tau + a[0], r};
 }
 
-double Fall::forwardBound(double t, double sigma) const {
-  if (model_ != SwingModel::kPendulum || !(t >= 0.0 && t <= t_max_)) return -kInf;
+std::optional<std::size_t> Fall::stepMovingAlong(double t, double sigma) const {
+  if (model_ != SwingModel::kPendulum || !(t >= 0.0 && t <= t_max_)) return std::nullopt;
   const std::size_t steps = coeffs_.size() / kStride;
   const auto i = std::min(steps - 1, static_cast<std::size_t>(std::floor(t / step_)));
   // theta' changes sign at most once along a fall (theta'' has the sign of theta): the same
   // sign at both ends of the step holds all through it, and so does x's motion (x' = L
   // theta' cos theta, cos theta > 0 before the CoM has fallen).
-  if (!(sigma * step_omega_[i] > 0.0 && sigma * step_omega_[i + 1] > 0.0)) return -kInf;
-  return sigma * step_x_[i];
+  if (!(sigma * step_omega_[i] > 0.0 && sigma * step_omega_[i + 1] > 0.0)) return std::nullopt;
+  return i;
+}
+
+double Fall::forwardBound(double t, double sigma) const {
+  const std::optional<std::size_t> i = stepMovingAlong(t, sigma);
+  return i ? sigma * step_x_[*i] : -kInf;
 }
 
 bool Fall::beyondReach(double t, double sigma, double x, double zb, double g) const {
-  if (model_ != SwingModel::kPendulum || !(t >= 0.0 && t <= t_max_)) return false;
-  const std::size_t steps = coeffs_.size() / kStride;
-  const auto i = std::min(steps - 1, static_cast<std::size_t>(std::floor(t / step_)));
-  if (!(sigma * step_omega_[i] > 0.0 && sigma * step_omega_[i + 1] > 0.0)) return false;
+  const std::optional<std::size_t> step = stepMovingAlong(t, sigma);
+  if (!step) return false;
+  const std::size_t i = *step;
   // Within the step theta moves one way (theta' keeps its sign) and u = sigma theta with it;
   // the bound needs u not to cross 0 in the step.
   const StepAngle& p = step_theta_[i];

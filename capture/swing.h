@@ -109,6 +109,9 @@ class Fall {
     double theta, omega;  ///< theta, theta'
   };
   [[nodiscard]] Angle angleAt(double t) const;
+  /// Pendulum: the integration step holding t when the CoM moves along sigma all through it
+  /// (forwardBound's and beyondReach's condition); empty otherwise.
+  [[nodiscard]] std::optional<std::size_t> stepMovingAlong(double t, double sigma) const;
   [[nodiscard]] double frictionExcess(double t) const;  // > 0 outside the cone
   /// The first t in [0, t_max] where f > 0: f at every step's start (index) and at `also`
   /// (a time where f may peak between two: theta's turn), refined by bisection on f(t)

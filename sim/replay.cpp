@@ -180,9 +180,7 @@ struct Robot {
 
 /// The NIP law's leg force (eq. (3)) for the CoM path z(x) = z0 + b (x - x0) + a (x - x0)^2
 /// about the foot `base`, from the CoM's state `s`: m L (g + 2 a xd^2) / h.
-double nipForce(double m, double g, const State& s, Point2 base, double x0, double z0, double a,
-                double b) {
-  (void)z0;
+double nipForce(double m, double g, const State& s, Point2 base, double x0, double a, double b) {
   const double slope = 2.0 * a * (s.x - x0) + b;
   const double h = (s.z - base.z) - (s.x - base.x) * slope;
   const double length = std::hypot(s.x - base.x, s.z - base.z);
@@ -270,10 +268,9 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
         f = rodForce(robot.mass, g, before, robot.pivot(), robot.leg->getPosition(0),
                      robot.leg->getVelocity(0), rigid_length);
       else if (swing)  // lip: the height kept, z'' = 0
-        f = nipForce(robot.mass, g, before, robot.pivot(), 0.0, 0.0, 0.0, 0.0);
+        f = nipForce(robot.mass, g, before, robot.pivot(), 0.0, 0.0, 0.0);
       else
-        f = nipForce(robot.mass, g, before, robot.pivot(), step.touchdown.x, step.touchdown.z,
-                     step.a, step.b);
+        f = nipForce(robot.mass, g, before, robot.pivot(), step.touchdown.x, step.a, step.b);
       robot.leg->setForce(0, f);
     }
     if (h != dt) world->setTimeStep(h);
