@@ -7,7 +7,10 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 
 #include "common/error.h"
 #include "perception/detail/impl.h"
@@ -23,17 +26,80 @@ bool finite(const pcl::PointXYZ& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
 
-/// Up to `limit` finite, valid points of a cloud, evenly picked.
-PclCloud::Ptr subsample(const PclCloud& c, std::size_t limit) {
+/// Up to `limit` finite, valid points of a cloud, evenly picked (read where they lie).
+PclCloud::Ptr subsample(const PointCloud::Impl& c, std::size_t limit) {
   std::size_t n = 0;
-  for (const pcl::PointXYZ& p : c) n += finite(p) && !isZero(p) ? 1 : 0;
+  c.forEachChunk([&](const pcl::PointXYZ* p, std::size_t k, std::size_t) {
+    for (std::size_t i = 0; i < k; ++i) n += finite(p[i]) && !isZero(p[i]) ? 1 : 0;
+  });
   PclCloud::Ptr sub(new PclCloud);
   const std::size_t stride = std::max<std::size_t>(1, n / limit);
-  std::size_t k = 0;
-  for (const pcl::PointXYZ& p : c)
-    if (finite(p) && !isZero(p) && (k++ % stride) == 0) sub->push_back(p);
+  std::size_t j = 0;
+  c.forEachChunk([&](const pcl::PointXYZ* p, std::size_t k, std::size_t) {
+    for (std::size_t i = 0; i < k; ++i)
+      if (finite(p[i]) && !isZero(p[i]) && (j++ % stride) == 0) sub->push_back(p[i]);
+  });
   return sub;
 }
+
+/// The same subsample from the valid points' count and the runs of the others (no pass over
+/// the cloud): the valid points of rank 0, stride, 2 stride, ... read where they lie.
+PclCloud::Ptr subsample(const PointCloud::Impl& c, const ValidPoints& v, std::size_t limit) {
+  PclCloud::Ptr sub(new PclCloud);
+  const std::size_t stride = std::max<std::size_t>(1, v.count / limit);
+  sub->reserve(v.count / stride + 1);
+  std::size_t skipped = 0;  // invalid points before the current one
+  auto run = v.invalid_runs.begin();
+  for (std::size_t rank = 0; rank < v.count; rank += stride) {
+    while (run != v.invalid_runs.end() && run->first <= rank + skipped) {
+      skipped += run->second - run->first;
+      ++run;
+    }
+    sub->push_back(c.point(rank + skipped));
+  }
+  return sub;
+}
+
+/// A cloud moved into the world frame as it is read: world = R p + t, computed in double and
+/// rounded to float, point by point (invalid (0, 0, 0) returns become NaN with `drop_zero`).
+class Transformed final : public PointSource {
+ public:
+  Transformed(const PointCloud& base, const Mat& R, const std::array<double, 3>& t, bool drop_zero)
+      : PointSource(base.size(), base.impl().width(), base.impl().height()),
+        base_(base),
+        R_(R),
+        t_(t),
+        drop_zero_(drop_zero) {}
+  void read(std::size_t from, std::size_t n, pcl::PointXYZ* out) const override {
+    const PointCloud::Impl& b = base_.impl();
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t done = 0; done < n;) {
+      const std::size_t k = std::min(PointCloud::Impl::kChunk, n - done);
+      // Read into `out` itself (or found in memory), each point then moved where it lies.
+      const pcl::PointXYZ* src = b.chunk(from + done, k, out + done);
+      for (std::size_t i = 0; i < k; ++i) {
+        const pcl::PointXYZ q = src[i];
+        pcl::PointXYZ& p = out[done + i];
+        p = q;
+        if (drop_zero_ && isZero(q)) {
+          p.x = p.y = p.z = nan;
+          continue;
+        }
+        const double x = q.x, y = q.y, z = q.z;
+        p.x = static_cast<float>(R_[0] * x + R_[1] * y + R_[2] * z + t_[0]);
+        p.y = static_cast<float>(R_[3] * x + R_[4] * y + R_[5] * z + t_[1]);
+        p.z = static_cast<float>(R_[6] * x + R_[7] * y + R_[8] * z + t_[2]);
+      }
+      done += k;
+    }
+  }
+
+ private:
+  PointCloud base_;
+  Mat R_;
+  std::array<double, 3> t_;
+  bool drop_zero_;
+};
 
 struct Plane {
   std::array<double, 4> coef;  ///< unit normal n and d: n . p + d = 0
@@ -74,7 +140,7 @@ std::optional<Plane> fitPlane(const PclCloud::Ptr& sub, int iterations, bool hor
 }
 
 /// The dominant plane, when a fifth of the points at least lie on it.
-std::optional<std::array<double, 4>> dominantPlane(const PclCloud& c) {
+std::optional<std::array<double, 4>> dominantPlane(const PointCloud::Impl& c) {
   const PclCloud::Ptr sub = subsample(c, 10000);
   const std::optional<Plane> p = fitPlane(sub, 500, false);
   if (!p || p->inliers * 5 < sub->size()) return std::nullopt;
@@ -120,7 +186,7 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
                         FrameInfo* info) {
   frame.validate();
   FrameInfo fi;
-  const PclCloud& src = *in.impl().cloud;
+  const PointCloud::Impl& src = in.impl();
   if (frame.pose) {
     const auto& p = *frame.pose;
     fi.source = "pose";
@@ -160,32 +226,21 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
   }
   std::size_t zeros = 0;
   if (drop_zero)
-    for (const pcl::PointXYZ& p : src) zeros += isZero(p) ? 1 : 0;
+    src.forEachChunk([&](const pcl::PointXYZ* p, std::size_t n, std::size_t) {
+      for (std::size_t i = 0; i < n; ++i) zeros += isZero(p[i]) ? 1 : 0;
+    });
   fi.zero_points = zeros;
   if (info) *info = fi;
-  PclCloud::Ptr out(new PclCloud(src));  // keeps width and height
-  const Mat& R = fi.rotation;
-  const auto& t = fi.translation;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (pcl::PointXYZ& p : *out) {
-    if (drop_zero && isZero(p)) {
-      p.x = p.y = p.z = nan;
-      continue;
-    }
-    const double x = p.x, y = p.y, z = p.z;
-    p.x = static_cast<float>(R[0] * x + R[1] * y + R[2] * z + t[0]);
-    p.y = static_cast<float>(R[3] * x + R[4] * y + R[5] * z + t[1]);
-    p.z = static_cast<float>(R[6] * x + R[7] * y + R[8] * z + t[2]);
-  }
-  out->is_dense = false;
-  return wrap(out);
+  // Not copied: each point is moved into the world as it is read (the layout kept).
+  return wrap(std::make_shared<Transformed>(in, fi.rotation, fi.translation, drop_zero));
 }
 
-std::optional<double> dominantPlaneTilt(const PointCloud& cloud) {
+std::optional<double> dominantPlaneTilt(const PointCloud& cloud, const ValidPoints* valid) {
   // A cheap look: a few thousand points. A z-up cloud has a near-horizontal plane (a floor, a
   // tread) holding a good share of them, even where a tilted plane (through a staircase's
   // nosings) holds more.
-  const PclCloud::Ptr sub = subsample(*cloud.impl().cloud, 2500);
+  const PclCloud::Ptr sub = valid && valid->complete ? subsample(cloud.impl(), *valid, 2500)
+                                                     : subsample(cloud.impl(), 2500);
   const std::optional<Plane> p = fitPlane(sub, 150, false);
   if (!p || p->inliers * 5 < sub->size()) return std::nullopt;
   const double tilt = tiltDeg(p->coef);

@@ -35,7 +35,8 @@ std::array<double, 9> rotationToUp(const std::array<double, 3>& up);
 /// Puts a loaded cloud into the world frame: `frame` when given, else `viewpoint` (the PCD
 /// VIEWPOINT as x, y, z, qx, qy, qz, qw) when it is not the identity, else as it is (not
 /// copied). With `drop_zero`, returns at exactly (0, 0, 0) are counted and, when the cloud is
-/// transformed, become NaN first (an organized cloud keeps its layout). @throws Error (input) when levelling finds no plane.
+/// transformed, become NaN first (an organized cloud keeps its layout). @throws Error (input) when
+/// levelling finds no plane.
 PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
                         const std::optional<std::array<double, 7>>& viewpoint, bool drop_zero,
                         FrameInfo* info);
@@ -44,6 +45,9 @@ PointCloud cloudToWorld(const PointCloud& in, const FrameOptions& frame,
 /// subsample of its finite points), or nothing when no plane holds a fifth of them. When a
 /// near-horizontal plane (within 5 deg) holds a third as many points as the dominant one, its
 /// angle instead: a z-up staircase, whose nosings can line up on a steeper plane.
-std::optional<double> dominantPlaneTilt(const PointCloud& cloud);
+/// With `valid` (from a pass over this cloud, e.g. scanCloud), the same points are picked by
+/// rank, without a pass of its own.
+std::optional<double> dominantPlaneTilt(const PointCloud& cloud,
+                                        const ValidPoints* valid = nullptr);
 
 }  // namespace footholds::perception

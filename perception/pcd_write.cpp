@@ -15,7 +15,7 @@ void savePcd(const PointCloud& cloud, const std::string& path) {
   writeViaTemporary(
       path,
       [&](const std::string& tmp) {
-        return pcl::io::savePCDFileBinary(tmp, *cloud.impl().cloud) >= 0;
+        return pcl::io::savePCDFileBinary(tmp, cloud.impl().pcl()) >= 0;
       },
       ".pcd");
 }

@@ -102,9 +102,19 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     const FilterOptions& f = options.filter;
     r.input = in.cloud;
     r.world = cloudToWorld(*in.cloud, options.frame, in.viewpoint, f.drop_zero_points, &r.frame);
+    // A sparse strip is widened (doubled) until it holds min_points, up to max_half_width:
+    // the counts of every width from one pass over the cloud, per plane.
+    std::vector<double> widths{options.slice.half_width};
+    while (widths.back() < options.slice.max_half_width)
+      widths.push_back(std::min(2.0 * widths.back(), options.slice.max_half_width));
+    // The one pass over the whole cloud; every later step sees only the points near a plane
+    // (and the dominant plane's check picks its points by rank from it).
+    const auto t_scan = std::chrono::steady_clock::now();
+    const CloudScan scan = scanCloud(*r.world, planes, f, widths.back());
+    const double scan_ms = msSince(t_scan);
     if (r.frame.source == "none") {
       // Nothing says the cloud is z-up: check that its ground is.
-      r.frame.ground_tilt_deg = dominantPlaneTilt(*r.world);
+      r.frame.ground_tilt_deg = dominantPlaneTilt(*r.world, &scan.valid);
       if (r.frame.ground_tilt_deg && *r.frame.ground_tilt_deg > 5.0) {
         char b[256];
         std::snprintf(b, sizeof b,
@@ -117,16 +127,9 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     r.sensor_origin = sensor_origin;
     if (!r.sensor_origin && (r.frame.source == "pose" || r.frame.source == "viewpoint"))
       r.sensor_origin = r.frame.origin();
-    r.timings.frame_ms = msSince(t0);
+    r.timings.frame_ms = msSince(t0) - scan_ms;
     t0 = std::chrono::steady_clock::now();
-    // A sparse strip is widened (doubled) until it holds min_points, up to max_half_width:
-    // the counts of every width from one pass over the cloud, per plane.
-    std::vector<double> widths{options.slice.half_width};
-    while (widths.back() < options.slice.max_half_width)
-      widths.push_back(std::min(2.0 * widths.back(), options.slice.max_half_width));
     CropRegion region{planes, {}};
-    // The one pass over the whole cloud; every later step sees only the points near a plane.
-    const CloudScan scan = scanCloud(*r.world, planes, f, widths.back());
     const std::vector<std::vector<std::size_t>> all =
         countStripPoints(*r.world, scan, planes, f, widths);
     for (std::size_t i = 0; i < planes.size(); ++i) {
@@ -162,7 +165,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     r.dropped = dropped;
     // Set aside by the frame when it transformed the cloud; else filterCloud counted them.
     if (r.frame.source != "none") r.counts.zero_points += r.frame.zero_points;
-    r.timings.filter_ms = msSince(t0);
+    r.timings.filter_ms = msSince(t0) + scan_ms;
     t0 = std::chrono::steady_clock::now();
     const RayClip clip{&planes.front(), &options.filter, &slices.front(), &region};
     ray_clouds.push_back(*r.cropped);

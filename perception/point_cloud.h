@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "perception/push_plane.h"
@@ -43,6 +44,17 @@ class PointCloud {
 
  private:
   std::shared_ptr<Impl> impl_;
+};
+
+/// Which points of a cloud are valid (finite, and not an invalid (0, 0, 0) return), as one pass
+/// found them: their count and the runs of the others, so that a later step picks valid points
+/// by their rank without another pass over the cloud.
+struct ValidPoints {
+  std::size_t count = 0;
+  /// [begin, end) index ranges of the invalid points, ascending.
+  std::vector<std::pair<std::size_t, std::size_t>> invalid_runs;
+  /// False when the runs were not kept (too many of them): a later step makes its own pass.
+  bool complete = false;
 };
 
 /// A probabilistic occupancy map (an OctoMap OcTree).

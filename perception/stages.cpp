@@ -45,10 +45,10 @@ std::pair<long, long> binRange(const FilterOptions& f, const SliceOptions& slice
 /// Organized clouds: whether pixel i survives the image-neighbour test (see filterCloud).
 class NeighbourTest {
  public:
-  NeighbourTest(const PclCloud& c, const FilterOptions& f, const Vec3& o)
+  NeighbourTest(const PointCloud::Impl& c, const FilterOptions& f, const Vec3& o)
       : c_(c),
-        w_(static_cast<long>(c.width)),
-        h_(static_cast<long>(c.height)),
+        w_(static_cast<long>(c.width())),
+        h_(static_cast<long>(c.height())),
         cos2_veil_(std::pow(std::cos(f.veil_angle * 3.14159265358979323846 / 180.0), 2)),
         support_(f.min_support),
         drop_zero_(f.drop_zero_points),
@@ -58,7 +58,7 @@ class NeighbourTest {
 
   [[nodiscard]] bool keep(std::size_t i) const {
     const long u = static_cast<long>(i) % w_, v = static_cast<long>(i) / w_;
-    const pcl::PointXYZ& p = c_[i];
+    const pcl::PointXYZ p = c_.point(i);
     double rx = p.x - ox_, ry = p.y - oy_, rz = p.z - oz_;
     const double rn = std::sqrt(rx * rx + ry * ry + rz * rz);
     if (!(rn > 0.0)) return false;
@@ -72,7 +72,7 @@ class NeighbourTest {
       veil[n] = -1;  // no neighbour
       const long uu = u + kDu[n], vv = v + kDv[n];
       if (uu < 0 || vv < 0 || uu >= w_ || vv >= h_) continue;
-      const pcl::PointXYZ& q = c_[static_cast<std::size_t>(vv * w_ + uu)];
+      const pcl::PointXYZ q = c_.point(static_cast<std::size_t>(vv * w_ + uu));
       if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) continue;
       if (drop_zero_ && q.x == 0.f && q.y == 0.f && q.z == 0.f) continue;  // an invalid marker
       const double dx = q.x - p.x, dy = q.y - p.y, dz = q.z - p.z;
@@ -89,7 +89,7 @@ class NeighbourTest {
   }
 
  private:
-  const PclCloud& c_;
+  const PointCloud::Impl& c_;
   long w_, h_;
   double cos2_veil_;
   int support_;
@@ -171,7 +171,7 @@ std::vector<std::size_t> countStripPoints(const PointCloud& cloud, const PushPla
 CloudScan scanCloud(const PointCloud& cloud, const std::vector<PushPlane>& planes,
                     const FilterOptions& f, double widest) {
   if (planes.empty()) throw Error(ErrorKind::kUsage, "scanCloud: no push plane");
-  const PclCloud& src = *cloud.impl().cloud;
+  const PointCloud::Impl& src = cloud.impl();
   CloudScan scan;
   scan.input = src.size();
   // Candidates are kept with a slack beyond every later test, which rounds in float (PCL's
@@ -190,37 +190,66 @@ CloudScan scanCloud(const PointCloud& cloud, const std::vector<PushPlane>& plane
   double above = -1e300;
   bool below = false;
   std::size_t finite = 0, zeros = 0;
-  const std::size_t n = src.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const pcl::PointXYZ& p = src[i];
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
-    const bool zero = f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f;
-    if (zero) {
-      ++zeros;
+  // The points are read where they lie (a mapped file), a chunk at a time; only the
+  // candidates are copied.
+  // The runs of invalid points, up to one per 8 points (a later step picks valid points by
+  // rank from them); beyond that they are not kept.
+  ValidPoints& valid = scan.valid;
+  const std::size_t max_runs = src.size() / 8 + 16;
+  valid.complete = true;
+  auto invalid = [&](std::size_t i) {
+    if (!valid.complete) return;
+    if (!valid.invalid_runs.empty() && valid.invalid_runs.back().second == i) {
+      ++valid.invalid_runs.back().second;
+    } else if (valid.invalid_runs.size() < max_runs) {
+      valid.invalid_runs.emplace_back(i, i + 1);
     } else {
-      ++finite;
-      // Is the CoM inside or under the ground? (see filterCloud)
-      const double cx = p.x - com.x, cy = p.y - com.y, d2 = cx * cx + cy * cy;
-      if (d2 <= 0.0225) {
-        if (d2 <= 0.01 && p.z > com.z && p.z <= com.z + 1.0) above = std::max(above, double{p.z});
-        if (p.z <= com.z && p.z >= com.z - f.crop_depth) below = true;
+      valid.complete = false;
+      valid.invalid_runs.clear();
+      valid.invalid_runs.shrink_to_fit();
+    }
+  };
+  src.forEachChunk([&](const pcl::PointXYZ* chunk, std::size_t k, std::size_t first) {
+    for (std::size_t j = 0; j < k; ++j) {
+      const pcl::PointXYZ& p = chunk[j];
+      if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) {
+        invalid(first + j);
+        continue;
+      }
+      const bool marker = p.x == 0.f && p.y == 0.f && p.z == 0.f;
+      if (marker) invalid(first + j);
+      valid.count += marker ? 0 : 1;
+      const bool zero = f.drop_zero_points && marker;
+      if (zero) {
+        ++zeros;
+      } else {
+        ++finite;
+        // Is the CoM inside or under the ground? (see filterCloud)
+        const double cx = p.x - com.x, cy = p.y - com.y, d2 = cx * cx + cy * cy;
+        if (d2 <= 0.0225) {
+          if (d2 <= 0.01 && p.z > com.z && p.z <= com.z + 1.0) above = std::max(above, double{p.z});
+          if (p.z <= com.z && p.z >= com.z - f.crop_depth) below = true;
+        }
+      }
+      if (scan.all || p.z < z0 || p.z > z1) continue;
+      bool inside = false;
+      if (one) {
+        const double rx = p.x - com.x, ry = p.y - com.y;
+        const double s = rx * dx + ry * dy, l = -rx * dy + ry * dx;
+        inside = s >= s0 && s <= s1 && std::fabs(l) <= w;
+      } else {
+        fan.candidates(p.x, p.y, w, [&](std::size_t q) {
+          if (inside) return;
+          const double s = planes[q].s(p.x, p.y);
+          inside = s >= s0 && s <= s1 && std::fabs(planes[q].lateral(p.x, p.y)) <= w;
+        });
+      }
+      if (inside) {
+        scan.candidates.push_back(static_cast<std::int32_t>(first + j));
+        scan.points.push_back({p.x, p.y, p.z});
       }
     }
-    if (scan.all || p.z < z0 || p.z > z1) continue;
-    bool inside = false;
-    if (one) {
-      const double rx = p.x - com.x, ry = p.y - com.y;
-      const double s = rx * dx + ry * dy, l = -rx * dy + ry * dx;
-      inside = s >= s0 && s <= s1 && std::fabs(l) <= w;
-    } else {
-      fan.candidates(p.x, p.y, w, [&](std::size_t k) {
-        if (inside) return;
-        const double s = planes[k].s(p.x, p.y);
-        inside = s >= s0 && s <= s1 && std::fabs(planes[k].lateral(p.x, p.y)) <= w;
-      });
-    }
-    if (inside) scan.candidates.push_back(static_cast<std::int32_t>(i));
-  }
+  });
   scan.finite = finite;
   scan.zero_points = zeros;
   scan.above = above;
@@ -250,23 +279,24 @@ std::vector<std::vector<std::size_t>> countStripPoints(const PointCloud& cloud,
   if (planes.empty()) return n;
   const PlaneFan fan(planes);
   const double z_top = planes.front().com().z;
-  const PclCloud& src = *cloud.impl().cloud;
-  auto count = [&](const pcl::PointXYZ& p) {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return;
-    if (p.z - z_top < -f.crop_depth || p.z - z_top > 0.0) return;  // as CorridorTest's z
-    fan.candidates(p.x, p.y, widest, [&](std::size_t i) {
+  auto count = [&](float x, float y, float z) {
+    if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) return;
+    if (z - z_top < -f.crop_depth || z - z_top > 0.0) return;  // as CorridorTest's z
+    fan.candidates(x, y, widest, [&](std::size_t i) {
       const PushPlane& plane = planes[i];
-      const double s = plane.s(p.x, p.y);
+      const double s = plane.s(x, y);
       if (s < -f.crop_behind || s > f.crop_radius) return;
-      const double l = std::fabs(plane.lateral(p.x, p.y));
+      const double l = std::fabs(plane.lateral(x, y));
       if (l > widest) return;
       for (std::size_t k = 0; k < half_widths.size(); ++k) n[i][k] += l <= half_widths[k] ? 1 : 0;
     });
   };
   if (scan.all) {
-    for (const pcl::PointXYZ& p : src) count(p);
+    cloud.impl().forEachChunk([&](const pcl::PointXYZ* p, std::size_t k, std::size_t) {
+      for (std::size_t i = 0; i < k; ++i) count(p[i].x, p[i].y, p[i].z);
+    });
   } else {
-    for (const std::int32_t i : scan.candidates) count(src[static_cast<std::size_t>(i)]);
+    for (const Point3f& p : scan.points) count(p.x, p.y, p.z);
   }
   return n;
 }
@@ -315,7 +345,7 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
     return inside;
   };
   FilterCounts c;
-  const PclCloud& src = *in.impl().cloud;
+  const PointCloud::Impl& src = in.impl();
   c.input = src.size();
   c.zero_points = scan.zero_points;
   c.finite = scan.finite;
@@ -325,17 +355,16 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
   // 0.15 m horizontally, down to crop_depth): found in the scan's pass.
   if (scan.above > -1e300 && !scan.below) throwComBelow(scan.above, plane.com().z);
   // From here on only the scan's candidates are looked at (all points without a crop).
+  FOOTHOLDS_REQUIRE(scan.all || scan.points.size() == scan.candidates.size(),
+                    "a scan of the cloud (scanCloud)");
   const std::size_t n = scan.all ? src.size() : scan.candidates.size();
-  auto index = [&](std::size_t k) {
-    return scan.all ? k : static_cast<std::size_t>(scan.candidates[k]);
-  };
   auto valid = [&](const pcl::PointXYZ& p) {
     return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
            !(f.drop_zero_points && p.x == 0.f && p.y == 0.f && p.z == 0.f);
   };
   PclCloud::Ptr cur(new PclCloud);
-  const bool organized = src.height > 1 && src.width > 1 &&
-                         static_cast<std::size_t>(src.width) * src.height == src.size();
+  const bool organized = src.height() > 1 && src.width() > 1 &&
+                         static_cast<std::size_t>(src.width()) * src.height() == src.size();
   const auto m = f.crop_margin;
   const CorridorTest box{plane,
                          -f.crop_behind - m,
@@ -353,15 +382,23 @@ PointCloud filterCloud(const PointCloud& in, const CropRegion& region, const Fil
   const bool neighbours = organized && f.flying_pixels;
   const std::optional<NeighbourTest> test =
       neighbours ? std::optional<NeighbourTest>(std::in_place, src, f, view_origin) : std::nullopt;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t i = index(k);
-    const pcl::PointXYZ& p = src[i];
-    if (!valid(p)) continue;
+  auto consider = [&](std::size_t i, const pcl::PointXYZ& p) {
+    if (!valid(p)) return;
     if (test && !test->keep(i)) {
       if (inCrop(p)) ++c.flying_pixels;  // counted in the corridor only
-      continue;
+      return;
     }
     pool->push_back(p);
+  };
+  if (scan.all) {
+    src.forEachChunk([&](const pcl::PointXYZ* p, std::size_t k, std::size_t first) {
+      for (std::size_t j = 0; j < k; ++j) consider(first + j, p[j]);
+    });
+  } else {
+    for (std::size_t k = 0; k < n; ++k) {
+      const Point3f& q = scan.points[k];
+      consider(static_cast<std::size_t>(scan.candidates[k]), pcl::PointXYZ(q.x, q.y, q.z));
+    }
   }
   // Layers no sensor could see as a surface (haze, ghost returns, tops seen from below),
   // judged column by column over the whole pool: every column a corridor's slice uses lies
@@ -543,7 +580,7 @@ class FlatKeySet {
 bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
                 const std::optional<Vec3>& sensor_origin, const OctomapOptions& opt,
                 const RayClip* clip, bool carve) {
-  const PclCloud& pts = *cloud.impl().cloud;
+  const PclCloud& pts = cloud.impl().pcl();
   const bool ray = opt.ray_casting && sensor_origin.has_value() && carve;
   const bool in_range_only =
       opt.ray_casting && sensor_origin.has_value() && !carve && opt.max_range > 0.0;
@@ -633,10 +670,12 @@ bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
 PointCloud concatenate(const std::vector<PointCloud>& clouds) {
   PclCloud::Ptr out(new PclCloud);
   std::size_t n = 0;
-  for (const PointCloud& c : clouds) n += c.impl().cloud->size();
+  for (const PointCloud& c : clouds) n += c.size();
   out->reserve(n);
   for (const PointCloud& c : clouds)
-    out->insert(out->end(), c.impl().cloud->begin(), c.impl().cloud->end());
+    c.impl().forEachChunk([&](const pcl::PointXYZ* p, std::size_t k, std::size_t) {
+      out->insert(out->end(), p, p + k);
+    });
   out->width = static_cast<std::uint32_t>(out->size());
   out->height = 1;
   out->is_dense = false;
@@ -685,7 +724,7 @@ std::vector<PointCloud> planeStrips(const PointCloud& cloud, const std::vector<P
   if (!planes.empty()) {
     const PlaneFan fan(planes);
     const double widest = *std::max_element(half_widths.begin(), half_widths.end());
-    for (const pcl::PointXYZ& p : *cloud.impl().cloud)
+    for (const pcl::PointXYZ& p : cloud.impl().pcl())
       fan.candidates(p.x, p.y, widest, [&](std::size_t i) {
         if (std::fabs(planes[i].lateral(p.x, p.y)) <= half_widths[i]) strips[i]->push_back(p);
       });
@@ -808,7 +847,7 @@ terrain2d::HeightProfile sliceProfile(const OccupancyMap& map, const PointCloud*
   if (points) {
     const double s_lo = -f.crop_behind - step, s_hi = f.crop_radius + step;
     strip.reserve(points->size() / 4);
-    for (const pcl::PointXYZ& p : *points->impl().cloud) {
+    for (const pcl::PointXYZ& p : points->impl().pcl()) {
       if (p.z < z_lo - res || p.z > z_hi + res) continue;
       if (std::fabs(plane.lateral(p.x, p.y)) > hw) continue;
       const double s = plane.s(p.x, p.y);
@@ -893,7 +932,7 @@ std::vector<RaySegment> stripRays(const std::vector<Scan>& scans, const PushPlan
     const Vec3& o = *scan.origin;
     const double so = plane.s(o.x, o.y), lo = plane.lateral(o.x, o.y), zo = o.z;
     out.reserve(out.size() + scan.cloud->size());
-    for (const pcl::PointXYZ& q : *scan.cloud->impl().cloud) {
+    for (const pcl::PointXYZ& q : scan.cloud->impl().pcl()) {
       const double lp = plane.lateral(q.x, q.y);
       // The ray's parameters t in [0, 1] where |lateral| <= half_width.
       double t0 = 0.0, t1 = 1.0;

@@ -83,6 +83,8 @@ struct CloudScan {
   bool below = false;           ///< whether some point supports the CoM from below
   bool all = false;             ///< no crop: every point is a candidate (`candidates` stays empty)
   std::vector<std::int32_t> candidates;  ///< ascending
+  std::vector<Point3f> points;           ///< the candidates' points, read once
+  ValidPoints valid;                     ///< finite and not (0, 0, 0), whatever is dropped
 };
 
 /// See CloudScan. `widest`: the widest strip half-width any later step may crop to [m].

@@ -63,6 +63,11 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
   # (it writes the frame as binary_compressed too: liblzf).
   find_package(liblzf REQUIRED)
   footholds_cli_benchmark(frame_benchmark nlohmann_json::nlohmann_json liblzf::liblzf)
+  # ... and against the floor of any reader that touches every point: a minimal C process's
+  # one pass over a mapping of the file.
+  add_executable(mmap_pass mmap_pass.c)
+  target_compile_definitions(frame_benchmark PRIVATE FOOTHOLDS_MMAP_PASS="$<TARGET_FILE:mmap_pass>")
+  add_dependencies(frame_benchmark mmap_pass)
   add_executable(batch_benchmark batch_benchmark.cpp)
   target_link_libraries(batch_benchmark PRIVATE footholds::pipeline footholds_scenes)
   if(BUILD_TESTING)

@@ -1,11 +1,12 @@
 // A frame to footholds on one CPU core, as `footholds run` does it: each run a fresh process
 // (its start-up, its first touch of memory and its exit included, as a user pays them),
-// against the floor measured in the same run: a plain read(2) of the same file into a fresh
-// buffer. Prints, per cloud, the floor, each stage (from footholds.json), the whole wall time,
-// page faults and peak memory, and the ratios the targets are stated in:
+// against the floors measured in the same run: a plain read(2) of the same file into a fresh
+// buffer, and one pass over a fresh mapping of it. Prints, per cloud, the floors, each stage
+// (from footholds.json), the whole wall time, page faults and peak memory, and the ratios the
+// targets are stated in:
 //   load / floor <= 2, (frame + filter + octomap + slice) / floor <= 5,
-//   whole / floor <= 10 and whole < 33 ms (the 300k frame, images off),
-//   images <= the rest of the run.
+//   whole / floor <= 10, whole <= 3 x the mapping's pass and whole < 33 ms (the 300k frame,
+//   images off), images <= the rest of the run.
 // With --large, synthetic 20 x 20 m sites of 1M, 10M and 50M points: points per second and
 // peak RSS against 1.5 x the file size + 200 MB.
 //   frame_benchmark [--real DIR] [--reps N] [--quick] [--large] [--core C] [--bin PATH]
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -99,6 +101,19 @@ Run spawnAndWait(char** argv) {
   r.minflt = ru.ru_minflt;
   r.maxrss_kb = ru.ru_maxrss;
   return r;
+}
+
+/// The floor of any reader that touches every point: a fresh minimal process (mmap_pass)
+/// that maps the file read-only and reads every word of it once, its wall time.
+double mmapFloorMs(const std::string& path) {
+  std::string prog = FOOTHOLDS_MMAP_PASS, file = path;
+  char* argv[] = {prog.data(), file.data(), nullptr};
+  const Run r = spawnAndWait(argv);
+  if (r.status != 0) {
+    std::fprintf(stderr, "frame_benchmark: mmap_pass %s exited %d\n", path.c_str(), r.status);
+    std::exit(1);
+  }
+  return r.wall_ms;
 }
 
 /// One `footholds run` in a fresh process. It is started by a launcher (this program again,
@@ -309,20 +324,22 @@ int main(int argc, char** argv) {
       reps);
   std::printf("a trivial process (/bin/true) takes %.2f ms here: part of every `whole`\n",
               median(trivial));
-  std::printf("%-12s %9s %7s | %6s %5s | %7s %5s | %7s %5s | %6s %6s %6s\n", "cloud", "points",
-              "floor", "load", "x", "f+o+s", "x", "whole", "x", "faults", "RSS MB", "Mpt/s");
+  std::printf("%-12s %9s %7s %6s | %6s %5s | %7s %5s | %7s %5s %5s | %6s %6s %6s\n", "cloud",
+              "points", "floor", "mmap", "load", "x", "f+o+s", "x", "whole", "x", "xmmap", "faults",
+              "RSS MB", "Mpt/s");
   bool failed = false;
   double frame_rest = 0;
   for (const Case& c : cases) {
     const bool big = c.name.rfind("site_", 0) == 0;
     const int n = big ? std::min(reps, 3) : reps;
-    std::vector<double> fl, load, fos, whole, faults, rss;
+    std::vector<double> fl, mfl, load, fos, whole, faults, rss;
     Run last;
     std::vector<std::string> args{c.path};
     args.insert(args.end(), c.args.begin(), c.args.end());
     args.push_back("--no-images");
     for (int i = 0; i < n; ++i) {
       fl.push_back(floorMs(c.path));
+      mfl.push_back(mmapFloorMs(c.path));
       last = runOnce(self, bin, args, out);
       if (last.status != 0) {
         std::fprintf(stderr, "frame_benchmark: %s: footholds exited %d\n", c.name.c_str(),
@@ -341,10 +358,13 @@ int main(int argc, char** argv) {
     const auto doc = nlohmann::json::parse(j);
     const auto points = doc.at("input").value("points", 0ul);
     const double f = std::max(median(fl), 1e-3);
-    std::printf("%-12s %9zu %7.2f | %6.2f %5.2f | %7.2f %5.2f | %7.2f %5.2f | %6.0f %6.1f %6.1f\n",
-                c.name.c_str(), points, f, median(load), median(load) / f, median(fos),
-                median(fos) / f, median(whole), median(whole) / f, median(faults), median(rss),
-                static_cast<double>(points) / median(whole) / 1e3);
+    const double mf = std::max(median(mfl), 1e-3);
+    std::printf(
+        "%-12s %9zu %7.2f %6.2f | %6.2f %5.2f | %7.2f %5.2f | %7.2f %5.2f %5.2f | %6.0f %6.1f "
+        "%6.1f\n",
+        c.name.c_str(), points, f, mf, median(load), median(load) / f, median(fos), median(fos) / f,
+        median(whole), median(whole) / f, median(whole) / mf, median(faults), median(rss),
+        static_cast<double>(points) / median(whole) / 1e3);
     if (big) {
       const double bound = 1.5 * static_cast<double>(fileSize(c.path)) / 1048576.0 + 200.0;
       std::printf("%-12s peak RSS %.0f MB, bound 1.5 x file + 200 MB = %.0f MB: %s\n", "",
@@ -379,8 +399,12 @@ int main(int argc, char** argv) {
   if (::getloadavg(load1, 3) > 0)
     std::printf("machine load average: %.2f %.2f %.2f\n", load1[0], load1[1], load1[2]);
   std::printf(
-      "columns: floor = read(2) of the file into a fresh buffer [ms]; load, f+o+s (frame + "
-      "filter + octomap + slice) from footholds.json [ms]; whole = the process's wall time "
-      "[ms]; x = / floor; faults = minor page faults of the run.\n");
+      "columns: floor = read(2) of the file into a fresh buffer [ms]; mmap = a fresh minimal "
+      "process's pass over a read-only mapping of it, every word read [ms] (the floor of any "
+      "reader that touches "
+      "every point; target: whole <= 3 x mmap); load, f+o+s (frame + filter + octomap + slice) "
+      "from footholds.json [ms]; whole = the process's wall time [ms]; x = / floor, xmmap = / "
+      "mmap; faults = minor page faults of the run (a fault costs more on some machines than "
+      "others: the figures carry over where it is cheap).\n");
   return failed ? 1 : 0;
 }

@@ -36,6 +36,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_executable(perception_tests
     perception/loader_test.cpp
     perception/reader_equivalence_test.cpp
+    perception/in_place_test.cpp
     perception/synthetic_test.cpp
     perception/real_data_test.cpp
     perception/surfaces_test.cpp

@@ -417,21 +417,26 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
 /// The heap on transparent huge pages: a run allocates thousands of small blocks (OctoMap's
 /// nodes, the filters' working sets), megabytes of fresh memory whose first touch costs more
 /// than the work on it where 4 KiB faults are slow. The heap grows 64 MiB at a time, and
-/// that extent is advised (the process's own heap: this is the CLI, not the library).
-/// FOOTHOLDS_HUGE_PAGES=0 leaves the allocator alone.
+/// that extent is advised (the process's own heap: this is the CLI, not the library). It is
+/// not trimmed below it while the command runs: a trim would give the advised pages back, and
+/// the heap would grow again on fresh 4 KiB ones. FOOTHOLDS_HUGE_PAGES=0 leaves the allocator
+/// alone.
 void adviseHeap() {
   const char* env = std::getenv("FOOTHOLDS_HUGE_PAGES");
   if (env && std::string(env) == "0") return;
   constexpr std::size_t kPad = std::size_t{64} << 20;
   if (mallopt(M_TOP_PAD, static_cast<int>(kPad)) != 1) return;
-  // Grow the heap now (blocks below the mmap threshold come from it), then advise it.
-  void* a = std::malloc(96 << 10);
-  void* b = std::malloc(96 << 10);
+  (void)mallopt(M_TRIM_THRESHOLD, static_cast<int>(2 * kPad));
+  // Grow the heap now (blocks below the mmap threshold come from it, first from what is free
+  // at its top: as many as it takes to make it grow by the pad), then advise what it grew by.
+  const auto before = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  std::vector<void*> blocks;
+  while (reinterpret_cast<std::uintptr_t>(sbrk(0)) == before && blocks.size() < 256)
+    blocks.push_back(std::malloc(64 << 10));
   const auto top = reinterpret_cast<std::uintptr_t>(sbrk(0));
-  std::free(b);
-  std::free(a);
-  const std::uintptr_t page = 4096, begin = (top - kPad) & ~(page - 1);
-  if (top > kPad) (void)::madvise(reinterpret_cast<void*>(begin), top - begin, MADV_HUGEPAGE);
+  for (void* b : blocks) std::free(b);
+  const std::uintptr_t page = 4096, begin = (before + page - 1) & ~(page - 1);
+  if (top > begin) (void)::madvise(reinterpret_cast<void*>(begin), top - begin, MADV_HUGEPAGE);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <pcl/point_types.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -23,8 +24,67 @@ namespace footholds::perception {
 
 using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
 
+/// A cloud's points where they lie (perception/io/source.cpp): the records of a file mapped
+/// read-only, a decompressed buffer, or another cloud's points moved into the world frame.
+/// Read a chunk at a time, without building the whole cloud.
+class PointSource {
+ public:
+  PointSource(std::size_t size, std::uint32_t width, std::uint32_t height)
+      : size_(size), width_(width), height_(height) {}
+  virtual ~PointSource() = default;
+  PointSource(const PointSource&) = delete;
+  PointSource& operator=(const PointSource&) = delete;
+  [[nodiscard]] std::size_t size() const { return size_; }
+  [[nodiscard]] std::uint32_t width() const { return width_; }
+  [[nodiscard]] std::uint32_t height() const { return height_; }
+  /// Copies points [from, from + n) into `out`; from + n <= size().
+  virtual void read(std::size_t from, std::size_t n, pcl::PointXYZ* out) const = 0;
+
+ private:
+  std::size_t size_;
+  std::uint32_t width_, height_;
+};
+
+/// A cloud held in memory (`cloud`), or read where it lies (`source`): then the whole cloud is
+/// built from it only when a caller asks for it (pcl()), once, bit for bit the same points.
 struct PointCloud::Impl {
-  PclCloud::Ptr cloud{new PclCloud};
+  PclCloud::Ptr cloud{new PclCloud};  ///< null when the points are read from `source`
+  std::shared_ptr<const PointSource> source;
+
+  /// Points a chunk holds (chunk(), and the passes that read one at a time).
+  static constexpr std::size_t kChunk = 4096;
+  /// The whole cloud (built from the source on the first call).
+  [[nodiscard]] const PclCloud& pcl() const;
+  [[nodiscard]] PclCloud::ConstPtr pclPtr() const;
+  [[nodiscard]] std::size_t size() const { return cloud ? cloud->size() : source->size(); }
+  [[nodiscard]] std::uint32_t width() const { return cloud ? cloud->width : source->width(); }
+  [[nodiscard]] std::uint32_t height() const { return cloud ? cloud->height : source->height(); }
+  /// Points [from, from + n) (n <= kChunk, from + n <= size()): where they lie in memory, or
+  /// copied into `buf`.
+  const pcl::PointXYZ* chunk(std::size_t from, std::size_t n, pcl::PointXYZ* buf) const {
+    if (cloud) return cloud->points.data() + from;
+    source->read(from, n, buf);
+    return buf;
+  }
+  /// Calls f(points, n, first index) for the whole cloud, a chunk at a time.
+  template <class F>
+  void forEachChunk(F&& f) const {
+    pcl::PointXYZ buf[kChunk];
+    for (std::size_t from = 0, n = size(); from < n; from += kChunk) {
+      const std::size_t k = std::min(kChunk, n - from);
+      f(chunk(from, k, buf), k, from);
+    }
+  }
+  [[nodiscard]] pcl::PointXYZ point(std::size_t i) const {
+    if (cloud) return (*cloud)[i];
+    pcl::PointXYZ p;
+    source->read(i, 1, &p);
+    return p;
+  }
+
+ private:
+  mutable std::once_flag built_;
+  mutable PclCloud::Ptr whole_;
 };
 
 struct OccupancyMap::Impl {
@@ -42,6 +102,14 @@ PclCloud::Ptr newCloud(std::size_t n, std::uint32_t width = 0, std::uint32_t hei
 inline PointCloud wrap(PclCloud::Ptr c) {
   auto impl = std::make_shared<PointCloud::Impl>();
   impl->cloud = std::move(c);
+  return PointCloud(std::move(impl));
+}
+
+/// A cloud read where it lies.
+inline PointCloud wrap(std::shared_ptr<const PointSource> s) {
+  auto impl = std::make_shared<PointCloud::Impl>();
+  impl->cloud = nullptr;
+  impl->source = std::move(s);
   return PointCloud(std::move(impl));
 }
 

@@ -1,7 +1,7 @@
 // libFuzzer: the cloud loaders (PCD or PLY, chosen at build time by FUZZ_EXTENSION), on
 // bytes written to a file, as users give them. Differential: whenever both our loader and
 // PCL's own reader (libpcl_io) accept a file, they must read the same points, bit for bit; a
-// difference aborts (the loaders are perception/point_cloud.cpp's, written from the formats'
+// difference aborts (the loaders are perception/io/'s, written from the formats'
 // specifications). A file only PCL refuses is no verdict, nor one whose header PCL reads past
 // the first DATA line: its reader goes on parsing lines after DATA as header lines, so point
 // data that looks like header lines changes its header, or makes it throw
@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "perception/point_cloud.h"
@@ -88,10 +89,12 @@ void compareWithPcl(const std::string& path, const footholds::perception::Loaded
                  ref.size());
     std::abort();
   }
+  // One at a time and a chunk at a time (binary data is read where it lies in the file).
+  const std::vector<footholds::perception::Point3f> all = in.cloud->points();
   for (std::size_t i = 0; i < ref.size(); ++i) {
     const footholds::perception::Point3f p = in.cloud->at(i);
     if (std::memcmp(&p.x, &ref[i].x, 4) || std::memcmp(&p.y, &ref[i].y, 4) ||
-        std::memcmp(&p.z, &ref[i].z, 4)) {
+        std::memcmp(&p.z, &ref[i].z, 4) || std::memcmp(&p, &all[i], sizeof p)) {
       std::fprintf(stderr, "point %zu differs from PCL's reader\n", i);
       std::abort();
     }

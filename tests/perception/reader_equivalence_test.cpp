@@ -1,4 +1,4 @@
-// The PCD and PLY readers (perception/point_cloud.cpp: PCD from the format's specification with
+// The PCD and PLY readers (perception/io/: PCD from the format's specification with
 // liblzf, PLY with libpcl_io_ply's parser) against PCL's own PCDReader and PLYReader (libpcl_io,
 // which the product no longer loads): the same points, bit for bit, the same layout and the
 // same viewpoint, on every bundled cloud and on files written by PCL's writers in every data
@@ -16,6 +16,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "perception/point_cloud.h"
 
@@ -56,6 +57,22 @@ void expectSameAsPcl(const std::string& path) {
     differ += same(p.x, ref[i].x) && same(p.y, ref[i].y) && same(p.z, ref[i].z) ? 0 : 1;
   }
   EXPECT_EQ(differ, 0u) << "points that differ from PCL's reader";
+  // Read a chunk at a time (where binary data lies in the file) and as a whole: the same.
+  const std::vector<Point3f> all = ours.cloud->points();
+  std::vector<Point3f> chunk(1000);
+  std::size_t differ_all = 0, differ_chunk = 0;
+  for (std::size_t from = 0, n; (n = ours.cloud->copy(from, chunk.size(), chunk.data())) > 0;
+       from += n)
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& r = ref[from + i];
+      differ_chunk +=
+          same(chunk[i].x, r.x) && same(chunk[i].y, r.y) && same(chunk[i].z, r.z) ? 0 : 1;
+      const Point3f& a = all[from + i];
+      differ_all += same(a.x, r.x) && same(a.y, r.y) && same(a.z, r.z) ? 0 : 1;
+    }
+  EXPECT_EQ(all.size(), ref.size());
+  EXPECT_EQ(differ_chunk, 0u) << "points read a chunk at a time that differ";
+  EXPECT_EQ(differ_all, 0u) << "points read as a whole that differ";
   if (!ply) {
     ASSERT_TRUE(ours.viewpoint);
     const auto& v = *ours.viewpoint;

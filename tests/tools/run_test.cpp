@@ -235,6 +235,43 @@ TEST_F(Run, FarReturnsKeepTheTopViewReadableAndChangeNothingElse) {
   EXPECT_NEAR(k, k0, 0.02 * k0);
 }
 
+TEST_F(Run, TheReadersAndTheHeapChangeNoResult) {
+  // A binary cloud read where it lies in the file, moved by a pose as it is read, with the
+  // heap on huge pages or left alone: the same map and the same images, byte for byte.
+  const std::string cloud = kReal + "/drc_tilted_steps.pcd";
+  const std::string flags =
+      " --com 0.8,0,1.0 --vel 1.5,0,0 --sensor-origin 0.248,0.012,1.806 --pose 0,0,0,0,0,0,1 ";
+  auto mapOf = [&](const std::string& out) {
+    json m = json::parse(slurp(out + "/footholds.json"));
+    m.erase("timings_ms");
+    return m;
+  };
+  const Outcome a = cli("run " + cloud + flags + "-q --out " + dir_ + "/a");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const Outcome b = runFootholds("run " + cloud + flags + "-q --out " + dir_ + "/b", dir_,
+                                 "FOOTHOLDS_HUGE_PAGES=0 ");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(mapOf(dir_ + "/a"), mapOf(dir_ + "/b"));
+  for (const char* png : {"/report.png", "/topdown.png"})
+    EXPECT_EQ(slurp(dir_ + "/a" + png), slurp(dir_ + "/b" + png)) << png;
+  // The same cloud held in memory (ASCII) gives the same map.
+  const std::string ascii = dir_ + "/ascii.pcd";
+  {
+    const std::vector<footholds::perception::Point3f> pts =
+        footholds::perception::loadInput(cloud).cloud->points();
+    std::ofstream f(ascii);
+    f << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << pts.size()
+      << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << pts.size() << "\nDATA ascii\n";
+    f.precision(9);
+    for (const auto& p : pts) f << p.x << ' ' << p.y << ' ' << p.z << '\n';
+  }
+  const Outcome c = cli("run " + ascii + flags + "-q --out " + dir_ + "/c");
+  ASSERT_EQ(c.code, 0) << c.err;
+  json mc = mapOf(dir_ + "/c"), ma = mapOf(dir_ + "/a");
+  mc["input"].erase("cloud"), ma["input"].erase("cloud");
+  EXPECT_EQ(mc, ma);
+}
+
 TEST_F(Run, RealStairsAtAYawAndAnotherImageSize) {
   // Diagonally across the landing, a faster push: footholds up the stairs.
   const std::string cloud = kReal + "/ori_entrance_stairs_06.pcd";
