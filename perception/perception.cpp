@@ -61,9 +61,9 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
 
 PerceptionResult runPerception(const LoadedInput& in, double load_ms, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
-                               const PerceptionOptions& options) {
+                               const PerceptionOptions& options, FreeSpace free) {
   MultiPerception m =
-      runPerception(in, load_ms, std::vector<PushPlane>{plane}, sensor_origin, options);
+      runPerception(in, load_ms, std::vector<PushPlane>{plane}, sensor_origin, options, free);
   PerceptionResult& r = m.shared;
   PlaneSlice& p = m.planes.front();
   // The warnings in the order they arise: the frame's, the strip's, the slice's.
@@ -74,7 +74,7 @@ PerceptionResult runPerception(const LoadedInput& in, double load_ms, const Push
 MultiPerception runPerception(const LoadedInput& in, double load_ms,
                               const std::vector<PushPlane>& planes,
                               const std::optional<Vec3>& sensor_origin,
-                              const PerceptionOptions& options, bool carve_free_space) {
+                              const PerceptionOptions& options, FreeSpace free) {
   options.validate();
   if (planes.empty()) throw Error(ErrorKind::kUsage, "runPerception: no push plane");
   for (const PushPlane& p : planes)
@@ -92,6 +92,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
   r.frame_id = in.frame_id;
   r.stamp = in.stamp;
   std::vector<SliceOptions> slices(planes.size(), options.slice);
+  std::size_t map_leaves = 0;  // of the map built from the cloud (with its free space)
   // The corridor's points of every cloud and its origin: the rays that bound gaps.
   std::vector<PointCloud> ray_clouds;
   std::vector<std::optional<Vec3>> ray_origins;
@@ -172,7 +173,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
     ray_origins.push_back(r.sensor_origin);
     if (in.earlier.empty()) {
       r.map = buildOccupancyMap(*r.filtered, r.sensor_origin, options.octomap, &r.ray_casting,
-                                options.filter.crop ? &clip : nullptr, carve_free_space);
+                                options.filter.crop ? &clip : nullptr, free, &map_leaves);
     } else {
       // The earlier clouds of the recording, each filtered in the same corridor and cast from
       // its own origin, then this one: one map of what the robot has seen; the edges are
@@ -204,7 +205,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
       for (std::size_t k = 0; k < kept.size(); ++k) scans.push_back({&kept[k], origins[k]});
       scans.push_back({&*r.filtered, r.sensor_origin});
       r.map = buildOccupancyMap(scans, options.octomap, &r.ray_casting,
-                                options.filter.crop ? &clip : nullptr, carve_free_space);
+                                options.filter.crop ? &clip : nullptr, free, &map_leaves);
       corridor.push_back(*r.cropped);
       r.cropped = concatenate(corridor);
       gone.push_back(*r.dropped);
@@ -214,7 +215,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
   } else {
     r.map = in.map;
   }
-  r.map_leaves = r.map->leafCount();
+  r.map_leaves = in.cloud ? map_leaves : r.map->leafCount();
   // Several planes: the map's occupied leaves listed once, each plane's strip points picked in
   // one pass (the same voxels and points, in the same order, as one plane's slice reads).
   t0 = std::chrono::steady_clock::now();

@@ -60,9 +60,13 @@ PerceptionResult runPerception(const std::string& path, const PushPlane& plane,
                                const std::string& save_octomap = "", const BagQuery* bag = nullptr);
 
 /// The same on an input already loaded (`load_ms`: how long loading took, for the timings).
+/// `free`: what the map keeps of the free space its rays cross (stages.h, FreeSpace): kCarve
+/// for a map to save or to query for free space, kCount for a run that only slices it (the
+/// same profile and map_leaves, the map without its free cells).
 PerceptionResult runPerception(const LoadedInput& input, double load_ms, const PushPlane& plane,
                                const std::optional<Vec3>& sensor_origin,
-                               const PerceptionOptions& options);
+                               const PerceptionOptions& options,
+                               FreeSpace free = FreeSpace::kCarve);
 
 /// One push plane's slice of a map shared by several planes (an atlas).
 struct PlaneSlice {
@@ -84,11 +88,11 @@ struct MultiPerception {
 };
 
 /// @throws Error as runPerception; (usage) for no plane, or planes through different CoMs.
-/// One plane gives exactly runPerception's result. With `carve_free_space` false no ray is
-/// cast (buildOccupancyMap): the profiles are the same, the map has no free space.
+/// One plane gives exactly runPerception's result. With `free` kNone no ray is cast
+/// (buildOccupancyMap): the profiles are the same, the map has no free space.
 MultiPerception runPerception(const LoadedInput& input, double load_ms,
                               const std::vector<PushPlane>& planes,
                               const std::optional<Vec3>& sensor_origin,
-                              const PerceptionOptions& options, bool carve_free_space = true);
+                              const PerceptionOptions& options, FreeSpace free = FreeSpace::kCarve);
 
 }  // namespace footholds::perception

@@ -576,11 +576,13 @@ class FlatKeySet {
   int bits_ = 0;
 };
 
-/// One scan into the tree (buildOccupancyMap); returns whether rays were cast.
+/// One scan into the tree (buildOccupancyMap); returns whether rays were cast. With kCount,
+/// `free_leaves` receives the free cells counted and not kept (see FreeSpace).
 bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
                 const std::optional<Vec3>& sensor_origin, const OctomapOptions& opt,
-                const RayClip* clip, bool carve) {
+                const RayClip* clip, FreeSpace free, std::size_t* free_leaves) {
   const PclCloud& pts = cloud.impl().pcl();
+  const bool carve = free != FreeSpace::kNone;
   const bool ray = opt.ray_casting && sensor_origin.has_value() && carve;
   const bool in_range_only =
       opt.ray_casting && sensor_origin.has_value() && !carve && opt.max_range > 0.0;
@@ -639,9 +641,18 @@ bool insertScan(octomap::OcTree* tree, const PointCloud& cloud,
       octomap::OcTreeKey k;
       if (hit && tree->coordToKeyChecked(end, k)) occupied_cells.insert(k);
     }
+    // Counted only: every free cell would be a leaf of its own (each is updated once,
+    // nothing is pruned), and none can change an occupied one.
+    std::size_t counted = 0;
+    const bool keep = free == FreeSpace::kCarve;
     free_cells.forEach([&](const octomap::OcTreeKey& k) {
-      if (!occupied_cells.contains(k)) tree->updateNode(k, false, /*lazy_eval=*/true);
+      if (occupied_cells.contains(k)) return;
+      if (keep)
+        tree->updateNode(k, false, /*lazy_eval=*/true);
+      else
+        ++counted;
     });
+    if (free_leaves) *free_leaves = counted;
     occupied_cells.forEach([&](const octomap::OcTreeKey& k) { tree->updateNode(k, true, true); });
     tree->updateInnerOccupancy();
   } else if (in_range_only) {
@@ -683,24 +694,29 @@ PointCloud concatenate(const std::vector<PointCloud>& clouds) {
 }
 
 OccupancyMap buildOccupancyMap(const std::vector<Scan>& scans, const OctomapOptions& opt,
-                               bool* ray_cast_used, const RayClip* clip, bool carve) {
+                               bool* ray_cast_used, const RayClip* clip, FreeSpace free,
+                               std::size_t* leaves) {
   auto tree = std::make_unique<octomap::OcTree>(opt.resolution);
   tree->setProbHit(opt.prob_hit);
   tree->setProbMiss(opt.prob_miss);
   tree->setClampingThresMin(opt.clamping_min);
   tree->setClampingThresMax(opt.clamping_max);
+  // Free space is only counted for one scan with clipped rays; else it is carved.
+  if (free == FreeSpace::kCount && (scans.size() != 1 || !clip)) free = FreeSpace::kCarve;
   bool ray = false;
+  std::size_t counted = 0;
   for (const Scan& scan : scans)
-    ray = insertScan(tree.get(), *scan.cloud, scan.origin, opt, clip, carve);
+    ray = insertScan(tree.get(), *scan.cloud, scan.origin, opt, clip, free, &counted);
   if (ray_cast_used) *ray_cast_used = ray;
+  if (leaves) *leaves = tree->getNumLeafNodes() + counted;
   return wrap(std::move(tree));
 }
 
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
                                const OctomapOptions& opt, bool* ray_cast_used, const RayClip* clip,
-                               bool carve) {
+                               FreeSpace free, std::size_t* leaves) {
   return buildOccupancyMap(std::vector<Scan>{{&cloud, sensor_origin}}, opt, ray_cast_used, clip,
-                           carve);
+                           free, leaves);
 }
 
 OccupiedLeaves occupiedLeaves(const OccupancyMap& map) {

@@ -133,17 +133,32 @@ struct RayClip {
   const CropRegion* region = nullptr;
 };
 
+/// What a map keeps of the free space its rays cross (buildOccupancyMap).
+enum class FreeSpace : std::uint8_t {
+  kCarve,  ///< carved into the map: a saved map shows it
+  /// Counted, not kept: with one scan and clipped rays, the map holds the occupied voxels only
+  /// (the same as when carved: within one scan the endpoints win over free space), and
+  /// `leaves` receives the leaves the carved map would have (every cell a ray crosses or ends
+  /// in is a leaf, nothing is pruned). Several scans, or rays not clipped, are carved: a
+  /// later scan's rays change what an earlier one saw.
+  kCount,
+  kNone,  ///< no ray cast: the occupied voxels only (`ray_cast_used` false)
+};
+
 /// Fuses points into an OctoMap: with ray casting from `sensor_origin` (free space carved,
 /// rays truncated at max_range), or occupied-only when ray casting is off or no origin is
 /// known. `ray_cast_used` tells which happened. With `clip`, each ray is cast only from where
 /// it enters the cropped corridor: the occupied voxels are the same (within one scan OctoMap
 /// lets the endpoints win over free space), free space is carved only where it can matter.
-/// With `carve` false and ray casting on, no ray is cast: the occupied voxels are the same
+/// With `free` kNone and ray casting on, no ray is cast: the occupied voxels are the same
 /// (the points within max_range of the origin), without the free space (which nothing of a
-/// slice reads: only a saved map shows it); `ray_cast_used` is then false.
+/// slice reads: only a saved map shows it); `ray_cast_used` is then false. With kCount the
+/// rays are cast and their free cells counted, not kept (see FreeSpace). `leaves`: the map's
+/// leaves (kCount: those of the map with its free space).
 OccupancyMap buildOccupancyMap(const PointCloud& cloud, const std::optional<Vec3>& sensor_origin,
                                const OctomapOptions& opt, bool* ray_cast_used = nullptr,
-                               const RayClip* clip = nullptr, bool carve = true);
+                               const RayClip* clip = nullptr, FreeSpace free = FreeSpace::kCarve,
+                               std::size_t* leaves = nullptr);
 
 /// The clouds' points, one after another (unorganized).
 PointCloud concatenate(const std::vector<PointCloud>& clouds);
@@ -156,7 +171,7 @@ struct Scan {
 };
 OccupancyMap buildOccupancyMap(const std::vector<Scan>& scans, const OctomapOptions& opt,
                                bool* ray_cast_used = nullptr, const RayClip* clip = nullptr,
-                               bool carve = true);
+                               FreeSpace free = FreeSpace::kCarve, std::size_t* leaves = nullptr);
 
 /// The height profile of the push plane: for every step along the plane, the top of the
 /// highest occupied voxel below the CoM inside the strip (|lateral| <= half_width), its height

@@ -391,7 +391,8 @@ Atlas buildAtlas(const perception::LoadedInput& input, double load_ms, const Atl
                                                  std::make_optional(d)));
   }
   perception::MultiPerception mp = perception::runPerception(
-      input, load_ms, planes, req.sensor_origin, req.config.perception, req.carve_free_space);
+      input, load_ms, planes, req.sensor_origin, req.config.perception,
+      req.carve_free_space ? perception::FreeSpace::kCarve : perception::FreeSpace::kNone);
   a.perception = std::move(mp.shared);
   checkComAboveMap(a.perception, planes.front(), req.config.perception.filter.crop_depth);
   a.warnings = a.perception.warnings;

@@ -242,6 +242,7 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
   const auto t0 = Clock::now();
   try {
     RunRequest req = row.request;
+    req.keep_free_space = false;  // a batch saves no map
     if (!row.config.empty()) req.config = loadConfig(row.config);
     if (row.frame) req.config.perception.frame = *row.frame;
     capture::SwingOptions& w = req.config.capture.swing;

@@ -161,8 +161,9 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
   RunResult r;
   r.plane = perception::PushPlane::make(req.com, req.vel, req.direction);
   r.perception_options = req.config.perception;
-  r.perception =
-      perception::runPerception(in, load_ms, r.plane, req.sensor_origin, req.config.perception);
+  r.perception = perception::runPerception(
+      in, load_ms, r.plane, req.sensor_origin, req.config.perception,
+      req.keep_free_space ? perception::FreeSpace::kCarve : perception::FreeSpace::kCount);
   checkComAboveMap(r.perception, r.plane, req.config.perception.filter.crop_depth);
   r.warnings = r.perception.warnings;
   if (auto w = sensorBelowTerrain(r.perception, r.perception.profile, r.plane))

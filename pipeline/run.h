@@ -34,6 +34,10 @@ struct RunRequest {
   /// Render the two images on two threads (a batch turns this off: its workers are the
   /// parallelism).
   bool parallel_report = true;
+  /// The occupancy map (RunResult::perception.map) keeps the free space its rays cross, for a
+  /// caller that saves it (--save-octomap) or queries it. False: the map holds the occupied
+  /// voxels only (perception::FreeSpace::kCount), the results are the same, in less time.
+  bool keep_free_space = true;
 };
 
 /// A PNG image and how plane or world coordinates map to its pixels.

@@ -255,6 +255,7 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
   req.swing_start = args.swingStart();
   req.bag = args.bag();
   if (req.bag && args.message) req.bag->message = args.message;
+  req.keep_free_space = !args.save_octomap.empty();  // nothing else reads the free space
   // The last result outlives the command: the process exits without tearing it down (its
   // occupancy map alone takes milliseconds to free); the next run of a loop frees it.
   static std::unique_ptr<pipeline::RunResult> last;

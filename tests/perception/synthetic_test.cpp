@@ -243,3 +243,67 @@ TEST(SyntheticCrop, WithOutlierRemovalSharedSamplesAgree) {
 
 }  // namespace
 }  // namespace footholds::perception
+
+namespace footholds::perception {
+namespace {
+
+TEST(FreeSpace, CountedIsTheCarvedMapWithoutItsFreeCells) {
+  // The free space a run only slices is counted, not kept: the same leaves (free and
+  // occupied) as the carved map, the same occupied voxels in the same order, the same
+  // profile; and a scan fused after another is carved (it changes what the first saw).
+  const Scene scene = datasets::makeScene("stairs_up");
+  DepthCamera cam;
+  cam.seed = 5;
+  for (double yaw : {0.0, 25.0, 130.0}) {
+    SCOPED_TRACE(yaw);
+    const Placement place{yaw, 0.2, -0.1};
+    const PointCloud cloud(datasets::renderDepth(scene, cam, place));
+    const Vec3 com = place.toWorld(0.0, 0.0, scene.com_height);
+    const auto dir = place.direction();
+    const PushPlane plane = PushPlane::make(com, {dir.first, dir.second, 0.0});
+    const PerceptionOptions opt;
+    const PointCloud f = filterCloud(cloud, plane, opt.filter, opt.slice);
+    const Vec3 origin = place.toWorld(cam.x, cam.y, cam.z);
+    const RayClip clip{&plane, &opt.filter, &opt.slice};
+    bool ray_a = false, ray_b = false;
+    std::size_t leaves_a = 0, leaves_b = 0;
+    const OccupancyMap carved =
+        buildOccupancyMap(f, origin, opt.octomap, &ray_a, &clip, FreeSpace::kCarve, &leaves_a);
+    const OccupancyMap counted =
+        buildOccupancyMap(f, origin, opt.octomap, &ray_b, &clip, FreeSpace::kCount, &leaves_b);
+    EXPECT_TRUE(ray_a && ray_b);
+    EXPECT_EQ(leaves_a, carved.leafCount());
+    EXPECT_EQ(leaves_b, leaves_a);
+    EXPECT_LT(counted.leafCount(), leaves_a / 2);  // the free cells are most of the map
+    const OccupiedLeaves la = occupiedLeaves(carved), lb = occupiedLeaves(counted);
+    ASSERT_EQ(la.leaves.size(), lb.leaves.size());
+    ASSERT_EQ(lb.leaves.size(), counted.leafCount());  // nothing but occupied voxels
+    for (std::size_t i = 0; i < la.leaves.size(); ++i) {
+      EXPECT_EQ(la.leaves[i].x, lb.leaves[i].x);
+      EXPECT_EQ(la.leaves[i].y, lb.leaves[i].y);
+      EXPECT_EQ(la.leaves[i].z, lb.leaves[i].z);
+    }
+    const terrain2d::HeightProfile pa = sliceProfile(carved, &f, plane, opt.filter, opt.slice);
+    const terrain2d::HeightProfile pb = sliceProfile(counted, &f, plane, opt.filter, opt.slice);
+    ASSERT_EQ(pa.runs.size(), pb.runs.size());
+    for (std::size_t r = 0; r < pa.runs.size(); ++r) {
+      ASSERT_EQ(pa.runs[r].size(), pb.runs[r].size());
+      for (std::size_t k = 0; k < pa.runs[r].size(); ++k) {
+        EXPECT_EQ(pa.runs[r][k].x, pb.runs[r][k].x);
+        EXPECT_EQ(pa.runs[r][k].z, pb.runs[r][k].z);
+      }
+    }
+    // Two scans: carved whatever is asked.
+    std::size_t two_a = 0, two_b = 0;
+    const std::vector<Scan> scans{{&f, origin}, {&f, Vec3{origin.x, origin.y, origin.z + 0.3}}};
+    const OccupancyMap fa =
+        buildOccupancyMap(scans, opt.octomap, nullptr, &clip, FreeSpace::kCarve, &two_a);
+    const OccupancyMap fb =
+        buildOccupancyMap(scans, opt.octomap, nullptr, &clip, FreeSpace::kCount, &two_b);
+    EXPECT_EQ(two_a, two_b);
+    EXPECT_EQ(fb.leafCount(), fa.leafCount());
+  }
+}
+
+}  // namespace
+}  // namespace footholds::perception

@@ -254,6 +254,17 @@ TEST_F(Run, TheReadersAndTheHeapChangeNoResult) {
   EXPECT_EQ(mapOf(dir_ + "/a"), mapOf(dir_ + "/b"));
   for (const char* png : {"/report.png", "/topdown.png"})
     EXPECT_EQ(slurp(dir_ + "/a" + png), slurp(dir_ + "/b" + png)) << png;
+  // A run that saves its map carves the free space into it (a run that does not only counts
+  // it): the same results, and the saved map has the leaves the map says.
+  const Outcome s = cli("run " + cloud + flags + "-q --no-images --save-octomap " + dir_ +
+                        "/map.bt --out " + dir_ + "/s");
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_EQ(mapOf(dir_ + "/s")["capture"], mapOf(dir_ + "/a")["capture"]);
+  EXPECT_EQ(mapOf(dir_ + "/s")["input"], mapOf(dir_ + "/a")["input"]);
+  const auto saved = footholds::perception::loadInput(dir_ + "/map.bt");
+  ASSERT_TRUE(saved.map);
+  EXPECT_EQ(saved.map->leafCount(), mapOf(dir_ + "/a")["input"]["map_leaves"].get<std::size_t>());
+  EXPECT_GT(saved.map->leafCount(), 5000u);
   // The same cloud held in memory (ASCII) gives the same map.
   const std::string ascii = dir_ + "/ascii.pcd";
   {
