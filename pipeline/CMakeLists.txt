@@ -12,9 +12,17 @@ function(footholds_pipeline_part target)
   footholds_export(pipeline ${target})
 endfunction()
 
-# PNG encoding (libpng), for the images and the atlas's raster layers.
+# PNG encoding (libpng, the image data compressed by libdeflate), for the images and the
+# atlas's raster layers.
+find_library(FOOTHOLDS_DEFLATE_LIB deflate)
+find_path(FOOTHOLDS_DEFLATE_INCLUDE libdeflate.h)
+if(NOT FOOTHOLDS_DEFLATE_LIB OR NOT FOOTHOLDS_DEFLATE_INCLUDE)
+  message(FATAL_ERROR "libdeflate not found: install libdeflate-dev")
+endif()
 footholds_pipeline_part(footholds_png png.cpp)
-target_link_libraries(footholds_png PUBLIC footholds::perception footholds::capture PNG::PNG)
+target_link_libraries(footholds_png PUBLIC footholds::perception footholds::capture PNG::PNG
+                      PRIVATE ${FOOTHOLDS_DEFLATE_LIB})
+target_include_directories(footholds_png SYSTEM PRIVATE ${FOOTHOLDS_DEFLATE_INCLUDE})
 
 # The image renderers (OpenCV): linked into programs that link the pipeline library, loaded
 # on demand by the CLI's cloud module from footholds-report.so (report_backend.h).

@@ -34,13 +34,6 @@ double tickStep(double px_per_m, double min_px) {
   return 10.0 * p;
 }
 
-cv::Point Frame::px(double a, double b) const {
-  auto pixel = [](double v) {
-    return static_cast<int>(std::lround(std::isnan(v) ? -1e6 : std::clamp(v, -1e6, 1e6)));
-  };
-  return {pixel(u0 + k * a), pixel(v0 - k * b)};
-}
-
 /// Fits [a0, a1] x [b0, b1] into the plot rectangle with one scale (metric), centred.
 Frame fit(double a0, double a1, double b0, double b1, const cv::Rect& plot) {
   Frame f;

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -88,9 +91,13 @@ void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items)
   }
 }
 
-/// The points a top view shows: the cloud as loaded, or a map's occupied voxel centres;
-/// finite only.
-/// Calls f(point) for each finite point of the views: the input cloud's, read a chunk at a
+/// The cloud a top view shows: in the world frame, as the push line and the footholds drawn
+/// over it (the cloud as loaded only when no world cloud was made).
+const std::optional<perception::PointCloud>& viewCloud(const perception::PerceptionResult& p) {
+  return p.world ? p.world : p.input;
+}
+
+/// Calls f(point) for each finite point of the views: the world cloud's, read a chunk at a
 /// time (a large cloud is not copied), else the map's occupied voxel centres.
 template <class F>
 void forEachViewPoint(const perception::PerceptionResult& p, F&& f) {
@@ -98,10 +105,9 @@ void forEachViewPoint(const perception::PerceptionResult& p, F&& f) {
     for (std::size_t i = 0; i < n; ++i)
       if (std::isfinite(pts[i].x) && std::isfinite(pts[i].y) && std::isfinite(pts[i].z)) f(pts[i]);
   };
-  if (p.input) {
+  if (const std::optional<perception::PointCloud>& c = viewCloud(p)) {
     std::vector<perception::Point3f> chunk(4096);
-    for (std::size_t from = 0, n; (n = p.input->copy(from, chunk.size(), chunk.data())) > 0;
-         from += n)
+    for (std::size_t from = 0, n; (n = c->copy(from, chunk.size(), chunk.data())) > 0; from += n)
       visit(chunk.data(), n);
   } else if (p.map) {
     const std::vector<perception::Point3f> centres = p.map->occupiedCenters();
@@ -128,6 +134,44 @@ class HeightSample {
   std::vector<float> zs_;
 };
 
+/// The values of ranks `lo` <= `hi` of `v` (as std::nth_element places them), exactly, in
+/// two passes: a histogram of the values' order-preserving 32-bit keys by their top 12 bits
+/// finds the bins the ranks fall in, and only those bins' values are selected among. The
+/// values are finite.
+std::pair<float, float> ranks(const std::vector<float>& v, std::size_t lo, std::size_t hi) {
+  auto key = [](float f) {
+    std::uint32_t b;
+    std::memcpy(&b, &f, 4);
+    return (b & 0x80000000u) ? ~b : b | 0x80000000u;  // ascending with the float's value
+  };
+  constexpr int kShift = 20;
+  std::vector<std::size_t> count(std::size_t{1} << (32 - kShift), 0);
+  for (const float f : v) ++count[key(f) >> kShift];
+  auto binOf = [&](std::size_t rank, std::size_t* below) {
+    std::size_t seen = 0, b = 0;
+    while (seen + count[b] <= rank) seen += count[b++];
+    *below = seen;
+    return b;
+  };
+  std::size_t below_lo = 0, below_hi = 0;
+  const std::size_t b_lo = binOf(lo, &below_lo), b_hi = binOf(hi, &below_hi);
+  std::vector<float> in_lo, in_hi;
+  in_lo.reserve(count[b_lo]);
+  if (b_hi != b_lo) in_hi.reserve(count[b_hi]);
+  for (const float f : v) {
+    const std::size_t b = key(f) >> kShift;
+    if (b == b_lo) in_lo.push_back(f);
+    if (b == b_hi && b_hi != b_lo) in_hi.push_back(f);
+  }
+  std::vector<float>& h = b_hi == b_lo ? in_lo : in_hi;
+  const auto at_lo = static_cast<std::ptrdiff_t>(lo - below_lo);
+  const auto at_hi = static_cast<std::ptrdiff_t>(hi - below_hi);
+  std::nth_element(in_lo.begin(), in_lo.begin() + at_lo, in_lo.end());
+  const float p_lo = in_lo[static_cast<std::size_t>(at_lo)];
+  std::nth_element(h.begin(), h.begin() + at_hi, h.end());
+  return {p_lo, h[static_cast<std::size_t>(at_hi)]};
+}
+
 /// Limits outside which a value is a far outlier: beyond the 0.5th or 99.5th percentile by
 /// more than the span between them (at least 1 m). `outside`: whether some value is.
 struct Limits {
@@ -136,17 +180,14 @@ struct Limits {
   bool outside = false;
   [[nodiscard]] bool contains(double v) const { return v >= lo && v <= hi; }
 };
-Limits outlierLimits(std::vector<float> v) {
+Limits outlierLimits(const std::vector<float>& v) {
   Limits l;
   if (v.empty()) return l;
   const auto [mn, mx] = std::minmax_element(v.begin(), v.end());
   const double lo_all = *mn, hi_all = *mx;
   const std::size_t lo = v.size() / 200, hi = v.size() - 1 - v.size() / 200;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
-  const double p_lo = v[lo];
-  std::nth_element(v.begin() + static_cast<std::ptrdiff_t>(lo),
-                   v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
-  const double p_hi = v[hi];
+  const auto [f_lo, f_hi] = ranks(v, lo, hi);
+  const double p_lo = f_lo, p_hi = f_hi;
   const double span = std::max(p_hi - p_lo, 1.0);
   l.lo = p_lo - span, l.hi = p_hi + span;
   l.outside = lo_all < l.lo || hi_all > l.hi;
@@ -154,43 +195,47 @@ Limits outlierLimits(std::vector<float> v) {
 }
 
 std::size_t viewPointCount(const perception::PerceptionResult& p) {
-  return p.input ? p.input->size() : p.map ? p.map->leafCount() : 0;
+  const std::optional<perception::PointCloud>& c = viewCloud(p);
+  return c ? c->size() : p.map ? p.map->leafCount() : 0;
 }
 
-/// Height map of the plot: the highest point per pixel, splatted over about 2 cm
-/// (-infinity where nothing was seen).
-/// The highest point of each pixel of the plot, each point a disc of 1 cm; `points(g)` calls
-/// g(point) for each point to draw.
-template <class Points>
-cv::Mat splatHeights(Points&& points, const Frame& f, const cv::Rect& plot) {
-  cv::Mat height(plot.height, plot.width, CV_32F,
-                 cv::Scalar(-std::numeric_limits<float>::infinity()));
+/// The top of each pixel of the plot, each point a square of about 2 cm (r pixels to each
+/// side): 1 + level(z) of the highest point drawn on the pixel, 0 where nothing was seen (a
+/// 16-bit map; `points(g)` calls g(point) for each point to draw). `level` maps a height to
+/// 0..255 and never decreases with it, so the highest level is the level of the highest point.
+/// Each point marks its own pixel (on a map r pixels wider than the plot on each side, for the
+/// points whose square reaches in from outside), and a dilation by the square (OpenCV's
+/// morphology) gives every pixel the highest mark within r: the same map as drawing each
+/// point's square, in one write a point.
+template <class Points, class Level>
+cv::Mat splatLevels(Points&& points, const Frame& f, const cv::Rect& plot, Level&& level) {
   const int r_px = std::max(0, static_cast<int>(std::lround(0.01 * f.k)));
+  const int w = plot.width + 2 * r_px, h = plot.height + 2 * r_px;
+  cv::Mat marks(h, w, CV_16U, cv::Scalar(0));
+  const int ox = plot.x - r_px, oy = plot.y - r_px;  // the image pixel of marks(0, 0)
   points([&](const perception::Point3f& p) {
     const cv::Point q = f.px(p.x, p.y);
-    const int u0 = std::max(q.x - r_px - plot.x, 0),
-              u1 = std::min(q.x + r_px - plot.x, plot.width - 1);
-    const int v0 = std::max(q.y - r_px - plot.y, 0),
-              v1 = std::min(q.y + r_px - plot.y, plot.height - 1);
-    for (int v = v0; v <= v1; ++v) {
-      float* row = height.ptr<float>(v);
-      for (int u = u0; u <= u1; ++u) row[u] = std::max(row[u], p.z);
-    }
+    const int u = q.x - ox, v = q.y - oy;
+    if (u < 0 || v < 0 || u >= w || v >= h) return;
+    std::uint16_t& m = marks.ptr<std::uint16_t>(v)[u];
+    m = std::max(m, static_cast<std::uint16_t>(1 + level(p.z)));
   });
-  return height;
+  if (r_px == 0) return marks;
+  cv::Mat top;
+  cv::dilate(marks, top,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r_px + 1, 2 * r_px + 1)),
+             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return top(cv::Rect(r_px, r_px, plot.width, plot.height)).clone();
 }
 
 /// The 2nd and 98th percentiles of the heights (a range for the colours).
-std::pair<double, double> heightRange(std::vector<float> zs) {
+std::pair<double, double> heightRange(const std::vector<float>& zs) {
   double z_lo = 0.0, z_hi = 1.0;
   if (!zs.empty()) {
     // The 2nd and 98th percentiles: two selections, not a sort of every height.
     const std::size_t lo = zs.size() / 50, hi = zs.size() - 1 - zs.size() / 50;
-    std::nth_element(zs.begin(), zs.begin() + static_cast<std::ptrdiff_t>(lo), zs.end());
-    z_lo = zs[lo];
-    std::nth_element(zs.begin() + static_cast<std::ptrdiff_t>(lo),
-                     zs.begin() + static_cast<std::ptrdiff_t>(hi), zs.end());
-    z_hi = zs[hi];
+    const auto [f_lo, f_hi] = ranks(zs, lo, hi);
+    z_lo = f_lo, z_hi = f_hi;
     if (z_hi <= z_lo) z_hi = z_lo + 0.1;
   }
   return {z_lo, z_hi};
@@ -415,16 +460,21 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
   const cv::Rect plot(80, 50, opt.width - 190, opt.height - 110);
   const Frame f = fit(x0 - 0.1, x1 + 0.1, y0 - 0.1, y1 + 0.1, plot);
   const auto [z_lo, z_hi] = heightRange(zs.take());
-  const cv::Mat height =
-      splatHeights([&](auto&& g) { forEachViewPoint(r.perception, g); }, f, plot);
+  const cv::Mat top = splatLevels(
+      [&](auto&& g) { forEachViewPoint(r.perception, g); }, f, plot,
+      [&](float z) {
+        return static_cast<unsigned char>(std::clamp((z - z_lo) / (z_hi - z_lo), 0.0, 1.0) * 255.0);
+      });
   cv::Mat grey(plot.height, plot.width, CV_8U), mask(plot.height, plot.width, CV_8U);
-  for (int v = 0; v < plot.height; ++v)
+  for (int v = 0; v < plot.height; ++v) {
+    const std::uint16_t* tv = top.ptr<std::uint16_t>(v);
+    unsigned char* mv = mask.ptr<unsigned char>(v);
+    unsigned char* gv = grey.ptr<unsigned char>(v);
     for (int u = 0; u < plot.width; ++u) {
-      const float h = height.at<float>(v, u);
-      mask.at<unsigned char>(v, u) = std::isfinite(h) ? 255 : 0;
-      grey.at<unsigned char>(v, u) =
-          static_cast<unsigned char>(std::clamp((h - z_lo) / (z_hi - z_lo), 0.0, 1.0) * 255.0);
+      mv[u] = tv[u] ? 255 : 0;
+      gv[u] = static_cast<unsigned char>(tv[u] ? tv[u] - 1 : 0);
     }
+  }
   cv::Mat colour;
   cv::applyColorMap(grey, colour, cv::COLORMAP_VIRIDIS);
   colour.copyTo(img(plot), mask);
@@ -555,15 +605,18 @@ Image atlasView(const Atlas& a, const ReportOptions& opt) {
   const Frame f = fit(x0, x1, y0, y1, plot);
   const auto [z_lo, z_hi] = heightRange(zs.take());
   // The mapped area in grey, lighter higher.
-  const cv::Mat height = splatHeights(in_area, f, plot);
-  for (int v = 0; v < plot.height; ++v)
+  const cv::Mat top = splatLevels(in_area, f, plot, [&](float z) {
+    return static_cast<unsigned char>(120.0 +
+                                      110.0 * std::clamp((z - z_lo) / (z_hi - z_lo), 0.0, 1.0));
+  });
+  for (int v = 0; v < plot.height; ++v) {
+    const std::uint16_t* tv = top.ptr<std::uint16_t>(v);
     for (int u = 0; u < plot.width; ++u) {
-      const float h = height.at<float>(v, u);
-      if (!std::isfinite(h)) continue;
-      const auto g = static_cast<unsigned char>(
-          120.0 + 110.0 * std::clamp((h - z_lo) / (z_hi - z_lo), 0.0, 1.0));
+      if (!tv[u]) continue;
+      const auto g = static_cast<unsigned char>(tv[u] - 1);
       img.at<cv::Vec3b>(plot.y + v, plot.x + u) = cv::Vec3b(g, g, g);
     }
+  }
   axes(img, f, plot, "x [m]", "y [m]");
   // The push directions (under the capture region), then the region: each cell with a
   // feasible foothold, by the band of its fastest push.

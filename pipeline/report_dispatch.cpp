@@ -55,7 +55,8 @@ const detail::ReportBackend& backend() {
   const std::lock_guard<std::mutex> lock(mutex);
   if (!g_loaded.load()) {
     const detail::ReportBackend* b = loadBackend();
-    b->threads(g_threads.load());
+    // OpenCV's own thread count unless one was set (setting it starts its thread pool).
+    if (g_threads.load() != 0) b->threads(g_threads.load());
     g_loaded = b;
   }
   return *g_loaded.load();

@@ -428,6 +428,9 @@ void adviseHeap() {
   constexpr std::size_t kPad = std::size_t{64} << 20;
   if (mallopt(M_TOP_PAD, static_cast<int>(kPad)) != 1) return;
   (void)mallopt(M_TRIM_THRESHOLD, static_cast<int>(2 * kPad));
+  // Blocks up to 32 MiB (glibc's largest mmap threshold) come from that heap too, not from
+  // fresh mappings of 4 KiB pages: an image, its height map, a file's decompressed data.
+  (void)mallopt(M_MMAP_THRESHOLD, 32 << 20);
   // Grow the heap now (blocks below the mmap threshold come from it, first from what is free
   // at its top: as many as it takes to make it grow by the pad), then advise what it grew by.
   const auto before = reinterpret_cast<std::uintptr_t>(sbrk(0));

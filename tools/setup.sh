@@ -25,9 +25,9 @@ packages=(
   libeigen3-dev libpcl-dev libopenmpi-dev liboctomap-dev libopencv-dev libcgal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
-  libpng-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
+  libpng-dev libdeflate-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev libtf2-dev libtf2-msgs-dev
-  libnav-msgs-dev pybind11-dev python3-dev python3-numpy python3-pytest
+  libnav-msgs-dev pybind11-dev python3-dev python3-numpy python3-pil python3-pytest
   libdart-dev  # footholds verify: the physics engine (DART 6)
   clang libclang-rt-14-dev
   slurm-wlm munge  # the tests' single-node Slurm cluster (tests/slurm)

@@ -221,3 +221,41 @@ def test_the_gil_is_released_while_a_run_works():
     t.join()
     # Holding the GIL, the run would leave this loop a few switch intervals at most.
     assert ticks > 100000
+
+
+def test_images_are_pngs_pil_and_the_map_agree_on(tmp_path):
+    """A run's and an atlas's images decode with PIL (Debian's python3-pil, a reader of its
+    own) to the sizes footholds.json states, with the red footholds where the map puts them."""
+    from PIL import Image
+
+    out = tmp_path / "run"
+    s = STAIRS_STATE
+    cli("run", STAIRS, "--com", vec(s["com"]), "--vel", vec(s["vel"]), "--sensor-origin",
+        vec(s["sensor_origin"]), "-q", "--out", str(out))
+    doc = json.loads((out / "footholds.json").read_text())
+    for key, name in (("side_view", "report.png"), ("top_view", "topdown.png")):
+        img = Image.open(out / name)
+        img.load()
+        assert img.format == "PNG"
+        assert img.mode == "RGB"
+        assert img.size == (doc["report"][key]["width"], doc["report"][key]["height"])
+    top = np.asarray(Image.open(out / "topdown.png").convert("RGB")).astype(int)
+    view = doc["report"]["top_view"]
+    k, (u0, v0) = view["px_per_m"], view["origin_px"]
+    red = 0
+    for c in doc["capture"]["candidates"]:
+        if not c["feasible"]:
+            continue
+        u, v = int(round(u0 + k * c["world"][0])), int(round(v0 - k * c["world"][1]))
+        r, g, b = top[v, u]
+        red += r > 150 and g < 100 and b < 100
+    assert red >= 1
+    atlas = tmp_path / "atlas"
+    cli("atlas", STAIRS, "--com", vec(s["com"]), "--speeds", "0.6:1.2:0.6", "--directions", "4",
+        "--sensor-origin", vec(s["sensor_origin"]), "-q", "--out", str(atlas))
+    raster = json.loads((atlas / "raster.json").read_text())
+    for layer in raster["layers"].values():
+        img = Image.open(atlas / layer["file"])
+        img.load()
+        assert img.size == (raster["width"], raster["height"])
+        assert img.mode in ("I;16", "I;16B", "I")

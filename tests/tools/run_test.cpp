@@ -283,6 +283,30 @@ TEST_F(Run, TheReadersAndTheHeapChangeNoResult) {
   EXPECT_EQ(mc, ma);
 }
 
+TEST_F(Run, TheTopViewShowsTheCloudInTheWorldFrame) {
+  // The same stairs given turned by half a turn with --pose, and turned in the file: the same
+  // footholds and the same pictures (the top view draws the world's points under the world's
+  // push line, not the points as the sensor gave them).
+  const std::string cloud = kReal + "/drc_tilted_steps.pcd";
+  std::vector<footholds::perception::Point3f> pts =
+      footholds::perception::loadInput(cloud).cloud->points();
+  for (auto& p : pts) p.x = -p.x, p.y = -p.y;  // R = diag(-1, -1, 1) exactly
+  const std::string turned = dir_ + "/turned.pcd";
+  footholds::perception::savePcd(footholds::perception::PointCloud(pts), turned);
+  const std::string state = " --com -0.8,0,1.0 --vel -1.5,0,0 --sensor-origin -0.248,-0.012,1.806 ";
+  const Outcome a = cli("run " + cloud + state + "--pose 0,0,0,0,0,1,0 -q --out " + dir_ + "/a");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const Outcome b = cli("run " + turned + state + "-q --out " + dir_ + "/b");
+  ASSERT_EQ(b.code, 0) << b.err;
+  json ma = json::parse(slurp(dir_ + "/a/footholds.json")),
+       mb = json::parse(slurp(dir_ + "/b/footholds.json"));
+  EXPECT_EQ(ma["capture"], mb["capture"]);
+  EXPECT_GT(ma["capture"]["summary"]["candidates"].get<int>(), 0);
+  EXPECT_EQ(ma["report"]["top_view"], mb["report"]["top_view"]);
+  EXPECT_EQ(slurp(dir_ + "/a/topdown.png"), slurp(dir_ + "/b/topdown.png"));
+  EXPECT_EQ(slurp(dir_ + "/a/report.png"), slurp(dir_ + "/b/report.png"));
+}
+
 TEST_F(Run, RealStairsAtAYawAndAnotherImageSize) {
   // Diagonally across the landing, a faster push: footholds up the stairs.
   const std::string cloud = kReal + "/ori_entrance_stairs_06.pcd";
