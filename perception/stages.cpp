@@ -107,6 +107,27 @@ struct CorridorTest {
   }
 };
 
+/// atan2(y, x) to within kBearingError (Abramowitz and Stegun 4.4.49: atan on [0, 1] to 2e-8
+/// rad), without a call into libm: one for every point of a cloud, where a window around it
+/// is all that is needed.
+constexpr double kBearingError = 1e-6;
+inline double bearing(double y, double x) {
+  const double ax = std::fabs(x), ay = std::fabs(y);
+  const bool steep = ay > ax;
+  const double q = steep ? ax / ay : (ax > 0.0 ? ay / ax : 0.0), q2 = q * q;
+  double t =
+      q *
+      (0.9999993329 +
+       q2 * (-0.3332985605 +
+             q2 * (0.1994653599 +
+                   q2 * (-0.1390853351 +
+                         q2 * (0.0964200441 +
+                               q2 * (-0.0559098861 + q2 * (0.0218612288 - q2 * 0.0040540580)))))));
+  if (steep) t = 1.5707963267948966 - t;
+  if (x < 0.0) t = 3.14159265358979323846 - t;
+  return y < 0.0 ? -t : t;
+}
+
 /// The push planes through one CoM by angle: which of them a point may lie near (within w
 /// of the plane's line), without testing them all. Planes are candidates when their angle is
 /// within asin(w / r) of the point's bearing or of its opposite (r: its distance from the CoM).
@@ -127,7 +148,10 @@ class PlaneFan {
       return;
     }
     // asin(w / r) <= (pi / 2) (w / r) for w / r <= 1/2: a window at least as wide.
-    const double a = 1.5707963267948966 * w / std::sqrt(r2) + 1e-9, t = std::atan2(ry, rx);
+    // (The point's bearing to within kBearingError, the window widened by it: the planes
+    // tested are never fewer than those the exact bearing gives.)
+    const double a = 1.5707963267948966 * w / std::sqrt(r2) + 1e-9 + kBearingError,
+                 t = bearing(ry, rx);
     window(t, a, fn);
     window(t > 0.0 ? t - kPi : t + kPi, a, fn);  // behind the CoM
   }

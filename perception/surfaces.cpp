@@ -1,6 +1,7 @@
 #include "perception/surfaces.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -156,8 +157,7 @@ struct Column {
   std::int64_t key = 0;
   std::size_t a = 0, b = 0;
   std::vector<Layer> layers;
-  std::vector<int> layer_of;        ///< per point of the column: its layer, or -1
-  std::vector<std::uint32_t> band;  ///< per point of the column: the points of its band
+  std::vector<int> layer_of;  ///< per point of the column: its layer, or -1
 };
 
 constexpr std::int64_t kColumnStride = 4194304;  // iy's range in a packed column key
@@ -207,7 +207,6 @@ void layerColumn(Column& col, const std::vector<Entry>& e, const std::vector<Poi
       layers[static_cast<std::size_t>(col.layer_of[i])].members.push_back(e[a + i].index);
   }
   for (Layer& l : layers) describe(l, pts, o);
-  col.band.assign(count.begin(), count.end());
 }
 
 /// judgeSurfaces for one origin (or none); `unseen_layers`: the points of surfaces (layers,
@@ -269,25 +268,36 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
     if (!(r2 > 0.0)) return 0.0;
     return k_sensor * std::max(std::fabs(dz) / std::sqrt(r2), kMinCos) / r2;
   };
-  // Calls fn(column) for each column of the 3 x 3 around `key` that holds points (fn returns
-  // true to stop); `self` says whether the centre column counts.
-  auto eachAround = [&](std::int64_t key, bool self, auto&& fn) {
+  // The columns of the 3 x 3 around each column that hold points, by index (-1: none), in
+  // the order dx = -1, 0, 1, then dy = -1, 0, 1 (the centre fifth): found once, read often.
+  std::vector<std::array<int, 9>> around_of(cols.size());
+  for (std::size_t ci = 0; ci < cols.size(); ++ci) {
+    int n = 0;
     for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        if (!self && !dx && !dy) continue;
-        const std::int64_t k = key + dx * kColumnStride + dy;
+      for (std::int64_t dy = -1; dy <= 1; ++dy, ++n) {
+        const std::int64_t k = cols[ci].key + dx * kColumnStride + dy;
         const auto it = std::lower_bound(cols.begin(), cols.end(), k,
                                          [](const Column& c, std::int64_t v) { return c.key < v; });
-        if (it != cols.end() && it->key == k && fn(*it)) return;
+        around_of[ci][static_cast<std::size_t>(n)] =
+            it != cols.end() && it->key == k ? static_cast<int>(it - cols.begin()) : -1;
       }
+  }
+  // Calls fn(column) for each column of the 3 x 3 around column `ci` that holds points (fn
+  // returns true to stop); `self` says whether the centre column counts.
+  auto eachAround = [&](std::size_t ci, bool self, auto&& fn) {
+    for (std::size_t n = 0; n < 9; ++n) {
+      if (!self && n == 4) continue;
+      const int c = around_of[ci][n];
+      if (c >= 0 && fn(cols[static_cast<std::size_t>(c)])) return;
+    }
   };
   // Whether a neighbouring column holds a layer reaching height z (a surface that continues
   // into this column: its edge, a sliver of it): thin, as dense as a real surface there, and
   // not seen at a grazing incidence.
   const double grazing_cos = std::cos(o.grazing_angle * kDegToRad);
-  auto neighbourAt = [&](std::int64_t key, double z) {
+  auto neighbourAt = [&](std::size_t ci, double z) {
     bool found = false;
-    eachAround(key, false, [&](const Column& c) {
+    eachAround(ci, false, [&](const Column& c) {
       for (const Layer& l : c.layers)
         found = found || (!l.thick && l.members.size() >= kFitPoints && z >= l.z_lo - 2.0 * band &&
                           z <= l.z_hi + 2.0 * band &&
@@ -306,9 +316,9 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         e.begin());
   };
   // Points of the 3 x 3 columns around a column with heights in [z0, z1].
-  auto around = [&](std::int64_t key, double z0, double z1) {
+  auto around = [&](std::size_t ci, double z0, double z1) {
     std::size_t n = 0;
-    eachAround(key, true, [&](const Column& c) {
+    eachAround(ci, true, [&](const Column& c) {
       const auto hi =
           std::upper_bound(e.begin() + static_cast<long>(c.a), e.begin() + static_cast<long>(c.b),
                            z1, [](double v, const Entry& en) { return v < en.z; });
@@ -321,10 +331,10 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
   // the 3 x 3 columns around make a line from above, thin across. Returns spread through the
   // volume cover the footprint both ways. Gives the wall's horizontal normal.
   std::vector<std::uint32_t> near_points;
-  auto wallNormal = [&](std::int64_t key,
+  auto wallNormal = [&](std::size_t ci,
                         const Layer& l) -> std::optional<std::pair<double, double>> {
     near_points.clear();
-    eachAround(key, true, [&](const Column& c) {
+    eachAround(ci, true, [&](const Column& c) {
       for (std::size_t k = firstAt(c, l.z_lo); k < c.b && e[k].z <= l.z_hi; ++k)
         near_points.push_back(e[k].index);
       return false;
@@ -357,13 +367,19 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
     return std::make_pair(wx, wy);
   };
   // Pass 2: each column judged from the bottom up; a layer against the surfaces kept beneath it.
-  for (const Column& col : cols) {
+  // (Per column, reused: a column has a few layers.)
+  std::vector<SurfaceVerdict> verdict;
+  std::vector<char> supported;
+  std::vector<Layer> walls;
+  for (std::size_t ci = 0; ci < cols.size(); ++ci) {
+    const Column& col = cols[ci];
     const std::vector<Layer>& layers = col.layers;
-    std::vector<SurfaceVerdict> verdict(layers.size(), SurfaceVerdict::kKept);
-    std::vector<char> supported(layers.size(), 0);
+    verdict.assign(layers.size(), SurfaceVerdict::kKept);
+    supported.assign(layers.size(), 0);
     const Layer* support = nullptr;
     // Layers judged as walls (vertical planes), by index; empty for the others.
-    std::vector<Layer> walls(layers.size());
+    walls.clear();
+    walls.resize(layers.size());
     // The kept wall chain of the column: how high it reaches, and whether a kept surface
     // that is no wall (a tread over a riser) caps it.
     double chain_top = -1e300, chain_foot = 1e300, cap = 1e300;
@@ -386,7 +402,7 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         continues = across[across.size() * 9 / 10] <= kThickBands * o.band;
         if (continues) normal = std::make_pair(support->nx, support->ny);
       }
-      if (!normal && (raw.thick || tall)) normal = wallNormal(col.key, raw);
+      if (!normal && (raw.thick || tall)) normal = wallNormal(ci, raw);
       if (normal) {
         Layer& w = walls[q];
         w = raw;
@@ -400,7 +416,7 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         // Against what a real surface would return there.
         const double ratio = densityRatio(l, *support, *origin, o);
         // (A sliver of a surface that continues into a neighbouring column is that surface.)
-        sparse = ratio < o.sparse_ratio && !neighbourAt(col.key, l.cz);
+        sparse = ratio < o.sparse_ratio && !neighbourAt(ci, l.cz);
         ghost = ratio > o.ghost_ratio;
       } else if (support) {
         sparse = static_cast<double>(l.members.size()) <
@@ -411,13 +427,13 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         // around them at that height.
         sparse =
             static_cast<double>(l.members.size()) < o.sparse_ratio * expected(l.cx, l.cy, l.cz) &&
-            !neighbourAt(col.key, l.cz);
+            !neighbourAt(ci, l.cz);
       }
       // Nothing beneath in the column, but a surface beneath it nearby: a thick layer (spread
       // returns, no surface) floating over it.
       const bool floating =
           !support && l.thick &&
-          static_cast<double>(around(col.key, -1e30, l.z_lo - 4.0 * band)) >= 3.0 * o.min_points;
+          static_cast<double>(around(ci, -1e30, l.z_lo - 4.0 * band)) >= 3.0 * o.min_points;
       // A wall seen edge-on returns almost nothing: a dense layer along the lines of sight
       // is made of returns strung along the rays (haze), not of a surface.
       bool edge_on = false;
@@ -474,7 +490,7 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         chain_top = std::max(chain_top, static_cast<double>(en.z));
         continue;
       }
-      const bool continues = neighbourAt(col.key, en.z);  // a surface's edge, a sliver
+      const bool continues = neighbourAt(ci, en.z);  // a surface's edge, a sliver
       if (en.z > lowest_kept_top + band) {
         out[en.index] = SurfaceVerdict::kHaze;
       } else if (origin && en.z > origin->z + band) {
@@ -483,8 +499,7 @@ std::vector<SurfaceVerdict> judge(const std::vector<Point3f>& pts,
         // Sparse returns: a surface still when the columns around hold enough of them at
         // that height (a far, sparsely sampled top); otherwise isolated, and not solid over
         // a surface nearby or where a real top would give many more.
-        const double near =
-            static_cast<double>(around(col.key, en.z - 2.0 * band, en.z + 2.0 * band));
+        const double near = static_cast<double>(around(ci, en.z - 2.0 * band, en.z + 2.0 * band));
         const double need = 3.0 * o.min_points;
         const double real = origin ? o.sparse_ratio * 9.0 * expected(p.x, p.y, p.z) : 0.0;
         if (near >= need && near >= real) continue;
