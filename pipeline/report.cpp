@@ -459,7 +459,8 @@ Image topView(const RunResult& r, const ReportOptions& opt) {
     x0 = px0, x1 = px1, y0 = py0, y1 = py1;
   const cv::Rect plot(80, 50, opt.width - 190, opt.height - 110);
   const Frame f = fit(x0 - 0.1, x1 + 0.1, y0 - 0.1, y1 + 0.1, plot);
-  const auto [z_lo, z_hi] = heightRange(zs.take());
+  const std::pair<double, double> z_range = heightRange(zs.take());
+  const double z_lo = z_range.first, z_hi = z_range.second;  // (lambdas capture them)
   const cv::Mat top = splatLevels(
       [&](auto&& g) { forEachViewPoint(r.perception, g); }, f, plot,
       [&](float z) {
@@ -603,7 +604,8 @@ Image atlasView(const Atlas& a, const ReportOptions& opt) {
   in_area([&](const perception::Point3f& p) { zs.add(p.z); });
   const cv::Rect plot(80, 50, opt.width - 380, opt.height - 110);
   const Frame f = fit(x0, x1, y0, y1, plot);
-  const auto [z_lo, z_hi] = heightRange(zs.take());
+  const std::pair<double, double> z_range = heightRange(zs.take());
+  const double z_lo = z_range.first, z_hi = z_range.second;  // (lambdas capture them)
   // The mapped area in grey, lighter higher.
   const cv::Mat top = splatLevels(in_area, f, plot, [&](float z) {
     return static_cast<unsigned char>(120.0 +
