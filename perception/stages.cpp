@@ -233,6 +233,11 @@ CloudScan scanCloud(const PointCloud& cloud, const std::vector<PushPlane>& plane
       valid.invalid_runs.shrink_to_fit();
     }
   };
+  // Room for the candidates of a typical corridor (untouched room costs nothing).
+  if (!scan.all) {
+    scan.candidates.reserve(src.size() / 4 + 64);
+    scan.points.reserve(src.size() / 4 + 64);
+  }
   src.forEachChunk([&](const pcl::PointXYZ* chunk, std::size_t k, std::size_t first) {
     for (std::size_t j = 0; j < k; ++j) {
       const pcl::PointXYZ& p = chunk[j];
