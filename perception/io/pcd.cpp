@@ -19,6 +19,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -239,6 +240,84 @@ bool parseFloat(const char* t, float* out) {
   return end != t && *end == '\0';
 }
 
+/// plainNumber on the token [t, e) (no NUL in it).
+bool plainNumber(const char* t, const char* e) {
+  if (t < e && (*t == '+' || *t == '-')) ++t;
+  const auto n = static_cast<std::size_t>(e - t);
+  auto is = [&](const char* w, std::size_t len) { return n == len && !strncasecmp(t, w, len); };
+  if (is("nan", 3) || is("inf", 3) || is("infinity", 8)) return true;
+  static const auto numeric = [] {
+    std::array<bool, 256> a{};
+    for (const char* c = "0123456789+-.eE"; *c; ++c) a[static_cast<unsigned char>(*c)] = true;
+    return a;
+  }();
+  for (const char* q = t; q < e; ++q)
+    if (!numeric[static_cast<unsigned char>(*q)]) return false;
+  return true;
+}
+
+/// parseFloat on the token [t, e): from_chars where it reads the whole token, else strtof on
+/// a copy of it (out of range, or not a number).
+bool parseFloat(const char* t, const char* e, float* out) {
+  const char* b = e - t >= 2 && *t == '+' && t[1] != '+' && t[1] != '-' ? t + 1
+                  : e - t == 1 && *t == '+'                             ? t + 1
+                                                                        : t;
+  const std::from_chars_result r = std::from_chars(b, e, *out);
+  if (r.ec == std::errc() && r.ptr == e) return true;
+  const std::string copy(t, e);
+  char* end = nullptr;
+  *out = std::strtof(copy.c_str(), &end);
+  return end != copy.c_str() && *end == '\0';
+}
+
+/// The ASCII point data of [data, end) (a mapped file's, from the header's end) into `c`: the
+/// checks and errors of the buffered reader, token by token where the bytes lie.
+void parseAscii(const std::string& path, const PcdHeader& h, const std::array<std::uint64_t, 3>& at,
+                const char* data, const char* end, PclCloud& c) {
+  const std::size_t n = c.size();
+  std::size_t i = 0, line_no = 0;
+  std::vector<std::pair<const char*, const char*>> tok;
+  auto sep = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r'; };
+  // One pass over each line's bytes: its end, its values, and no NUL in it.
+  for (const char* q = data; q < end;) {
+    tok.clear();
+    const char* t = q;
+    while (t < end && *t != '\n') {
+      while (t < end && sep(*t)) ++t;
+      if (t == end || *t == '\n') break;
+      const char* te = t;
+      while (te < end && *te != '\n' && !sep(*te)) {
+        if (*te == '\0')
+          bad(path, "data line " + std::to_string(line_no + 1) + " holds binary bytes");
+        ++te;
+      }
+      tok.emplace_back(t, te);
+      t = te;
+    }
+    ++line_no;
+    q = t < end ? t + 1 : end;
+    if (tok.empty()) continue;  // a blank line
+    if (i == n)
+      bad(path,
+          "the header declares " + std::to_string(n) + " points but the file has more data lines");
+    if (tok.size() != h.tokens)
+      bad(path, "data line " + std::to_string(line_no) + " has " + std::to_string(tok.size()) +
+                    " values, the header declares " + std::to_string(h.tokens));
+    float xyz[3];
+    for (int k = 0; k < 3; ++k) {
+      const auto& [v, ve] = tok[static_cast<std::size_t>(at[static_cast<std::size_t>(k)])];
+      if (!plainNumber(v, ve) || !parseFloat(v, ve, &xyz[k]))
+        bad(path, "data line " + std::to_string(line_no) + ": '" + shown(std::string(v, ve)) +
+                      "' is not a number");
+    }
+    pcl::PointXYZ& p = c[i++];
+    p.x = xyz[0], p.y = xyz[1], p.z = xyz[2];
+  }
+  if (i != n)
+    bad(path, "the header declares " + std::to_string(n) + " points but the file has " +
+                  std::to_string(i) + " data lines");
+}
+
 /// The point data of a PCD file whose header `h` was read and checked by readPcdHeader.
 PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
   const std::array<std::uint64_t, 3> at = xyzFields(path, h);
@@ -252,8 +331,15 @@ PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
   if (fd.fd < 0) bad(path, std::strerror(errno));
   if (h.data == "ascii") {
     PclCloud::Ptr c = make();
-    // Lines in place in a buffer read a MiB at a time (grown for a longer line); each line's
-    // values are split and the x, y, z ones converted by from_chars.
+    // Parsed where the bytes lie in the mapped file.
+    if (const std::shared_ptr<const MappedFile> file = MappedFile::open(path);
+        file && h.data_offset <= file->size()) {
+      parseAscii(path, h, at, file->data() + h.data_offset, file->data() + file->size(), *c);
+      return wrap(c);
+    }
+    // A file that cannot be mapped: lines in place in a buffer read a MiB at a time (grown for
+    // a longer line); each line's values are split and the x, y, z ones converted by
+    // from_chars.
     std::vector<char> buf(std::size_t{1} << 20);
     std::size_t len = 0, i = 0, line_no = 0;
     std::uint64_t pos = h.data_offset;

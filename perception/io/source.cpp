@@ -8,7 +8,9 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdint>
+#include <cstdlib>
 #include <new>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -88,6 +90,12 @@ void readRecords(const std::string& path, int fd, std::uint64_t offset, std::siz
 }
 
 std::shared_ptr<const MappedFile> MappedFile::open(const std::string& path) {
+  // FOOTHOLDS_NO_MMAP=1: read every file as one that cannot be mapped (docs/INTERFACES.md).
+  static const bool off = [] {
+    const char* v = std::getenv("FOOTHOLDS_NO_MMAP");
+    return v && std::string(v) == "1";
+  }();
+  if (off) return nullptr;
   const Fd fd(path);
   struct stat st {};
   if (fd.fd < 0 || ::fstat(fd.fd, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0)

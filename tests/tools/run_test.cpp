@@ -283,6 +283,55 @@ TEST_F(Run, TheReadersAndTheHeapChangeNoResult) {
   EXPECT_EQ(mc, ma);
 }
 
+TEST_F(Run, CloudsReadInPlaceOrIntoMemoryGiveTheSameMaps) {
+  // Each reader where the bytes lie in the mapped file, and as for a file that cannot be
+  // mapped (FOOTHOLDS_NO_MMAP=1): binary, binary_compressed and ASCII PCD, binary PLY.
+  const std::string ply = dir_ + "/drc.ply";
+  {
+    const std::vector<footholds::perception::Point3f> pts =
+        footholds::perception::loadInput(kReal + "/drc_tilted_steps.pcd").cloud->points();
+    std::ofstream f(ply, std::ios::binary);
+    f << "ply\nformat binary_little_endian 1.0\nelement vertex " << pts.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+    f.write(reinterpret_cast<const char*>(pts.data()),
+            static_cast<std::streamsize>(pts.size() * sizeof pts[0]));
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {kReal + "/drc_tilted_steps.pcd",
+       "--com 0.8,0,1.0 --vel 1.5,0,0 --sensor-origin 0.248,0.012,1.806"},
+      {ply, "--com 0.8,0,1.0 --vel 1.5,0,0 --sensor-origin 0.248,0.012,1.806"},
+      {kReal + "/ori_entrance_stairs_06.pcd",
+       "--com 1.6,0.85,1.5 --vel 1.2,0,0 --sensor-origin -0.029,-0.006,0.988"},
+      {kReal + "/quadruped_grid_stairs.pcd", "--com -0.2,0,0.3 --vel 1,0,0"}};
+  int n = 0;
+  for (const auto& [cloud, state] : cases) {
+    SCOPED_TRACE(cloud);
+    const std::string a = dir_ + "/m" + std::to_string(n), b = dir_ + "/r" + std::to_string(n);
+    ++n;
+    const Outcome ra = cli("run " + cloud + " " + state + " --no-images -q --out " + a);
+    ASSERT_EQ(ra.code, 0) << ra.err;
+    const Outcome rb = runFootholds("run " + cloud + " " + state + " --no-images -q --out " + b,
+                                    dir_, "FOOTHOLDS_NO_MMAP=1 ");
+    ASSERT_EQ(rb.code, 0) << rb.err;
+    json ma = json::parse(slurp(a + "/footholds.json")),
+         mb = json::parse(slurp(b + "/footholds.json"));
+    ma.erase("timings_ms"), mb.erase("timings_ms");
+    EXPECT_EQ(ma, mb);
+    EXPECT_GT(ma["capture"]["summary"]["candidates"].get<int>(), 0);
+  }
+  // A malformed ASCII line is the same error either way.
+  const std::string broken = dir_ + "/broken.pcd";
+  std::ofstream(broken) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                           "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5\n7 8 9\n";
+  const Outcome ea = cli("run " + broken + " --com 0,0,1 --vel 1,0,0 -q --out " + dir_ + "/e1");
+  const Outcome eb =
+      runFootholds("run " + broken + " --com 0,0,1 --vel 1,0,0 -q --out " + dir_ + "/e2", dir_,
+                   "FOOTHOLDS_NO_MMAP=1 ");
+  EXPECT_EQ(ea.code, 3);
+  EXPECT_EQ(ea.err, eb.err);
+  EXPECT_NE(ea.err.find("data line 2 has 2 values"), std::string::npos) << ea.err;
+}
+
 TEST_F(Run, TheTopViewShowsTheCloudInTheWorldFrame) {
   // The same stairs given turned by half a turn with --pose, and turned in the file: the same
   // footholds and the same pictures (the top view draws the world's points under the world's
