@@ -114,17 +114,15 @@ PclCloud::Ptr newCloud(std::size_t n, std::uint32_t width, std::uint32_t height)
   return c;
 }
 
-const PclCloud& PointCloud::Impl::pcl() const { return *pclPtr(); }
-
-PclCloud::ConstPtr PointCloud::Impl::pclPtr() const {
-  if (cloud) return cloud;
+const PclCloud& PointCloud::Impl::pcl() const {
+  if (cloud) return *cloud;
   std::call_once(built_, [this] {
     PclCloud::Ptr c = newCloud(source->size(), source->width(), source->height());
     for (std::size_t from = 0, n = c->size(); from < n; from += kChunk)
       source->read(from, std::min(kChunk, n - from), c->points.data() + from);
     whole_ = c;
   });
-  return whole_;
+  return *whole_;
 }
 
 PointCloud::PointCloud() : impl_(std::make_shared<Impl>()) {}

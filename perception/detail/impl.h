@@ -55,7 +55,6 @@ struct PointCloud::Impl {
   static constexpr std::size_t kChunk = 4096;
   /// The whole cloud (built from the source on the first call).
   [[nodiscard]] const PclCloud& pcl() const;
-  [[nodiscard]] PclCloud::ConstPtr pclPtr() const;
   [[nodiscard]] std::size_t size() const { return cloud ? cloud->size() : source->size(); }
   [[nodiscard]] std::uint32_t width() const { return cloud ? cloud->width : source->width(); }
   [[nodiscard]] std::uint32_t height() const { return cloud ? cloud->height : source->height(); }

@@ -327,13 +327,20 @@ PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
   auto make = [&] {
     return newCloud(n, static_cast<std::uint32_t>(h.width), static_cast<std::uint32_t>(h.height));
   };
-  Fd fd(path);
-  if (fd.fd < 0) bad(path, std::strerror(errno));
+  // The file mapped once; a descriptor opened only for a file that cannot be mapped.
+  const std::shared_ptr<const MappedFile> file = MappedFile::open(path);
+  std::optional<Fd> opened;
+  auto fd = [&]() -> int {
+    if (!opened) {
+      opened.emplace(path);
+      if (opened->fd < 0) bad(path, std::strerror(errno));
+    }
+    return opened->fd;
+  };
   if (h.data == "ascii") {
     PclCloud::Ptr c = make();
     // Parsed where the bytes lie in the mapped file.
-    if (const std::shared_ptr<const MappedFile> file = MappedFile::open(path);
-        file && h.data_offset <= file->size()) {
+    if (file && h.data_offset <= file->size()) {
       parseAscii(path, h, at, file->data() + h.data_offset, file->data() + file->size(), *c);
       return wrap(c);
     }
@@ -375,7 +382,7 @@ PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
       // One byte spare, for the NUL after a last line without a newline.
       if (len + 1 >= buf.size()) buf.resize(2 * buf.size());  // a line longer than the buffer
       const ssize_t got =
-          ::pread(fd.fd, buf.data() + len, buf.size() - len - 1, static_cast<off_t>(pos));
+          ::pread(fd(), buf.data() + len, buf.size() - len - 1, static_cast<off_t>(pos));
       if (got < 0 && errno == EINTR) continue;
       if (got < 0) bad(path, std::strerror(errno));
       eof = got == 0;
@@ -411,16 +418,14 @@ PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
   if (h.data == "binary") {
     // In place: the records are read where they lie in the page cache, a chunk at a time,
     // by whoever reads the cloud; the whole cloud is built only for a caller that asks.
-    if (std::shared_ptr<const MappedFile> file = MappedFile::open(path))
-      return wrap(mappedRecords(path, std::move(file), h.data_offset, rec, at, n, width, height));
+    if (file) return wrap(mappedRecords(path, file, h.data_offset, rec, at, n, width, height));
     PclCloud::Ptr c = make();
-    readRecords(path, fd.fd, h.data_offset, rec, {at[0], at[1], at[2]}, c.get(),
+    readRecords(path, fd(), h.data_offset, rec, {at[0], at[1], at[2]}, c.get(),
                 "truncated: the point data ends early");
     return wrap(c);
   }
   // binary_compressed: two uint32 (compressed and raw size), then LZF data (liblzf),
   // decompressed from where it lies in the file (or from a copy, when it cannot be mapped).
-  const std::shared_ptr<const MappedFile> file = MappedFile::open(path);
   std::optional<HugeBuffer> copy;
   const char* packed = nullptr;
   const std::uint64_t start = h.data_offset + 8;
@@ -428,7 +433,7 @@ PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
     packed = file->data() + start;
   } else {
     copy.emplace(h.compressed_size);
-    if (!preadAll(fd.fd, copy->data(), copy->size(), start))
+    if (!preadAll(fd(), copy->data(), copy->size(), start))
       bad(path, "truncated: the compressed data ends early");
     packed = copy->data();
   }
