@@ -51,6 +51,12 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   target_compile_definitions(perception_tests PRIVATE
     FOOTHOLDS_REAL_DATA="${FOOTHOLDS_REAL_DATA}")
   gtest_discover_tests(perception_tests DISCOVERY_TIMEOUT 60)
+  # The same readers on files read into memory, as when a file cannot be mapped: the same
+  # points and the same errors.
+  add_test(NAME perception.loaders_without_mapping
+    COMMAND perception_tests --gtest_filter=Loader*:ReaderEquivalence*:WrittenByPcl*)
+  set_tests_properties(perception.loaders_without_mapping PROPERTIES
+    ENVIRONMENT FOOTHOLDS_NO_MMAP=1)
 
   add_executable(terrain2d_tests terrain2d/simplify_test.cpp)
   target_link_libraries(terrain2d_tests PRIVATE footholds::terrain2d GTest::gtest_main)

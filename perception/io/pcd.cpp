@@ -220,27 +220,9 @@ std::array<std::uint64_t, 3> xyzFields(const std::string& path, const PcdHeader&
   return at;
 }
 
-/// A decimal number, or nan / inf / infinity (any case, signed): what PCL's ASCII reader
-/// reads the same way (not hexadecimal floats, not NaN payloads).
-bool plainNumber(const char* t) {
-  if (*t == '+' || *t == '-') ++t;
-  if (!strcasecmp(t, "nan") || !strcasecmp(t, "inf") || !strcasecmp(t, "infinity")) return true;
-  return t[std::strspn(t, "0123456789+-.eE")] == '\0';
-}
-
-/// A value plainNumber accepted, as strtof reads it (from_chars, which is faster, where it
-/// reads the whole token). False when not all of it is a number.
-bool parseFloat(const char* t, float* out) {
-  const char* b = *t == '+' && t[1] != '+' && t[1] != '-' ? t + 1 : t;
-  const char* e = b + std::strlen(b);
-  const std::from_chars_result r = std::from_chars(b, e, *out);
-  if (r.ec == std::errc() && r.ptr == e) return true;
-  char* end = nullptr;  // out of range (strtof gives inf or 0), or not a number
-  *out = std::strtof(t, &end);
-  return end != t && *end == '\0';
-}
-
-/// plainNumber on the token [t, e) (no NUL in it).
+/// Whether the token [t, e) (no NUL in it) is a decimal number, or nan / inf / infinity (any
+/// case, signed): what PCL's ASCII reader reads the same way (not hexadecimal floats, not NaN
+/// payloads).
 bool plainNumber(const char* t, const char* e) {
   if (t < e && (*t == '+' || *t == '-')) ++t;
   const auto n = static_cast<std::size_t>(e - t);
@@ -256,8 +238,9 @@ bool plainNumber(const char* t, const char* e) {
   return true;
 }
 
-/// parseFloat on the token [t, e): from_chars where it reads the whole token, else strtof on
-/// a copy of it (out of range, or not a number).
+/// A token plainNumber accepted, as strtof reads it: from_chars (faster) where it reads the
+/// whole token, else strtof on a copy of it (out of range: inf or 0; or not a number). False
+/// when not all of it is a number.
 bool parseFloat(const char* t, const char* e, float* out) {
   const char* b = e - t >= 2 && *t == '+' && t[1] != '+' && t[1] != '-' ? t + 1
                   : e - t == 1 && *t == '+'                             ? t + 1
@@ -270,8 +253,8 @@ bool parseFloat(const char* t, const char* e, float* out) {
   return end != copy.c_str() && *end == '\0';
 }
 
-/// The ASCII point data of [data, end) (a mapped file's, from the header's end) into `c`: the
-/// checks and errors of the buffered reader, token by token where the bytes lie.
+/// The ASCII point data of [data, end) (from the header's end, where it lies in the mapped
+/// file or as read into memory) into `c`, token by token.
 void parseAscii(const std::string& path, const PcdHeader& h, const std::array<std::uint64_t, 3>& at,
                 const char* data, const char* end, PclCloud& c) {
   const std::size_t n = c.size();
@@ -344,72 +327,24 @@ PointCloud readPcdData(const std::string& path, const PcdHeader& h) {
       parseAscii(path, h, at, file->data() + h.data_offset, file->data() + file->size(), *c);
       return wrap(c);
     }
-    // A file that cannot be mapped: lines in place in a buffer read a MiB at a time (grown for
-    // a longer line); each line's values are split and the x, y, z ones converted by
-    // from_chars.
-    std::vector<char> buf(std::size_t{1} << 20);
-    std::size_t len = 0, i = 0, line_no = 0;
-    std::uint64_t pos = h.data_offset;
-    bool eof = false;
-    std::vector<const char*> tok;
-    auto line = [&](char* q) {
-      ++line_no;
-      tok.clear();
-      while (*q) {  // whitespace-separated values
-        while (*q == ' ' || *q == '\t' || *q == '\r') *q++ = '\0';
-        if (!*q) break;
-        tok.push_back(q);
-        while (*q && *q != ' ' && *q != '\t' && *q != '\r') ++q;
-      }
-      if (tok.empty()) return;  // a blank line
-      if (i == n)
-        bad(path, "the header declares " + std::to_string(n) +
-                      " points but the file has more data lines");
-      if (tok.size() != h.tokens)
-        bad(path, "data line " + std::to_string(line_no) + " has " + std::to_string(tok.size()) +
-                      " values, the header declares " + std::to_string(h.tokens));
-      float xyz[3];
-      for (int k = 0; k < 3; ++k) {
-        const char* t = tok[static_cast<std::size_t>(at[k])];
-        if (!plainNumber(t) || !parseFloat(t, &xyz[k]))
-          bad(path,
-              "data line " + std::to_string(line_no) + ": '" + shown(t) + "' is not a number");
-      }
-      pcl::PointXYZ& p = (*c)[i++];
-      p.x = xyz[0], p.y = xyz[1], p.z = xyz[2];
-    };
-    while (!eof) {
-      // One byte spare, for the NUL after a last line without a newline.
-      if (len + 1 >= buf.size()) buf.resize(2 * buf.size());  // a line longer than the buffer
+    // A file that cannot be mapped: its data read into memory (to the end of the file), then
+    // parsed the same way.
+    std::string data;
+    for (std::uint64_t pos = h.data_offset;;) {
+      const std::size_t at_end = data.size();
+      data.resize(at_end + (std::size_t{1} << 20));
       const ssize_t got =
-          ::pread(fd(), buf.data() + len, buf.size() - len - 1, static_cast<off_t>(pos));
-      if (got < 0 && errno == EINTR) continue;
-      if (got < 0) bad(path, std::strerror(errno));
-      eof = got == 0;
-      len += static_cast<std::size_t>(got), pos += static_cast<std::uint64_t>(got);
-      char* start = buf.data();
-      char* const end = buf.data() + len;
-      for (;;) {
-        char* nl =
-            static_cast<char*>(std::memchr(start, '\n', static_cast<std::size_t>(end - start)));
-        if (!nl && !(eof && start < end)) break;
-        if (!nl) nl = end;  // the last line, without a newline: the spare byte ends it
-        // A NUL would end the scan early and make the line look blank.
-        if (std::memchr(start, '\0', static_cast<std::size_t>(nl - start)))
-          bad(path, "data line " + std::to_string(line_no + 1) + " holds binary bytes");
-        *nl = '\0';
-        line(start);
-        start = nl + 1;
-        if (start >= end) break;
+          ::pread(fd(), data.data() + at_end, data.size() - at_end, static_cast<off_t>(pos));
+      if (got < 0 && errno == EINTR) {
+        data.resize(at_end);
+        continue;
       }
-      if (eof) break;
-      const auto rest = static_cast<std::size_t>(buf.data() + len - start);
-      std::memmove(buf.data(), start, rest);
-      len = rest;
+      if (got < 0) bad(path, std::strerror(errno));
+      data.resize(at_end + static_cast<std::size_t>(got));
+      if (got == 0) break;
+      pos += static_cast<std::uint64_t>(got);
     }
-    if (i != n)
-      bad(path, "the header declares " + std::to_string(n) + " points but the file has " +
-                    std::to_string(i) + " data lines");
+    parseAscii(path, h, at, data.data(), data.data() + data.size(), *c);
     return wrap(c);
   }
   const std::size_t rec = static_cast<std::size_t>(h.point_size);
