@@ -1,9 +1,9 @@
 # The capture-point core: C++ standard library only (no I/O, no third-party dependency).
 footholds_library(capture
-  SOURCES enumerate.cpp exact.cpp feasibility.cpp polynomial.cpp shooting.cpp swing.cpp
-          terrain_index.cpp
+  SOURCES enumerate.cpp exact.cpp feasibility.cpp polynomial.cpp shooting.cpp steps.cpp
+          swing.cpp terrain_index.cpp
   HEADERS enumerate.h error.h exact.h feasibility.h lip.h path.h polynomial.h shooting.h
-          swing.h terrain_index.h types.h)
+          steps.h swing.h terrain_index.h types.h)
 target_link_libraries(footholds_capture PUBLIC footholds::common)
 
 # Benchmarks live next to the code they measure; each also runs once as a smoke test.

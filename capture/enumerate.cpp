@@ -230,6 +230,11 @@ void CaptureOptions::validate() const {
   limits.validate();
   swing.validate();
   shooting.validate();
+  FOOTHOLDS_REQUIRE(max_steps >= 1 && max_steps <= 3,
+                    "max_steps must be 1, 2 or 3 (got " + std::to_string(max_steps) + ")");
+  FOOTHOLDS_REQUIRE(max_steps == 1 || swing.enabled,
+                    "max_steps " + std::to_string(max_steps) +
+                        " needs a swing (its time and model move the CoM between the steps)");
 }
 
 void validateState(const State& s) {
@@ -353,6 +358,8 @@ void enumerateCandidates(const TerrainIndex& terrain, const State& s, const Capt
       if (swing &&
           !swingClears(terrain, swing->start, {x, zb}, opt.swing.height, opt.swing.clearance))
         swing_violations |= kSwingClearance;
+      if (swing && opt.swing.max_step && std::fabs(x - swing->start.x) > *opt.swing.max_step)
+        swing_violations |= kStepLength;
       cand.x = x;
       cand.z = zb;
       cand.polyline = seg.polyline;

@@ -4,6 +4,7 @@
 // forms, exact.h) and the paper's shooting method (shooting.h).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -36,6 +37,9 @@ struct CaptureOptions {
   /// a resolution that would run for hours, or whose candidates would not fit in memory: 2e6
   /// candidates are about 150 MB, and 460 MB of JSON, written a candidate at a time).
   long max_grid_points = 2'000'000;
+  /// Capture in up to this many steps (steps.h, planSteps): 1 (one step, the paper's) to 3;
+  /// more than one needs a swing (the model of the motion between the steps).
+  int max_steps = 1;
 
   /// Throws a usage Error naming the bad field.
   void validate() const;
@@ -55,6 +59,13 @@ struct Candidate {
   /// a and b are of the path from there). Without: 0 and the state at the push.
   double swing_time = 0.0;
   State touchdown;
+  /// With max_steps > 1 (steps.h, planSteps): the least steps from this foothold that bring
+  /// the robot to rest (1: it captures; 0: none within max_steps); for steps > 1 one such
+  /// plan's later footholds (`next`, steps - 1 of them) and the extent along x of the second
+  /// footholds that lead to rest in that many steps.
+  int steps = 0;
+  std::array<Point2, 2> next{};
+  double second_lo = 0.0, second_hi = 0.0;
   [[nodiscard]] bool feasible() const { return violations == 0; }
 };
 

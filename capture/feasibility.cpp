@@ -10,8 +10,8 @@ namespace footholds::capture {
 namespace {
 
 constexpr const char* kViolationNames[kViolationCount] = {
-    "com_height", "leg_length", "leg_force",    "friction",        "slope",
-    "edge",       "clearance",  "stance_force", "stance_friction", "swing_clearance"};
+    "com_height", "leg_length",   "leg_force",       "friction",        "slope",      "edge",
+    "clearance",  "stance_force", "stance_friction", "swing_clearance", "step_length"};
 
 std::string show(double v) {
   char buf[64];

@@ -29,8 +29,10 @@ enum Violation : std::uint32_t {
   kStanceForce = 1u << 7,
   kStanceFriction = 1u << 8,
   kSwingClearance = 1u << 9,
+  /// "step_length": the foothold lies farther than swing.max_step from the swing's start.
+  kStepLength = 1u << 10,
 };
-inline constexpr int kViolationCount = 10;
+inline constexpr int kViolationCount = 11;
 
 /// The name of violation bit `i` (0-based), as written in result files.
 const char* violationName(int i);

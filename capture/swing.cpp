@@ -117,6 +117,9 @@ void SwingOptions::validate(const std::string& prefix) const {
   }
   inRange(height, 0.0, 10.0, "height");
   inRange(clearance, 0.0, 10.0, "clearance");
+  if (max_step)
+    FOOTHOLDS_REQUIRE(std::isfinite(*max_step) && *max_step > 0.0 && *max_step <= 100.0,
+                      prefix + "max_step must be in (0, 100] m (got " + show(*max_step) + ")");
   for (const auto& [p, key] : {std::make_pair(stance, "stance"), std::make_pair(start, "start")})
     if (p)
       FOOTHOLDS_REQUIRE(std::isfinite(p->x) && std::isfinite(p->z) && std::fabs(p->x) <= 1e6 &&

@@ -51,6 +51,10 @@ struct SwingOptions {
   std::optional<double> max_speed;
   double height = 0.1;      ///< the swing foot's apex over the higher of its two ends [m]
   double clearance = 0.02;  ///< its least height over the terrain at mid-swing [m]
+  /// The longest step: the largest distance along x from a swing's start to its foothold
+  /// [m] (a farther one violates "step_length"); empty: no limit. A later step of a plan
+  /// (steps.h) starts from its stance foot.
+  std::optional<double> max_step;
 
   /// @throws Error (usage) naming the bad field, prefixed with `prefix`.
   void validate(const std::string& prefix = "swing.") const;

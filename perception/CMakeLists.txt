@@ -98,7 +98,7 @@ endif()
 footholds_library(perception
   SOURCES atomic_file.cpp bridge.cpp edges.cpp frames.cpp options.cpp pcd_write.cpp perception.cpp
           point_cloud.cpp io/pcd.cpp io/ply.cpp io/octomap_file.cpp io/source.cpp push_plane.cpp
-          recording_state.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
+          mcap_writer.cpp recording_state.cpp ros2_bag.cpp ros2_msgs.cpp rosbag2.cpp
           stages.cpp surfaces.cpp
           ${FOOTHOLDS_BAG_SOURCES}
   HEADERS bridge.h frames.h options.h perception.h point_cloud.h push_plane.h recording_state.h ros2_msgs.h

@@ -91,6 +91,7 @@ MultiPerception runPerception(const LoadedInput& in, double load_ms,
   r.bag_message = in.bag_message;
   r.frame_id = in.frame_id;
   r.stamp = in.stamp;
+  r.stamp_ns = in.stamp_ns;
   std::vector<SliceOptions> slices(planes.size(), options.slice);
   std::size_t map_leaves = 0;  // of the map built from the cloud (with its free space)
   // The corridor's points of every cloud and its origin: the rays that bound gaps.

@@ -27,6 +27,7 @@ struct PerceptionResult {
   std::optional<std::size_t> bag_message;  ///< its index on the topic
   std::string frame_id;                    ///< a bag message's frame_id
   std::optional<double> stamp;             ///< ... and its stamp [s]
+  std::optional<std::int64_t> stamp_ns;    ///< the same stamp, exact [ns since the epoch]
   FrameInfo frame;                         ///< how the cloud was put into the world frame
   std::optional<Vec3> sensor_origin;       ///< used for ray casting (given, or the pose's origin)
   double half_width = 0.0;       ///< the strip half-width used (widened for sparse clouds)

@@ -7,7 +7,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
-#include <zlib.h>
 #include <zstd.h>
 
 #include <algorithm>
@@ -22,6 +21,7 @@
 #include "common/error.h"
 #include "common/percent.h"
 #include "common/recording.h"
+#include "perception/mcap_format.h"
 
 namespace footholds::perception::ros2 {
 namespace fs = std::filesystem;
@@ -44,7 +44,7 @@ class Source {
 
 // ---- MCAP ----
 
-constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
+using mcap::kMagic;
 /// Chunks larger than this when uncompressed are refused (a corrupt size, not a recording).
 constexpr std::uint64_t kMaxChunk = std::uint64_t{1} << 32;
 /// ... and so are chunks that would inflate by more than this (beyond their first MiB).
@@ -75,12 +75,7 @@ class Fields {
   [[nodiscard]] std::uint64_t pos() const { return i_; }
 
  private:
-  std::uint64_t num(int k) {
-    const std::uint8_t* q = take(static_cast<std::uint64_t>(k));
-    std::uint64_t v = 0;
-    for (int b = 0; b < k; ++b) v |= static_cast<std::uint64_t>(q[b]) << (8 * b);
-    return v;
-  }
+  std::uint64_t num(int k) { return mcap::readLe(take(static_cast<std::uint64_t>(k)), k); }
   const std::uint8_t* p_;
   std::uint64_t n_, i_ = 0;
   const std::string& path_;
@@ -144,18 +139,17 @@ class McapSource final : public Source {
         bad(path_, "truncated: " + std::to_string(b_->size - pos) + " stray bytes at the end");
       }
       const std::uint8_t op = b_->data[pos];
-      std::uint64_t len = 0;
-      for (int k = 0; k < 8; ++k)
-        len |= static_cast<std::uint64_t>(b_->data[pos + 1 + k]) << (8 * k);
+      const std::uint64_t len = mcap::readLe(b_->data + pos + 1, 8);
       if (len > b_->size - pos - 9)
         bad(path_, "truncated: the record at byte " + std::to_string(pos) + " claims " +
                        std::to_string(len) + " bytes, the file has " +
                        std::to_string(b_->size - pos - 9) + " more");
-      if (!header && op != 0x01) bad(path_, "not an MCAP file (no header record)");
+      if (!header && op != mcap::kHeader) bad(path_, "not an MCAP file (no header record)");
       header = true;
       Fields f(b_->data + pos + 9, len, path_, pos);
-      if (op == 0x02 || op == 0x0F) break;  // the footer, or the data section's end
-      if (op == 0x06) {
+      if (op == mcap::kFooter || op == mcap::kDataEnd)
+        break;  // the footer, or the data section's end
+      if (op == mcap::kChunk) {
         chunk(f, pos);
       } else {
         record(op, f, 0, pos + 9);
@@ -223,9 +217,7 @@ class McapSource final : public Source {
       if (records.size() - pos < 9)
         bad(path_, "the chunk at byte " + std::to_string(at) + " ends inside a record");
       const std::uint8_t op = records[pos];
-      std::uint64_t len = 0;
-      for (int k = 0; k < 8; ++k)
-        len |= static_cast<std::uint64_t>(records[pos + 1 + k]) << (8 * k);
+      const std::uint64_t len = mcap::readLe(records.data() + pos + 1, 8);
       if (len > records.size() - pos - 9)
         bad(path_,
             "the chunk at byte " + std::to_string(at) + " holds a record running past its end");
@@ -238,11 +230,11 @@ class McapSource final : public Source {
   /// A schema, channel or message record (others are skipped). `chunk` and `body` place a
   /// message's bytes: the chunk (0: the file) and the record body's offset in it.
   void record(std::uint8_t op, Fields& f, std::uint64_t chunk, std::uint64_t body) {
-    if (op == 0x03) {
+    if (op == mcap::kSchema) {
       const std::uint16_t id = f.u16();
       const std::string name = f.str();
       if (id != 0) schemas_[id] = name;
-    } else if (op == 0x04) {
+    } else if (op == mcap::kChannel) {
       const std::uint16_t id = f.u16();
       const std::uint16_t schema = f.u16();
       const std::string topic = f.str();
@@ -254,7 +246,7 @@ class McapSource final : public Source {
       while (t < topics_->size() && (*topics_)[t].name != topic) ++t;
       if (t == topics_->size()) topics_->push_back({topic, type, encoding, 0});
       channels_[id] = {t};
-    } else if (op == 0x05) {
+    } else if (op == mcap::kMessage) {
       const std::uint16_t channel = f.u16();
       f.u32();  // sequence
       const std::uint64_t log_time = f.u64();
@@ -333,8 +325,8 @@ class McapSource final : public Source {
       bad(path_, where + ": " + std::to_string(out.size()) + " bytes uncompressed, declared " +
                      std::to_string(c.usize));
     if (c.crc != 0) {
-      const uLong crc = crc32_z(crc32_z(0L, Z_NULL, 0), out.data(), out.size());
-      if (static_cast<std::uint32_t>(crc) != c.crc) bad(path_, where + ": CRC mismatch (corrupt)");
+      if (mcap::crc32(out.data(), out.size()) != c.crc)
+        bad(path_, where + ": CRC mismatch (corrupt)");
     }
     return out;
   }

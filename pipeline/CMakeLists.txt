@@ -32,8 +32,8 @@ target_link_libraries(footholds_report PUBLIC footholds::perception footholds::c
 target_include_directories(footholds_report SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 footholds_library(pipeline
-  SOURCES atlas.cpp batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp perception_json.cpp
-          profile_io.cpp report_dispatch.cpp run.cpp terrain_io.cpp
+  SOURCES atlas.cpp atlas_page.cpp batch.cpp capture_io.cpp config.cpp files.cpp json_util.cpp mcap_output.cpp
+          perception_json.cpp profile_io.cpp report_dispatch.cpp ros2_out.cpp run.cpp terrain_io.cpp
   HEADERS atlas.h batch.h capture_io.h config.h profile_io.h report.h run.h terrain_io.h)
 target_link_libraries(footholds_pipeline
   PUBLIC footholds::capture footholds::terrain2d footholds::perception footholds_report
@@ -41,6 +41,11 @@ target_link_libraries(footholds_pipeline
   PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(footholds_pipeline PRIVATE Threads::Threads)
+# --mcap: the ROS 2 messages serialized by Debian's Fast CDR (ros2_out.cpp).
+find_package(fastcdr REQUIRED)
+target_link_libraries(footholds_pipeline PRIVATE fastcdr)
+set_source_files_properties(mcap_output.cpp PROPERTIES
+  COMPILE_DEFINITIONS FOOTHOLDS_VERSION="${PROJECT_VERSION}")
 
 if(FOOTHOLDS_BUILD_BENCHMARKS)
   set(FOOTHOLDS_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/datasets/real")  # in the repository
@@ -67,6 +72,8 @@ if(FOOTHOLDS_BUILD_BENCHMARKS)
     endif()
   endfunction()
   footholds_cli_benchmark(atlas_benchmark)
+  # What --mcap adds to a run over the bundled ROS 2 walk.
+  footholds_cli_benchmark(mcap_benchmark)
   # A frame to footholds on one core, each run a fresh CLI process, against the plain-read floor
   # (it writes the frame as binary_compressed too: liblzf).
   find_package(liblzf REQUIRED)

@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "common/error.h"
+#include "pipeline/atlas_page.h"
 #include "pipeline/capture_json.h"
 #include "pipeline/files.h"
 #include "pipeline/json_util.h"
@@ -527,7 +528,8 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) 
         {"images", true},
         {"atlas_view", imageJson(a.atlas_image, "atlas.png", "world: u = u0 + k x, v = v0 - k y")},
         {"polar_view", imageJson(a.polar_image, "polar.png",
-                                 "speed: u = u0 + k v cos(angle), v = v0 - k v sin(angle)")}};
+                                 "speed: u = u0 + k v cos(angle), v = v0 - k v sin(angle)")},
+        {"page", {{"file", "atlas.html"}, {"data", kAtlasPageSchema}}}};
   } else {
     doc["report"] = {{"images", false}};
   }
@@ -628,12 +630,16 @@ void writeAtlasOutputs(const std::string& dir, const AtlasRequest& req, const At
   if (!a.atlas_image.png.empty()) {
     files.push_back({"atlas.png", std::string(a.atlas_image.png.begin(), a.atlas_image.png.end())});
     files.push_back({"polar.png", std::string(a.polar_image.png.begin(), a.polar_image.png.end())});
+    // The page to explore the pushes with (atlas_page.h), streamed a push at a time.
+    OutputFile page{"atlas.html", {}, {}};
+    page.write = [&](std::ostream& out) { writeAtlasPage(out, req, a); };
+    files.push_back(std::move(page));
   }
   // Last: the set's marker; streamed, one push at a time.
   OutputFile json{"atlas.json", {}, {}};
   json.write = [&](std::ostream& out) { writeAtlasJson(out, req, a); };
   files.push_back(std::move(json));
-  writeOutputSet(dir, files, {"atlas.png", "polar.png"});
+  writeOutputSet(dir, files, {"atlas.png", "polar.png", "atlas.html"});
 }
 
 }  // namespace footholds::pipeline

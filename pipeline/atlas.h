@@ -4,7 +4,8 @@
 // plane is sliced and simplified once; each (direction, speed) is one capture problem on that
 // terrain (paper Algorithm 3, state x0 = 0, z0 = CoM height, vx0 = speed, vz0 = vz).
 // Outputs: atlas.json (footholds.atlas/1), a raster of layers for planners (16-bit PNG +
-// raster.json header), a PLY point set of every feasible foothold, atlas.png and polar.png.
+// raster.json header), a PLY point set of every feasible foothold, atlas.png, polar.png and
+// atlas.html (a page to explore the pushes: atlas_page.h).
 #pragma once
 
 #include <array>
@@ -176,9 +177,10 @@ std::string rasterJson(const Atlas& atlas);
 std::string atlasPly(const Atlas& atlas);
 
 /// Writes atlas.json, raster.json, raster_{min_speed,max_speed,directions,elevation}.png,
-/// atlas.ply and (with images) atlas.png and polar.png into `dir` as one set (writeOutputSet):
-/// atlas.json last, nothing changed when a file cannot be written. @throws Error (input) when
-/// the directory is unusable or a file cannot be written.
+/// atlas.ply and (with images) atlas.png, polar.png and atlas.html into `dir` as one set
+/// (writeOutputSet): atlas.json last, nothing changed when a file cannot be written; without
+/// images an earlier set's atlas.png, polar.png and atlas.html are removed. @throws Error
+/// (input) when the directory is unusable or a file cannot be written.
 void writeAtlasOutputs(const std::string& dir, const AtlasRequest& request, const Atlas& atlas);
 
 }  // namespace footholds::pipeline

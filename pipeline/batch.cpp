@@ -30,6 +30,7 @@
 #include "common/recording.h"
 #include "perception/atomic_file.h"
 #include "pipeline/files.h"
+#include "pipeline/mcap_output.h"
 #include "pipeline/report.h"
 
 namespace footholds::pipeline {
@@ -236,7 +237,7 @@ class WorkerSignals {
   void (*previous_[std::size(kEndSignals)])(int) = {};
 };
 
-RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images) {
+RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images, bool mcap) {
   RunOutcome o;
   o.id = row.id;
   const auto t0 = Clock::now();
@@ -263,7 +264,13 @@ RunOutcome runOne(const ManifestRow& row, const std::string& out, bool no_images
     // lock (its files, and a dead writer's temporaries): never removed outside it, where a
     // second batch resuming the same folder may be writing.
     // With the set: what the run was made from, which --resume compares.
-    writeRunOutputs(dir, req, r, {{kInputsFile, inputsStamp(row)}});
+    std::vector<std::pair<std::string, std::string>> extra{{kInputsFile, inputsStamp(row)}};
+    if (mcap) {
+      McapOutput m;
+      m.addRun(req, r);
+      extra.emplace_back("footholds.mcap", m.bytes());
+    }
+    writeRunOutputs(dir, req, r, extra);
     recordOutcome(r, &o);
   } catch (const std::exception& e) {
     o.status = "failed";
@@ -709,7 +716,7 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
         ::close(fds[0]);
         for (std::size_t k; (k = counter->fetch_add(1)) < todo.size();) {
           if (!writeAll(fds[1], "start\t" + std::to_string(k) + "\n")) ::_exit(1);
-          const RunOutcome o = runOne(*rows[todo[k]], opt.out, opt.no_images);
+          const RunOutcome o = runOne(*rows[todo[k]], opt.out, opt.no_images, opt.mcap);
           if (!writeAll(fds[1], outcomeLine(k, o))) ::_exit(1);
         }
         ::_exit(0);  // no destructors, no atexit: the parent owns everything
@@ -778,14 +785,14 @@ BatchSummary runBatch(const std::vector<ManifestRow>& all, const BatchOptions& o
     for (std::size_t k = 0; k < todo.size(); ++k)
       if (!reported[k]) {
         const std::lock_guard<std::mutex> lock(mu);
-        finish(k, runOne(*rows[todo[k]], opt.out, opt.no_images));
+        finish(k, runOne(*rows[todo[k]], opt.out, opt.no_images, opt.mcap));
       }
   }
   std::vector<std::thread> pool;
   for (int w = 0; w < (opt.processes && workers > 1 ? 0 : workers); ++w) {
     pool.emplace_back([&] {
       for (std::size_t k; (k = next.fetch_add(1)) < todo.size();) {
-        RunOutcome o = runOne(*rows[todo[k]], opt.out, opt.no_images);
+        RunOutcome o = runOne(*rows[todo[k]], opt.out, opt.no_images, opt.mcap);
         const std::lock_guard<std::mutex> lock(mu);
         finish(k, std::move(o));
       }
@@ -942,12 +949,12 @@ void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSum
     << sum.resumed << " complete from an earlier batch, " << sum.failed << " failed.</p>\n"
     << timePlot(sum.runs)
     << "<table>\n<tr><th>run</th><th>status</th><th>feasible / candidates</th><th>side view</th>"
-       "<th>top view</th></tr>\n";
+       "<th>top view</th><th>atlas</th></tr>\n";
   for (const RunOutcome& o : sum.runs) {
     const std::string id = html(o.id), link = percentEncode(o.id);
     if (o.status == "failed") {
       h << "<tr><td>" << id
-        << "</td><td class=\"failed\">failed</td><td colspan=3 class=\"failed\">" << html(o.error)
+        << "</td><td class=\"failed\">failed</td><td colspan=4 class=\"failed\">" << html(o.error)
         << "</td></tr>\n";
     } else {
       // "./": a name such as "javascript:..." stays a relative path, not a URL scheme.
@@ -957,11 +964,21 @@ void writeBatchIndex(const std::string& out, const std::string& suffix, BatchSum
       if (fs::exists(out + "/" + o.id + "/report.png", png_ec)) {
         h << "<td><a href=\"./" << link << "/report.png\"><img src=\"./" << link
           << "/report.png\" width=\"480\"></a></td><td><a href=\"./" << link
-          << "/topdown.png\"><img src=\"./" << link
-          << "/topdown.png\" width=\"360\"></a></td></tr>\n";
+          << "/topdown.png\"><img src=\"./" << link << "/topdown.png\" width=\"360\"></a></td>";
       } else {
-        h << "<td colspan=2>no images (report.images: false)</td></tr>\n";
+        h << "<td colspan=2>no images (report.images: false)</td>";
       }
+      // An atlas written into the run's folder (footholds atlas --out there): its page and
+      // its pictures.
+      std::string atlas;
+      std::error_code atlas_ec;
+      if (fs::exists(out + "/" + o.id + "/atlas.html", atlas_ec))
+        atlas += "<a href=\"./" + link + "/atlas.html\">atlas page</a>";
+      for (const char* pic : {"atlas.png", "polar.png"})
+        if (fs::exists(out + "/" + o.id + "/" + pic, atlas_ec))
+          atlas += (atlas.empty() ? "" : "<br>") + ("<a href=\"./" + link + "/" + pic + "\">") +
+                   pic + "</a>";
+      h << "<td>" << (atlas.empty() ? "-" : atlas) << "</td></tr>\n";
     }
   }
   h << "</table>\n</body></html>\n";

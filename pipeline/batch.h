@@ -57,6 +57,7 @@ struct BatchOptions {
   bool progress_bar = false;  ///< a live bar (a terminal) instead of one line per run
   bool quiet = false;
   bool no_images = false;  ///< every run writes footholds.json only (report.images: false)
+  bool mcap = false;       ///< every run also writes footholds.mcap (docs/INTERFACES.md)
   /// With more than one worker: each worker a process of its own (forked when the batch
   /// starts, before any thread), instead of a thread of this one. A run that crashes its
   /// process then fails alone; the others go on.

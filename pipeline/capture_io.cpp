@@ -1,10 +1,12 @@
 #include "pipeline/capture_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "capture/steps.h"
 #include "common/error.h"
 #include "pipeline/capture_json.h"
 #include "pipeline/files.h"
@@ -106,7 +108,7 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   if (!doc.is_object()) rd.malformed("the document", "must be a JSON object");
   rd.onlyKeys(doc, "",
               {"gravity", "state", "terrain", "vertex_uncertainty", "vertex_height_uncertainty",
-               "resolution", "limits", "shooting", "method", "swing"});
+               "resolution", "limits", "shooting", "method", "swing", "max_steps"});
   CaptureProblem p;
   capture::CaptureOptions& o = p.options;
   if (auto g = rd.optionalNumber(doc, "gravity", "")) o.gravity = *g;
@@ -193,9 +195,9 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
   }
   if (doc.contains("swing") && !doc.at("swing").is_null()) {
     const json& w = rd.object(doc, "swing", "");
-    rd.onlyKeys(
-        w, "swing.",
-        {"stance", "start", "model", "time", "min_time", "max_speed", "height", "clearance"});
+    rd.onlyKeys(w, "swing.",
+                {"stance", "start", "model", "time", "min_time", "max_speed", "height", "clearance",
+                 "max_step"});
     capture::SwingOptions& so = o.swing;
     so.enabled = true;
     auto point = [&](const char* key) -> std::optional<capture::Point2> {
@@ -220,6 +222,11 @@ CaptureProblem parseCaptureProblem(const std::string& text, const std::string& s
     if (auto v = rd.optionalNumber(w, "min_time", "swing.")) so.min_time = *v;
     if (auto v = rd.optionalNumber(w, "height", "swing.")) so.height = *v;
     if (auto v = rd.optionalNumber(w, "clearance", "swing.")) so.clearance = *v;
+    so.max_step = rd.optionalNumber(w, "max_step", "swing.");
+  }
+  if (auto v = rd.optionalNumber(doc, "max_steps", "")) {
+    if (*v != std::floor(*v) || *v < 1 || *v > 3) rd.invalid("max_steps", "must be 1, 2 or 3");
+    o.max_steps = static_cast<int>(*v);
   }
   // Value checks name the field; prefix them with the source.
   try {
@@ -244,6 +251,8 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
   const auto sw = capture::resolveSwing(index, problem.state, problem.options);
   capture::enumerateCandidates(index, problem.state, problem.options, r.candidates,
                                sw ? &*sw : nullptr);
+  if (problem.options.max_steps > 1)
+    capture::planSteps(index, problem.state, problem.options, r.candidates);
   r.choice = capture::chooseSteps(r.candidates, index, problem.state);
   if (sw) {
     SwingReport& w = r.swing.emplace();
@@ -271,7 +280,7 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
 }
 
 json captureCandidateJson(const capture::Candidate& c, bool shooting, const WorldMap* world,
-                          bool swing) {
+                          bool swing, int max_steps) {
   json v = json::array();
   for (int i = 0; i < capture::kViolationCount; ++i)
     if (c.violations & (1u << i)) v.push_back(capture::violationName(i));
@@ -287,6 +296,23 @@ json captureCandidateJson(const capture::Candidate& c, bool shooting, const Worl
     j["swing_time"] = c.swing_time;
     j["touchdown"] = {
         {"x", c.touchdown.x}, {"z", c.touchdown.z}, {"vx", c.touchdown.vx}, {"vz", c.touchdown.vz}};
+  }
+  if (max_steps > 1) {
+    j["steps"] = c.steps > 0 ? json(c.steps) : json(nullptr);
+    if (c.steps > 1) {
+      json next = json::array(), next_world = json::array();
+      for (int k = 0; k + 1 < c.steps && k < 2; ++k) {
+        const capture::Point2& p = c.next[static_cast<std::size_t>(k)];
+        next.push_back({p.x, p.z});
+        if (world) {
+          const std::array<double, 3> w = (*world)(p.x, p.z);
+          next_world.push_back({w[0], w[1], w[2]});
+        }
+      }
+      j["next_footholds"] = std::move(next);
+      if (world) j["next_footholds_world"] = std::move(next_world);
+      j["second_footholds"] = {c.second_lo, c.second_hi};
+    }
   }
   return j;
 }
@@ -327,6 +353,7 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
               {"start", {w.start.x, w.start.z}},
               {"height", so.height},
               {"clearance", so.clearance},
+              {"max_step", so.max_step ? json(*so.max_step) : json(nullptr)},
               {"stance_force_lost_at", finite(w.force_lost_at)},
               {"stance_friction_lost_at", finite(w.friction_lost_at)}};
     if (so.time) {
@@ -347,7 +374,7 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
   if (inline_candidates) {
     json cands = json::array();
     for (const capture::Candidate& c : report.candidates)
-      cands.push_back(captureCandidateJson(c, shooting, world, swing));
+      cands.push_back(captureCandidateJson(c, shooting, world, swing, o.max_steps));
     doc["candidates"] = std::move(cands);
   } else {
     doc["candidates"] = kStreamedArray;
@@ -378,6 +405,19 @@ nlohmann::json captureResultObject(const CaptureProblem& problem, const CaptureR
   doc["most_robust"] = pick(report.choice.most_robust);
   if (report.choice.most_robust) doc["most_robust"]["margin"] = report.choice.margin;
   doc["summary"] = {{"candidates", report.candidates.size()}, {"feasible", feasible}};
+  if (o.max_steps > 1) {
+    // N-step capture (capture/steps.h): the least steps over the candidates, and how many
+    // candidates need each.
+    std::size_t by[4] = {0, 0, 0, 0};
+    int least = 0;
+    for (const capture::Candidate& c : report.candidates) {
+      ++by[std::clamp(c.steps, 0, 3)];
+      if (c.steps > 0 && (least == 0 || c.steps < least)) least = c.steps;
+    }
+    doc["max_steps"] = o.max_steps;
+    doc["summary"]["min_steps"] = least > 0 ? json(least) : json(nullptr);
+    doc["summary"]["steps"] = {{"1", by[1]}, {"2", by[2]}, {"3", by[3]}, {"none", by[0]}};
+  }
   return doc;
 }
 
@@ -387,7 +427,8 @@ void writeCaptureResult(std::ostream& out, const CaptureProblem& problem,
   writeStreamedJson(out, captureResultObject(problem, request, report, nullptr, false),
                     report.candidates.size(), [&](std::size_t i) {
                       return captureCandidateJson(report.candidates[i], shooting, nullptr,
-                                                  report.swing.has_value());
+                                                  report.swing.has_value(),
+                                                  problem.options.max_steps);
                     });
   out << "\n";
 }

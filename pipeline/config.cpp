@@ -287,6 +287,7 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     }
     s.number("resolution", o.resolution);
     s.number("gravity", o.gravity);
+    s.integer("max_steps", o.max_steps);
     {
       Section l = s.sub("limits");
       l.range("com_height", o.limits.com_height);
@@ -329,6 +330,7 @@ Config parseConfigNodes(const std::string& text, const std::string& source) {
     s.scalarLimit("max_speed", w.max_speed);
     s.number("height", w.height);
     s.number("clearance", w.clearance);
+    s.scalarLimit("max_step", w.max_step);
     s.done();
     w.enabled = w.time.has_value() || w.max_speed.has_value();
   }
@@ -440,6 +442,7 @@ capture:                 # the capture-point solver
   method: exact          # exact (closed form) or shooting (the paper's Algorithms 1-3)
   resolution: 0.01       # candidate grid spacing along the push
   gravity: 9.81          # m/s^2
+  max_steps: 1           # capture in up to this many steps, 1-3 (--max-steps); > 1 needs a swing
   limits:                # the default robot profile: a human-sized biped. null = unchecked
     com_height: [0.6, 1.1]   # CoM height above the foothold at rest (paper eq. (12))
     leg_length: [0.3, 1.3]   # CoM-foothold distance at touchdown and at rest
@@ -463,6 +466,7 @@ swing:                   # the swing: each foothold from the CoM's state when th
   max_speed: null        # the swing foot's speed for the law, m/s (--swing-max-speed)
   height: 0.1            # the swing foot's apex over the higher end of its way, m
   clearance: 0.02        # its least height over the terrain at mid-swing, m
+  max_step: null         # the longest step, from a swing's start to its foothold, m (--swing-max-step)
 
 report:                  # report.png, the side view
   width: 1280

@@ -35,11 +35,12 @@ std::vector<unsigned char> writePng(int width, int height, int bit_depth, int co
                                     std::vector<png_bytep>& rows, int transforms) {
   FOOTHOLDS_REQUIRE(width > 0 && height > 0 && rows.size() == static_cast<std::size_t>(height),
                     "a PNG of width x height rows");
-  const int channels = colour_type == PNG_COLOR_TYPE_RGB    ? 3
-                       : colour_type == PNG_COLOR_TYPE_GRAY ? 1
-                                                            : 0;
+  const int channels = colour_type == PNG_COLOR_TYPE_RGB          ? 3
+                       : colour_type == PNG_COLOR_TYPE_GRAY       ? 1
+                       : colour_type == PNG_COLOR_TYPE_GRAY_ALPHA ? 2
+                                                                  : 0;
   FOOTHOLDS_REQUIRE(channels > 0 && (bit_depth == 8 || bit_depth == 16),
-                    "an 8- or 16-bit RGB or grey PNG");
+                    "an 8- or 16-bit RGB, grey or grey + alpha PNG");
   FOOTHOLDS_REQUIRE(transforms == 0 ||
                         (transforms == PNG_TRANSFORM_BGR && channels == 3 && bit_depth == 8) ||
                         (transforms == PNG_TRANSFORM_SWAP_ENDIAN && bit_depth == 16),

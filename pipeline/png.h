@@ -1,5 +1,5 @@
-// Internal: PNG encoding with libpng, for the images (report.cpp) and the atlas's 16-bit
-// raster layers (which need no OpenCV).
+// Internal: PNG encoding with libpng, for the images (report.cpp), the atlas's 16-bit raster
+// layers and the atlas page's height map (which need no OpenCV).
 #pragma once
 
 #include <png.h>
@@ -8,7 +8,8 @@
 
 namespace footholds::pipeline::detail {
 
-/// A PNG from rows of samples, encoded by libpng. @throws Error (internal) on failure.
+/// A PNG from rows of samples (RGB, grey or grey + alpha), encoded by libpng.
+/// @throws Error (internal) on failure.
 std::vector<unsigned char> writePng(int width, int height, int bit_depth, int colour_type,
                                     std::vector<png_bytep>& rows, int transforms);
 

@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/error.h"
@@ -29,6 +30,7 @@ const cv::Scalar kBlack(0, 0, 0), kGrey(120, 120, 120), kLightGrey(225, 225, 225
     kBlue(kInfeasibleBgr[0], kInfeasibleBgr[1], kInfeasibleBgr[2]), kPath(90, 90, 235),
     kBand(150, 220, 150), kArrow(0, 140, 0), kDropped(190, 190, 190), kChosen(0, 140, 255);
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kPi = 3.14159265358979323846;
 
 using plot::axes;
 using plot::encode;
@@ -676,69 +678,191 @@ Image atlasView(const Atlas& a, const ReportOptions& opt) {
   return out;
 }
 
+namespace {
+
+/// The annular sector between radii r0 < r1 and angles t0 < t1 [rad, counter-clockwise from
+/// +x] about the pixel c, as a polygon (y down in the image).
+std::vector<cv::Point> sector(cv::Point2d c, double r0, double r1, double t0, double t1) {
+  const int n = std::max(2, static_cast<int>(std::ceil((t1 - t0) * r1 / 4.0)));  // 4 px chords
+  std::vector<cv::Point> pts;
+  auto at = [&](double r, double t) {
+    return cv::Point(static_cast<int>(std::lround(c.x + r * std::cos(t))),
+                     static_cast<int>(std::lround(c.y - r * std::sin(t))));
+  };
+  for (int i = 0; i <= n; ++i) pts.push_back(at(r1, t0 + (t1 - t0) * i / n));
+  for (int i = n; i >= 0; --i) pts.push_back(at(r0, t0 + (t1 - t0) * i / n));
+  return pts;
+}
+
+/// Text on a white box with a grey border, `at` its lower-left corner.
+void boxedText(cv::Mat& img, const std::string& text, cv::Point at, double scale) {
+  int base = 0;
+  const cv::Size s = cv::getTextSize(text, kFont, scale, 1, &base);
+  const cv::Rect box(at.x - 3, at.y - s.height - 3, s.width + 6, s.height + base + 5);
+  cv::rectangle(img, box, kWhite, cv::FILLED);
+  cv::rectangle(img, box, kGrey, 1);
+  cv::putText(img, text, at, kFont, scale, kBlack, 1, cv::LINE_AA);
+}
+
+const cv::Scalar kMissed(255, 222, 200);  // a push no foothold captures: pale blue
+
+}  // namespace
+
 Image polarView(const Atlas& a, const ReportOptions& opt) {
   cv::Mat img(opt.height, opt.width, CV_8UC3, kWhite);
-  const double vmax = *std::max_element(a.speeds.begin(), a.speeds.end());
-  const int side = std::min(opt.width - 360, opt.height - 110);
-  const cv::Rect plot(80, 50, side, side);
-  const Frame f = fit(-1.1 * vmax, 1.1 * vmax, -1.1 * vmax, 1.1 * vmax, plot);
-  // Speed rings with labels, and the +x / +y axes.
-  const double step = tickStep(f.k, 50.0);
-  const cv::Point o = f.px(0.0, 0.0);
-  for (double v = step; v <= 1.1 * vmax; v += step) {
-    cv::circle(img, o, static_cast<int>(std::lround(v * f.k)), kLightGrey, 1, cv::LINE_AA);
-    cv::putText(img, fmt(step < 0.1 ? "%.2f" : "%.1f", v), f.px(v * 0.7071, v * 0.7071), kFont, 0.4,
-                kGrey, 1, cv::LINE_AA);
+  const std::size_t nd = a.directions.size(), ns = a.speeds.size();
+  // Each push is a sector: its direction's angle to halfway to the neighbouring directions
+  // (at most 20 deg to a side), its speed's band from halfway to the neighbouring speeds.
+  std::vector<double> angle(nd);
+  for (std::size_t i = 0; i < nd; ++i)
+    angle[i] = std::atan2(a.directions[i].plane.dy(), a.directions[i].plane.dx());
+  std::vector<std::size_t> by_angle(nd);
+  for (std::size_t i = 0; i < nd; ++i) by_angle[i] = i;
+  std::sort(by_angle.begin(), by_angle.end(),
+            [&](std::size_t p, std::size_t q) { return angle[p] < angle[q]; });
+  const double kCap = 20.0 * kPi / 180.0;
+  std::vector<double> t_lo(nd, -kCap), t_hi(nd, kCap);
+  for (std::size_t k = 0; k < nd && nd > 1; ++k) {
+    const std::size_t i = by_angle[k], next = by_angle[(k + 1) % nd];
+    const double gap = k + 1 < nd ? angle[next] - angle[i] : angle[next] + 2.0 * kPi - angle[i];
+    t_hi[i] = std::min(kCap, 0.5 * gap);
+    t_lo[next] = -std::min(kCap, 0.5 * gap);
   }
-  cv::line(img, f.px(-1.1 * vmax, 0), f.px(1.1 * vmax, 0), kGrey, 1, cv::LINE_AA);
-  cv::line(img, f.px(0, -1.1 * vmax), f.px(0, 1.1 * vmax), kGrey, 1, cv::LINE_AA);
-  cv::putText(img, "+x", f.px(1.1 * vmax, 0) + cv::Point(6, 5), kFont, 0.5, kBlack, 1, cv::LINE_AA);
-  cv::putText(img, "+y", f.px(0, 1.1 * vmax) + cv::Point(-8, -8), kFont, 0.5, kBlack, 1,
-              cv::LINE_AA);
-  // Per direction: each speed as a dot (red: some feasible foothold), and a bar over each run
-  // of consecutive captured speeds.
-  const std::size_t ns = a.speeds.size();
-  for (std::size_t i = 0; i < a.directions.size(); ++i) {
-    const double dx = a.directions[i].plane.dx(), dy = a.directions[i].plane.dy();
-    for (std::size_t j = 0; j < ns; ++j) {
-      if (a.push(i, j).feasible == 0) continue;
-      std::size_t k = j;
-      while (k + 1 < ns && a.push(i, k + 1).feasible > 0) ++k;
-      const double v0 = a.speeds[j], v1 = a.speeds[k];
-      cv::line(img, f.px(v0 * dx, v0 * dy), f.px(v1 * dx, v1 * dy), kRed, 3, cv::LINE_AA);
-      j = k;
-    }
+  std::vector<std::size_t> by_speed(ns);
+  for (std::size_t j = 0; j < ns; ++j) by_speed[j] = j;
+  std::sort(by_speed.begin(), by_speed.end(),
+            [&](std::size_t p, std::size_t q) { return a.speeds[p] < a.speeds[q]; });
+  std::vector<double> v_lo(ns), v_hi(ns);
+  for (std::size_t k = 0; k < ns; ++k) {
+    const std::size_t j = by_speed[k];
+    const double v = a.speeds[j];
+    const double below = k > 0 ? 0.5 * (v - a.speeds[by_speed[k - 1]]) : -1.0;
+    const double above = k + 1 < ns ? 0.5 * (a.speeds[by_speed[k + 1]] - v) : -1.0;
+    const double half =
+        below > 0 ? (above > 0 ? std::min(below, above) : below) : (above > 0 ? above : 0.25 * v);
+    v_lo[j] = std::max(0.0, k > 0 ? v - below : v - half);
+    v_hi[j] = k + 1 < ns ? v + above : v + half;
+  }
+  const double reach = *std::max_element(v_hi.begin(), v_hi.end());
+  // The plot: a square on the left, as high as the canvas allows; the legend and the speeds
+  // chart to its right.
+  const int top = 62, side = std::max(40, std::min(opt.height - top - 36, opt.width - 460));
+  const cv::Rect plot(70, top, side, side);
+  const Frame f = fit(-1.08 * reach, 1.08 * reach, -1.08 * reach, 1.08 * reach, plot);
+  const cv::Point2d c(f.u0, f.v0);
+  std::size_t captured = 0;
+  for (std::size_t i = 0; i < nd; ++i)
     for (std::size_t j = 0; j < ns; ++j) {
       const bool ok = a.push(i, j).feasible > 0;
-      const double v = a.speeds[j];
-      cv::circle(img, f.px(v * dx, v * dy), ok ? 4 : 2, ok ? kRed : kBlue, cv::FILLED, cv::LINE_AA);
+      captured += ok ? 1 : 0;
+      // One pixel of white between neighbouring sectors.
+      const double r0 = v_lo[j] * f.k + 1.0, r1 = v_hi[j] * f.k - 1.0;
+      if (r1 <= r0) continue;
+      const double inset = std::min(1.0 / r1, 0.25 * (t_hi[i] - t_lo[i]));
+      const std::vector<cv::Point> poly =
+          sector(c, r0, r1, angle[i] + t_lo[i] + inset, angle[i] + t_hi[i] - inset);
+      cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, ok ? kRed : kMissed,
+                   cv::LINE_AA);
+    }
+  // The axes through the CoM, and the directions named at the rim.
+  const int rim = static_cast<int>(std::lround(1.08 * reach * f.k));
+  const cv::Point o(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
+  cv::circle(img, o, static_cast<int>(std::lround(reach * f.k)), kGrey, 1, cv::LINE_AA);
+  for (const auto& [dx, dy, name] : {std::make_tuple(1, 0, "+x"), std::make_tuple(0, 1, "+y"),
+                                     std::make_tuple(-1, 0, "-x"), std::make_tuple(0, -1, "-y")}) {
+    const cv::Point end = o + cv::Point(dx * rim, -dy * rim);
+    cv::line(img, o + cv::Point(dx * (rim - 8), -dy * (rim - 8)), end, kBlack, 1, cv::LINE_AA);
+    int base = 0;
+    const cv::Size s = cv::getTextSize(name, kFont, 0.5, 1, &base);
+    const cv::Point at = end + cv::Point(dx > 0   ? 6
+                                         : dx < 0 ? -s.width - 6
+                                                  : -s.width / 2,
+                                         dy > 0   ? -8
+                                         : dy < 0 ? s.height + 8
+                                                  : s.height / 2);
+    cv::putText(img, name, at, kFont, 0.5, kBlack, 1, cv::LINE_AA);
+  }
+  cv::circle(img, o, 5, kBlack, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, o, 2, kWhite, cv::FILLED, cv::LINE_AA);
+  // The speeds, each at its band's middle on a white box, along the ray halfway between two
+  // directions (no sector under its centre) nearest the lower left, every k-th when they
+  // would crowd.
+  double ray = -0.75 * kPi, best = 1e300;
+  for (std::size_t i = 0; i < nd; ++i) {
+    const double t = angle[i] + t_hi[i];
+    const double d = std::fabs(std::remainder(t + 0.75 * kPi, 2.0 * kPi));
+    if (d < best) best = d, ray = t;
+  }
+  double last = -1e300;
+  for (std::size_t k = 0; k < ns; ++k) {
+    const double v = a.speeds[by_speed[k]], r = v * f.k;
+    if (r - last < 20.0) continue;
+    last = r;
+    const std::string text = fmt("%.2f", v);
+    int base = 0;
+    const cv::Size s = cv::getTextSize(text, kFont, 0.4, 1, &base);
+    const cv::Point mid(static_cast<int>(std::lround(c.x + r * std::cos(ray))),
+                        static_cast<int>(std::lround(c.y - r * std::sin(ray))));
+    boxedText(img, text, mid + cv::Point(-s.width / 2, s.height / 2), 0.4);
+  }
+  // The legend.
+  const int lx = plot.x + plot.width + 40;
+  int ly = plot.y + 14;
+  auto swatch = [&](const cv::Scalar& colour, const std::string& text) {
+    cv::rectangle(img, {lx, ly - 12}, {lx + 26, ly + 4}, colour, cv::FILLED);
+    cv::putText(img, text, {lx + 36, ly}, kFont, 0.5, kBlack, 1, cv::LINE_AA);
+    ly += 26;
+  };
+  swatch(kRed, "captured: a feasible foothold exists");
+  swatch(kMissed, "not captured: no feasible foothold");
+  for (const char* line : {"radius: push speed [m/s], a band per speed",
+                           "angle: push direction, counter-clockwise from +x",
+                           "(each sector: one push of the atlas)"}) {
+    cv::putText(img, line, {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+    ly += 22;
+  }
+  // The speeds chart: at each speed, how many directions are captured.
+  ly += 16;
+  cv::putText(img, "directions captured at each speed", {lx, ly}, kFont, 0.5, kBlack, 1,
+              cv::LINE_AA);
+  ly += 10;
+  const int bar_x = lx + 56, bar_w = std::max(20, opt.width - bar_x - 70);
+  const int rows_h = std::max(0, plot.y + plot.height - ly);
+  const double row = ns > 0 ? std::min(22.0, static_cast<double>(rows_h) / ns) : 0.0;
+  double label_at = -1e300;
+  for (std::size_t k = ns; k-- > 0;) {  // the fastest on top, as in the plot's upper half
+    const std::size_t j = by_speed[k];
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < nd; ++i) n += a.push(i, j).feasible > 0 ? 1 : 0;
+    const double y0 = ly + (ns - 1 - k) * row;
+    const int h = std::max(1, static_cast<int>(std::floor(row * 0.7)));
+    const int y = static_cast<int>(std::lround(y0 + 0.15 * row));
+    cv::rectangle(img, cv::Rect(bar_x, y, bar_w, h), kMissed, cv::FILLED);
+    const int w = static_cast<int>(std::lround(bar_w * static_cast<double>(n) / nd));
+    if (w > 0) cv::rectangle(img, cv::Rect(bar_x, y, w, h), kRed, cv::FILLED);
+    if (y0 - label_at >= 14.0) {
+      label_at = y0;
+      const int ty = y + std::max(h / 2 + 5, 5);
+      cv::putText(img, fmt("%.2f", a.speeds[j]), {lx, ty}, kFont, 0.4, kBlack, 1, cv::LINE_AA);
+      cv::putText(img, std::to_string(n) + "/" + std::to_string(nd), {bar_x + bar_w + 6, ty}, kFont,
+                  0.4, kBlack, 1, cv::LINE_AA);
     }
   }
-  cv::circle(img, o, 4, kBlack, cv::FILLED, cv::LINE_AA);
-  const int lx = plot.x + plot.width + 30;
-  int ly = plot.y + 20;
-  cv::circle(img, {lx + 10, ly - 4}, 4, kRed, cv::FILLED, cv::LINE_AA);
-  cv::putText(img, "a feasible foothold exists", {lx + 24, ly}, kFont, 0.45, kBlack, 1,
-              cv::LINE_AA);
-  ly += 24;
-  cv::circle(img, {lx + 10, ly - 4}, 2, kBlue, cv::FILLED, cv::LINE_AA);
-  cv::putText(img, "none (the push is not captured)", {lx + 24, ly}, kFont, 0.45, kBlack, 1,
-              cv::LINE_AA);
-  ly += 24;
-  cv::line(img, {lx, ly - 4}, {lx + 20, ly - 4}, kRed, 3, cv::LINE_AA);
-  cv::putText(img, "captured speeds", {lx + 24, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
-  ly += 30;
-  cv::putText(img, "radius: push speed [m/s]", {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
-  ly += 20;
-  cv::putText(img, "angle: push direction", {lx, ly}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   const perception::Vec3& com = a.directions.front().plane.com();
+  const std::string title = "pushes captured, by direction and speed: " + std::to_string(captured) +
+                            " of " + std::to_string(nd * ns);
+  cv::putText(img, title, {plot.x, 26}, kFont, 0.6, kBlack, 1, cv::LINE_AA);
+  const double v0 = a.speeds[by_speed.front()], v1 = a.speeds[by_speed.back()];
   cv::putText(img,
-              "pushes captured, by direction and speed | CoM (" + fmt("%.2f", com.x) + ", " +
-                  fmt("%.2f", com.y) + ", " + fmt("%.2f", com.z) + ") | vz " +
-                  fmt("%.2f m/s", a.vz),
-              {plot.x, 30}, kFont, 0.55, kBlack, 1, cv::LINE_AA);
+              std::to_string(nd) + " directions x " + std::to_string(ns) + " speeds (" +
+                  fmt("%.2f", v0) + " to " + fmt("%.2f m/s)", v1) + " | CoM (" +
+                  fmt("%.2f", com.x) + ", " + fmt("%.2f", com.y) + ", " + fmt("%.2f", com.z) +
+                  ") m | vz " + fmt("%.2f m/s", a.vz) +
+                  (a.capture_options.swing.enabled ? " | with a swing" : ""),
+              {plot.x, 48}, kFont, 0.45, kGrey, 1, cv::LINE_AA);
   Image out;
   out.width = opt.width, out.height = opt.height, out.px_per_m = f.k, out.u0 = f.u0, out.v0 = f.v0;
+  out.title = title;
   out.png = encode(img);
   return out;
 }

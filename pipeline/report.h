@@ -34,8 +34,10 @@ Image renderTopView(const RunResult& r, const ReportOptions& opt);
 /// push directions and the CoM. u = u0 + k x, v = v0 - k y (world coordinates).
 Image renderAtlasView(const Atlas& atlas, const ReportOptions& opt);
 
-/// polar.png: per push direction, the speeds of the atlas that have at least one feasible
-/// foothold (radius = speed). u = u0 + k v cos(angle), v = v0 - k v sin(angle).
+/// polar.png: every push of the atlas as a sector (angle = its direction, radius = its speed),
+/// red when at least one foothold is feasible, pale blue otherwise; the legend and, per speed,
+/// how many directions are captured beside it. A push's point: u = u0 + k v cos(angle),
+/// v = v0 - k v sin(angle).
 Image renderPolarView(const Atlas& atlas, const ReportOptions& opt);
 
 /// A 16-bit greyscale PNG (libpng), `cells` row by row from the top.

@@ -188,6 +188,13 @@ RunResult runPipeline(const perception::LoadedInput& in, double load_ms, const R
   t0 = Clock::now();
   r.capture = solveCaptureProblem(r.problem, CaptureRequest{});
   r.capture_ms = msSince(t0);
+  if (r.problem.options.max_steps > 1) {
+    bool any = false;
+    for (const capture::Candidate& c : r.capture.candidates) any = any || c.steps > 0;
+    if (!any)
+      r.warnings.push_back("no first step stops this push within " +
+                           std::to_string(r.problem.options.max_steps) + " steps");
+  }
 
   if (!req.config.report.images) return r;  // footholds.json only
   // The two images are independent: render them side by side (one after the other in a
@@ -260,7 +267,8 @@ void writeFootholdsMap(std::ostream& out, const RunRequest& req, const RunResult
   const bool shooting = r.problem.options.method == capture::Method::kShooting;
   writeStreamedJson(out, doc, r.capture.candidates.size(), [&](std::size_t i) {
     const capture::Candidate& c = r.capture.candidates[i];
-    nlohmann::json j = captureCandidateJson(c, shooting, &world, r.capture.swing.has_value());
+    nlohmann::json j = captureCandidateJson(c, shooting, &world, r.capture.swing.has_value(),
+                                            r.problem.options.max_steps);
     j["inferred"] = c.polyline >= 0 && r.inferred.covers(static_cast<std::size_t>(c.polyline), c.x);
     return j;
   });
@@ -285,8 +293,8 @@ void writeRunOutputs(const std::string& dir, const RunRequest& req, const RunRes
   OutputFile map{"footholds.json", {}, {}};
   map.write = [&](std::ostream& out) { writeFootholdsMap(out, req, r); };
   files.push_back(std::move(map));
-  // An earlier run's images do not stay beside a map made without them.
-  writeOutputSet(dir, files, {"report.png", "topdown.png"});
+  // An earlier run's images (or a batch run's MCAP) do not stay beside a map made without them.
+  writeOutputSet(dir, files, {"report.png", "topdown.png", "footholds.mcap"});
 }
 
 }  // namespace footholds::pipeline

@@ -11,6 +11,7 @@ add_executable(capture_tests
   capture/feasibility_test.cpp
   capture/enumerate_test.cpp
   capture/swing_test.cpp
+  capture/steps_test.cpp
   capture/grid_test.cpp
   capture/property_test.cpp
   capture/robustness_test.cpp)
@@ -71,7 +72,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   gtest_discover_tests(pipeline_tests DISCOVERY_TIMEOUT 60)
 
   # The capture atlas on synthetic height fields: closed forms, symmetries, equality with runs.
-  add_executable(atlas_tests pipeline/atlas_test.cpp)
+  add_executable(atlas_tests pipeline/atlas_test.cpp pipeline/atlas_page_test.cpp)
   target_link_libraries(atlas_tests PRIVATE footholds::pipeline GTest::gtest_main)
   gtest_discover_tests(atlas_tests DISCOVERY_TIMEOUT 60)
 
@@ -107,7 +108,7 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
 
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   add_executable(run_tests tools/run_test.cpp tools/batch_test.cpp tools/bad_input_test.cpp
-                           tools/atlas_cli_test.cpp
+                           tools/atlas_cli_test.cpp tools/atlas_page_cli_test.cpp
                            tools/frames_test.cpp tools/outputs_test.cpp)
   target_link_libraries(run_tests PRIVATE footholds::perception GTest::gtest_main
                                           nlohmann_json::nlohmann_json ${OpenCV_LIBS})
@@ -120,6 +121,20 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
   add_dependencies(run_tests footholds footholds-scene)
   gtest_discover_tests(run_tests DISCOVERY_TIMEOUT 60)
 
+  # atlas.html in a real browser: Debian's chromium driven by puppeteer-core (tests/browser,
+  # installed there by `npm ci` from tools/setup.sh). Skipped (exit 77) without node, chromium
+  # or the installed package.
+  find_program(FOOTHOLDS_NODE_PROGRAM node)
+  if(FOOTHOLDS_NODE_PROGRAM)
+    add_test(NAME browser.atlas_page
+             COMMAND ${FOOTHOLDS_NODE_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/browser/atlas_page_test.js
+                     $<TARGET_FILE:footholds> ${FOOTHOLDS_REAL_DATA})
+  else()
+    add_test(NAME browser.atlas_page
+             COMMAND sh -c "echo 'browser.atlas_page: skipped, no node'; exit 77")
+  endif()
+  set_tests_properties(browser.atlas_page PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+
   # ROS 2 recordings written by independent implementations (datasets/ros2).
   add_executable(ros2_tests tools/ros2_test.cpp)
   find_package(SQLite3 REQUIRED)  # the WAL-mode recording the test makes
@@ -130,6 +145,16 @@ if(NOT FOOTHOLDS_CAPTURE_ONLY)
     FOOTHOLDS_DATASETS="${PROJECT_SOURCE_DIR}/datasets")
   add_dependencies(ros2_tests footholds)
   gtest_discover_tests(ros2_tests DISCOVERY_TIMEOUT 60)
+
+  # The MCAP output (--mcap) read back by independent implementations with Node
+  # (tests/mcap/check_mcap.js; skipped, exit 77, without node or its pinned packages).
+  add_executable(mcap_grid_fixture mcap/grid_fixture.cpp)
+  target_link_libraries(mcap_grid_fixture PRIVATE footholds::pipeline)
+  add_test(NAME mcap.read_back_independently
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/run_checks.sh $<TARGET_FILE:footholds>
+                   $<TARGET_FILE:mcap_grid_fixture> ${PROJECT_SOURCE_DIR}/datasets)
+  set_tests_properties(mcap.read_back_independently PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  add_dependencies(mcap_grid_fixture footholds)
 
   # The Python module against the CLI (pytest, Debian's python3).
   if(FOOTHOLDS_WITH_PYTHON)

@@ -94,6 +94,12 @@ void addSwingFlags(CLI::App* app, CloudArgs& a) {
   app->add_option("--swing-clearance", a.swing_clearance,
                   "The swing foot's least height over the terrain at mid-swing [m] "
                   "(swing.clearance)");
+  app->add_option("--swing-max-step", a.swing_max_step,
+                  "The longest step, from a swing's start to its foothold [m] (swing.max_step)");
+  app->add_option("--max-steps", a.max_steps,
+                  "Capture in up to N steps, 1-3 (capture.max_steps; more than 1 needs a swing): "
+                  "each candidate gains the least steps that stop the robot from it")
+      ->type_name("N");
 }
 
 /// The flags of slice and run: the input's, and the push (--vel, --direction).
@@ -155,8 +161,8 @@ int runCloudModule(const CloudCommand& command, std::ostream& err) {
 #else
   const bool bags = false;
 #endif
-  void* module = openModule(bags ? "footholds-cloud-bag.so" : "footholds-cloud.so",
-                            "the cloud module");
+  void* module =
+      openModule(bags ? "footholds-cloud-bag.so" : "footholds-cloud.so", "the cloud module");
   const auto main = reinterpret_cast<CloudMain>(::dlsym(module, kCloudMainSymbol));
   if (!main) throw Error(ErrorKind::kInternal, "the cloud module has no entry point");
   return main(command, err);
@@ -338,6 +344,10 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
                    "placed at its own stamp (default 1; recording.fuse)")
       ->type_name("K");
   addSwingFlags(runc, ru);
+  runc->add_option("--mcap", ru.mcap,
+                   "Also write the results as a ROS 2 MCAP file (markers, points, grid_map) for "
+                   "Foxglove and RViz; on a recording, one file over every message")
+      ->type_name("FILE");
   bool no_images = false;
   runc->add_flag("--no-images", no_images,
                  "Write footholds.json only, no report.png / topdown.png (report.images: false)");
@@ -372,6 +382,11 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
                    "atlas.png, polar.png")
       ->required();
   atlas->add_flag("--verbose,-v", atc.verbose, "Also print each stage's details");
+  atlas
+      ->add_option("--mcap", at.mcap,
+                   "Also write the atlas as a ROS 2 MCAP file (markers, points, the raster as a "
+                   "grid_map) for Foxglove and RViz")
+      ->type_name("FILE");
   bool atlas_no_images = false;
   atlas->add_flag("--no-images", atlas_no_images,
                   "No atlas.png / polar.png (report.images: false); the raster is written");
@@ -398,6 +413,9 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   batch->add_option("--shard", ba.shard, "Run only every N-th row starting at K (K/N, 0-based)");
   batch->add_flag("--quiet,-q", ba.quiet, "No progress and no summary line");
   batch->add_flag("--no-images", ba.no_images, "Every run writes footholds.json only");
+  batch->add_flag("--mcap", ba.mcap,
+                  "Every run also writes footholds.mcap (ROS 2 MCAP: markers, points, grid_map) "
+                  "into its folder");
   batch->add_flag("--merge", ba.merge,
                   "Run nothing: combine the shards' summary-K-of-N.csv in --out into summary.csv "
                   "and index.html, as one unsharded batch writes them");

@@ -20,6 +20,7 @@
 #include "pipeline/atlas.h"
 #include "pipeline/batch.h"
 #include "pipeline/files.h"
+#include "pipeline/mcap_output.h"
 #include "pipeline/profile_io.h"
 #include "pipeline/run.h"
 #include "tools/args.h"
@@ -131,6 +132,8 @@ pipeline::Config CloudArgs::loadConfig() const {
   if (swing_min_time) w.min_time = *swing_min_time;
   if (swing_height) w.height = *swing_height;
   if (swing_clearance) w.clearance = *swing_clearance;
+  if (swing_max_step) w.max_step = *swing_max_step;
+  if (max_steps) c.capture.max_steps = *max_steps;
   w.enabled = w.time.has_value() || w.max_speed.has_value();
   if ((!stance.empty() || !swing_start.empty()) && !w.enabled)
     throw Error(ErrorKind::kUsage,
@@ -142,10 +145,18 @@ pipeline::Config CloudArgs::loadConfig() const {
     std::string m = e.what();
     for (const auto& [key, flag] :
          {std::pair<std::string, std::string>{"--swing-min_time", "--swing-min-time"},
-          {"--swing-max_speed", "--swing-max-speed"}})
+          {"--swing-max_speed", "--swing-max-speed"},
+          {"--swing-max_step", "--swing-max-step"}})
       if (m.find(key) != std::string::npos) m.replace(m.find(key), key.size(), flag);
     throw Error(ErrorKind::kUsage, m);
   }
+  if (c.capture.max_steps < 1 || c.capture.max_steps > 3)
+    throw Error(ErrorKind::kUsage, "--max-steps must be 1, 2 or 3 (capture.max_steps)");
+  if (c.capture.max_steps > 1 && !w.enabled)
+    throw Error(ErrorKind::kUsage,
+                "--max-steps " + std::to_string(c.capture.max_steps) +
+                    " needs a swing: give --swing-time or --swing-max-speed (the steps between "
+                    "take time)");
   return c;
 }
 
@@ -187,11 +198,30 @@ int runSlice(const CloudArgs& args, std::ostream& err) {
 }
 
 int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
-              pipeline::RunOutcome* outcome = nullptr);
+              pipeline::RunOutcome* outcome = nullptr, pipeline::McapOutput* mcap = nullptr);
+
+/// --mcap: the file, checked before any work (nothing without the flag).
+std::optional<pipeline::McapOutput> mcapOutput(const std::string& path) {
+  if (path.empty()) return std::nullopt;
+  return pipeline::McapOutput(path);
+}
+
+/// Writes the MCAP file and says so.
+void finishMcap(std::optional<pipeline::McapOutput>& mcap, bool quiet, std::ostream& err) {
+  if (!mcap) return;
+  mcap->write();
+  if (!quiet)
+    err << "footholds: mcap: " << mcap->messages() << " messages -> " << mcap->path() << "\n";
+}
 
 /// A bag without --time: one run per message, into DIR/msg-NNNN.
 int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
-  if (!isRecording(args.cloud) || args.time) return runRunOne(args, verbose, err);
+  std::optional<pipeline::McapOutput> mcap = mcapOutput(args.mcap);
+  if (!isRecording(args.cloud) || args.time) {
+    const int rc = runRunOne(args, verbose, err, nullptr, mcap ? &*mcap : nullptr);
+    finishMcap(mcap, args.quiet, err);
+    return rc;
+  }
   if (args.topic.empty())
     throw Error(ErrorKind::kUsage, "reading the recording '" + args.cloud + "' needs --topic");
   // Check the flags before the work.
@@ -212,7 +242,7 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
     // transform at its stamp) is an error for that message, not for the recording: the others
     // are run, and the exit code says some failed.
     try {
-      runRunOne(one, verbose, err, &o);
+      runRunOne(one, verbose, err, &o, mcap ? &*mcap : nullptr);
     } catch (const Error& e) {
       if (e.kind() == ErrorKind::kInternal) throw;
       ++failed;
@@ -225,6 +255,7 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   // DIR/summary.csv and DIR/index.html over the messages, as a batch writes them.
   pipeline::makeOutputDirectory(args.out);
   pipeline::writeBatchIndex(args.out, "", sum);
+  finishMcap(mcap, args.quiet, err);
   if (failed > 0) {
     err << "footholds: " << failed << " of " << msgs.size() << " message(s) failed\n";
     return 4;
@@ -232,8 +263,8 @@ int runRun(const CloudArgs& args, bool verbose, std::ostream& err) {
   return 0;
 }
 
-int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
-              pipeline::RunOutcome* outcome) {
+int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err, pipeline::RunOutcome* outcome,
+              pipeline::McapOutput* mcap) {
   const auto started = std::chrono::steady_clock::now();
   pipeline::RunRequest req;
   req.cloud = args.cloud;
@@ -265,6 +296,7 @@ int runRunOne(const CloudArgs& args, bool verbose, std::ostream& err,
   // The map first: a run whose --save-octomap fails writes nothing else.
   if (!args.save_octomap.empty()) r.perception.map->saveBinary(args.save_octomap);
   pipeline::writeRunOutputs(args.out, req, r);
+  if (mcap) mcap->addRun(req, r);
   if (outcome) {
     pipeline::recordOutcome(r, outcome);
     outcome->ms =
@@ -344,9 +376,12 @@ int runAtlasCommand(const CloudArgs& args, const AtlasArgs& at, bool verbose, st
         *at.raster_resolution > 1.0)
       throw Error(ErrorKind::kUsage, "--raster-resolution must be in [0.001, 1] m");
   }
+  std::optional<pipeline::McapOutput> mcap = mcapOutput(args.mcap);
   const pipeline::Atlas a = pipeline::buildAtlas(req);
   if (!args.save_octomap.empty()) a.perception.map->saveBinary(args.save_octomap);
   pipeline::writeAtlasOutputs(args.out, req, a);
+  if (mcap) mcap->addAtlas(req, a);
+  finishMcap(mcap, args.quiet, err);
   printAtlasWarnings(a, err);
   std::size_t captured = 0;
   for (const pipeline::AtlasPush& p : a.pushes) captured += p.feasible > 0 ? 1 : 0;
@@ -402,6 +437,7 @@ int runBatchCommand(const BatchArgs& args, std::ostream& err) {
   opt.resume = args.resume;
   opt.quiet = args.quiet;
   opt.no_images = args.no_images;
+  opt.mcap = args.mcap;
   opt.processes = args.processes;
   opt.progress_bar = ::isatty(2) != 0;
   std::tie(opt.shard, opt.shards) = shard;

@@ -28,6 +28,7 @@ struct CloudArgs {
   std::optional<double> push_speed;
   std::optional<int> fuse;
   bool no_images = false;  // run: --no-images
+  std::string mcap;        // run, atlas: --mcap FILE
   std::optional<double> time;
   std::optional<std::size_t> message;  // set per message of a bag
   bool quiet = false;
@@ -35,6 +36,8 @@ struct CloudArgs {
   // world frame).
   std::string stance, swing_start, swing_model;
   std::optional<double> swing_time, swing_min_time, swing_max_speed, swing_height, swing_clearance;
+  std::optional<double> swing_max_step;  ///< --swing-max-step (swing.max_step)
+  std::optional<int> max_steps;          ///< --max-steps (capture.max_steps)
 
   perception::PushPlane plane() const;                 ///< --com, --vel, --direction
   std::optional<perception::Vec3> origin() const;      ///< --sensor-origin
@@ -54,6 +57,7 @@ struct BatchArgs {
   bool resume = false, quiet = false, no_images = false;
   bool processes = false;  ///< --processes: each worker a process of its own
   bool merge = false;      ///< --merge: combine the shards' summaries, run nothing
+  bool mcap = false;       ///< --mcap: each run also writes footholds.mcap into its folder
 };
 
 /// The atlas's own flags (its input flags are in CloudArgs; --vel and --direction unused).

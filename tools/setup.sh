@@ -25,13 +25,22 @@ packages=(
   libeigen3-dev libpcl-dev libopenmpi-dev liboctomap-dev libopencv-dev libcgal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev libfmt-dev libspdlog-dev libtbb-dev
-  libpng-dev libdeflate-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
+  libpng-dev libdeflate-dev libfastcdr-dev liblzf-dev python3 libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   librosbag-storage-dev libsensor-msgs-dev libpcl-conversions-dev libtf2-dev libtf2-msgs-dev
   libnav-msgs-dev pybind11-dev python3-dev python3-numpy python3-pil python3-pytest
   libdart-dev  # footholds verify: the physics engine (DART 6)
   clang libclang-rt-14-dev
   slurm-wlm munge  # the tests' single-node Slurm cluster (tests/slurm)
 )
+
+# The tests read footholds' MCAP and pages with independent implementations run by Node
+# (tests/mcap, tests/browser; Debian's nodejs and npm unless a Node is already installed) and
+# load the atlas page in Debian's chromium.
+if [ "$action" = unit ] || [ "$action" = test ]; then
+  packages+=(chromium)  # the atlas page in a real browser (tests/browser, headless)
+  command -v node >/dev/null || packages+=(nodejs)
+  command -v npm >/dev/null || packages+=(npm)
+fi
 
 start=$SECONDS
 # How long each stage took (CI budgets its time): "setup: <stage> took N s".
@@ -52,6 +61,19 @@ if ((${#missing[@]})); then
   $sudo apt-get update -q
   $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
   stage_done "installing packages"
+fi
+
+# The tests' Node packages, exactly as their package-lock.json pins them (from the npm
+# registry; again only when a lock file changed).
+if [ "$action" = unit ] || [ "$action" = test ]; then
+  for d in "$root"/tests/mcap "$root"/tests/browser; do
+    [ -f "$d/package-lock.json" ] || continue
+    if ! cmp -s "$d/package-lock.json" "$d/node_modules/.footholds-installed" 2>/dev/null; then
+      (cd "$d" && npm ci --no-audit --no-fund --loglevel=error)
+      cp "$d/package-lock.json" "$d/node_modules/.footholds-installed"
+    fi
+  done
+  stage_done "the tests' Node packages"
 fi
 
 jobs="$(nproc)"

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "perception/mcap_writer.h"
 #include "perception/point_cloud.h"
 #include "perception/ros2_msgs.h"
 #include "perception/rosbag2.h"
@@ -80,6 +81,50 @@ TEST(Ros2Reader, EveryStorageHoldsTheSameMessagesByteForByte) {
       ASSERT_EQ(ref.topics()[a.topic].name, rec.topics()[b.topic].name) << i;
       ASSERT_EQ(ref.topics()[a.topic].type, rec.topics()[b.topic].type) << i;
       ASSERT_EQ(ref.read(a), rec.read(b)) << i;
+    }
+  }
+}
+
+// The MCAP writer (--mcap's container) read back by the reader: every message, in order, byte
+// for byte, over many chunks and uncompressed; its summary is checked by the MCAP reference
+// reader (tests/mcap/check_mcap.js).
+TEST(McapWriter, TheReaderGetsBackEveryMessage) {
+  namespace mcap = footholds::perception::mcap;
+  for (const auto compression :
+       {mcap::Writer::Compression::kZstd, mcap::Writer::Compression::kNone}) {
+    for (const std::size_t chunk : {std::size_t{1} << 20, std::size_t{300}}) {
+      mcap::Writer w("ros2", "test", compression, chunk);
+      const std::uint16_t s1 = w.addSchema("a/msg/A", "ros2msg", "int32 x");
+      const std::uint16_t s2 = w.addSchema("b/msg/B", "ros2msg", "string y");
+      const std::uint16_t c[3] = {w.addChannel(s1, "/one", "cdr"), w.addChannel(s2, "/two", "cdr"),
+                                  w.addChannel(s1, "/three", "cdr", {{"k", "v"}})};
+      std::vector<std::vector<std::uint8_t>> sent;
+      std::vector<std::size_t> topic;
+      for (int i = 0; i < 200; ++i) {
+        std::vector<std::uint8_t> msg(static_cast<std::size_t>(i % 37) + 1);
+        for (std::size_t k = 0; k < msg.size(); ++k) msg[k] = static_cast<std::uint8_t>(i * 7 + k);
+        const std::size_t t = static_cast<std::size_t>(i % 3);
+        w.addMessage(c[t], 1000 + 10 * static_cast<std::uint64_t>(i), 5, msg);
+        sent.push_back(msg);
+        topic.push_back(t);
+      }
+      EXPECT_EQ(w.messageCount(), 200u);
+      const std::string file = w.finish();
+      const ros2::Recording rec = ros2::Recording::fromMcapBytes(
+          std::vector<std::uint8_t>(file.begin(), file.end()), "written.mcap");
+      ASSERT_EQ(rec.topics().size(), 3u);
+      EXPECT_EQ(rec.topics()[0].name, "/one");
+      EXPECT_EQ(rec.topics()[1].type, "b/msg/B");
+      EXPECT_EQ(rec.topics()[2].encoding, "cdr");
+      ASSERT_EQ(rec.entries().size(), 200u);
+      for (std::size_t i = 0; i < 200; ++i) {
+        const ros2::Entry& e = rec.entries()[i];
+        EXPECT_EQ(e.log_time, 1000 + 10 * i);
+        EXPECT_EQ(rec.topics()[e.topic].name, rec.topics()[topic[i]].name);
+        EXPECT_EQ(rec.read(e), sent[i]) << i;
+      }
+      // Small chunks: many of them, each a chunk of the reader's index.
+      if (chunk == 300) EXPECT_GT(rec.entries().back().chunk, 10u);
     }
   }
 }
@@ -258,7 +303,8 @@ TEST(Ros2Reader, CorruptRecordingsAreClearErrors) {
   for (int b = 0; b < 8; ++b)
     bomb[chunk + 1 + 8 + 16 + static_cast<std::size_t>(b)] = static_cast<char>(huge >> (8 * b));
   const auto t0 = std::chrono::steady_clock::now();
-  struct rusage before {}, after {};
+  struct rusage before {
+  }, after{};
   ::getrusage(RUSAGE_SELF, &before);
   const std::string eb = openError(write("bomb.mcap", bomb));
   ::getrusage(RUSAGE_SELF, &after);
