@@ -35,6 +35,9 @@ class Planner {
     buffers_.resize(4);
   }
 
+  /// The pairs of footholds (a step, a next step) examined so far.
+  [[nodiscard]] std::size_t pairs() const { return pairs_; }
+
   /// The robot's next step, its swing from `start` while the CoM (from state s) moves about
   /// `stance`: the least steps from here to rest, at most `depth`.
   Outcome next(const State& s, Point2 stance, Point2 start, int depth) {
@@ -59,6 +62,7 @@ class Planner {
     } else {
       std::vector<Candidate>& buf = buffers_[static_cast<std::size_t>(depth)];
       enumerateCandidates(t_, s, o, buf, &*rs);
+      pairs_ += buf.size();
       double best = std::numeric_limits<double>::infinity();
       for (const Candidate& c : buf) {
         if (!c.feasible()) continue;
@@ -72,6 +76,7 @@ class Planner {
     // 2. A step between: every foothold within reach, nearest first; the least steps win.
     const std::optional<double>& l = o.swing.max_step;
     for (const Foothold& h : footholds(f, start, l)) {
+      ++pairs_;
       const double T = o.swing.timeFor(h.p.x, start.x);
       if (T > rs->fall.horizon() || rs->fall.forceLostAt() < T || rs->fall.frictionLostAt() < T)
         continue;
@@ -176,6 +181,7 @@ class Planner {
   bool straight_;
   double tan_max_slope_ = std::numeric_limits<double>::infinity();
   std::vector<std::vector<Candidate>> buffers_;  ///< one per depth, reused
+  std::size_t pairs_ = 0;
 };
 
 /// The violations that keep a foothold from being a step between: the stance leg during the
@@ -185,8 +191,8 @@ constexpr std::uint32_t kNoStepBetween =
 
 }  // namespace
 
-void planSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
-               std::vector<Candidate>& candidates) {
+std::size_t planSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
+                      std::vector<Candidate>& candidates) {
   opt.validate();
   Planner planner(terrain, opt, false);
   for (Candidate& c : candidates) {
@@ -206,6 +212,7 @@ void planSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions
     c.second_lo = rest.lo;
     c.second_hi = rest.hi;
   }
+  return planner.pairs();
 }
 
 int leastSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,

@@ -12,6 +12,7 @@
 // Plain values, no I/O: the capture core.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "capture/enumerate.h"
@@ -24,9 +25,10 @@ namespace footholds::capture {
 /// problem with opt.max_steps > 1: a feasible candidate takes 1 step; an infeasible one that
 /// can be stepped on takes the least steps of the plans that start with it, 0 when none
 /// within max_steps. One-step results are never changed. `candidates` are
-/// enumerateCandidates(terrain, s, opt). @throws Error (usage) for invalid options.
-void planSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
-               std::vector<Candidate>& candidates);
+/// enumerateCandidates(terrain, s, opt). Returns the pairs of footholds examined (a step and
+/// a next step). @throws Error (usage) for invalid options.
+std::size_t planSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
+                      std::vector<Candidate>& candidates);
 
 /// The least steps (1 .. opt.max_steps) that bring the robot from the push state `s` (the
 /// swing of opt.swing: its stance foot and start, resolved as enumerateCandidates does) to

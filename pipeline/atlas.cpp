@@ -95,6 +95,7 @@ std::vector<std::uint16_t> imageOrder(const AtlasRaster& r, const std::vector<st
 
 struct Layers {
   Quantized min_speed, max_speed, directions, elevation;
+  Quantized steps;  ///< with max_steps > 1 (no cells otherwise)
 };
 
 Layers quantizeLayers(const AtlasRaster& r) {
@@ -104,6 +105,8 @@ Layers quantizeLayers(const AtlasRaster& r) {
   l.directions.scale = 1.0;
   l.directions.cells = r.directions;
   l.elevation = quantize(r.elevation, 0.001, std::nullopt);
+  l.steps.scale = 1.0;
+  l.steps.cells = r.steps;
   return l;
 }
 
@@ -130,6 +133,20 @@ void rasterize(Atlas& a) {
   r.max_speed.assign(n, kNaN);
   r.elevation.assign(n, kNaN);
   r.directions.assign(n, 0);
+  const bool steps = a.capture_options.max_steps > 1;
+  r.steps.assign(steps ? n : 0, 0);
+  if (steps)
+    for (const AtlasPush& p : a.pushes) {
+      const AtlasDirection& d = a.directions[static_cast<std::size_t>(p.direction)];
+      for (const capture::Candidate& c : p.candidates) {
+        if (c.steps <= 0) continue;
+        const perception::Vec3 w = d.plane.toWorld(c.x, c.z);
+        int col = 0, row = 0;
+        if (!r.cellOf(w.x, w.y, &col, &row)) continue;
+        std::uint16_t& s = r.steps[r.index(col, row)];
+        if (s == 0 || c.steps < s) s = static_cast<std::uint16_t>(c.steps);
+      }
+    }
   std::vector<int> last(n, -1);
   for (const AtlasPush& p : a.pushes) {
     const AtlasDirection& d = a.directions[static_cast<std::size_t>(p.direction)];
@@ -188,10 +205,14 @@ void solvePushes(Atlas& a) {
                                            " speeds): use fewer directions or speeds, or a coarser "
                                            "capture.resolution");
       p.candidates = rep.candidates;
+      a.step_pairs += rep.step_pairs;
       p.straight_path = rep.straight_path;
       p.choice = rep.choice;
       p.swing = rep.swing;
-      for (const capture::Candidate& c : p.candidates) p.feasible += c.feasible() ? 1 : 0;
+      for (const capture::Candidate& c : p.candidates) {
+        p.feasible += c.feasible() ? 1 : 0;
+        if (c.steps > 0 && (p.min_steps == 0 || c.steps < p.min_steps)) p.min_steps = c.steps;
+      }
       a.pushes.push_back(std::move(p));
     }
     a.directions[i].capture_ms = msSince(t0);
@@ -440,6 +461,40 @@ Atlas buildAtlas(const AtlasRequest& req) {
   return buildAtlas(in, msSince(t0), req, req.config.report.images);
 }
 
+namespace {
+
+/// A push's first footholds by the steps that stop the robot from them: for "1", "2" and "3",
+/// the runs of consecutive grid points (on one polyline) needing exactly that many, each as
+/// [s_first, s_last] along the push plane with "world" ends.
+nlohmann::json firstStepIntervals(const std::vector<capture::Candidate>& cands,
+                                  const perception::PushPlane& plane) {
+  nlohmann::json out = nlohmann::json::object();
+  for (int n = 1; n <= 3; ++n) {
+    nlohmann::json runs = nlohmann::json::array();
+    std::size_t i = 0;
+    while (i < cands.size()) {
+      if (cands[i].steps != n) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j + 1 < cands.size() && cands[j + 1].steps == n &&
+             cands[j + 1].polyline == cands[i].polyline && cands[j + 1].k == cands[j].k + 1)
+        ++j;
+      const perception::Vec3 a = plane.toWorld(cands[i].x, cands[i].z);
+      const perception::Vec3 b = plane.toWorld(cands[j].x, cands[j].z);
+      runs.push_back({{"s", {cands[i].x, cands[j].x}},
+                      {"world", {{a.x, a.y, a.z}, {b.x, b.y, b.z}}},
+                      {"candidates", j - i + 1}});
+      i = j + 1;
+    }
+    out[std::to_string(n)] = std::move(runs);
+  }
+  return out;
+}
+
+}  // namespace
+
 void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) {
   nlohmann::json doc;
   doc["schema"] = "footholds.atlas/1";
@@ -490,7 +545,8 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) 
     const bool shooting = problem.options.method == capture::Method::kShooting;
     nlohmann::json cands = nlohmann::json::array();
     for (const capture::Candidate& one : p.candidates) {
-      nlohmann::json j = captureCandidateJson(one, shooting, &world, p.swing.has_value());
+      nlohmann::json j = captureCandidateJson(one, shooting, &world, p.swing.has_value(),
+                                              problem.options.max_steps);
       j["inferred"] =
           one.polyline >= 0 && d.inferred.covers(static_cast<std::size_t>(one.polyline), one.x);
       cands.push_back(std::move(j));
@@ -505,6 +561,11 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& req, const Atlas& a) 
                      {"most_robust", c["most_robust"]},
                      {"summary", {{"candidates", p.candidates.size()}, {"feasible", p.feasible}}}};
     if (c.contains("swing")) j["swing"] = c["swing"];
+    if (problem.options.max_steps > 1) {
+      j["summary"]["min_steps"] = c["summary"]["min_steps"];
+      j["summary"]["steps"] = c["summary"]["steps"];
+      j["first_steps"] = firstStepIntervals(p.candidates, plane);
+    }
     return j;
   };
   doc["pushes"] = kStreamedArray;
@@ -570,6 +631,11 @@ std::string rasterHeader(const AtlasRaster& r, const Layers& l) {
         {"elevation", layer("raster_elevation.png", "m", l.elevation,
                             "the height of the atlas's terrain (each direction's polylines "
                             "along its push line; the highest where lines meet)")}}}};
+  if (!l.steps.cells.empty())
+    doc["layers"]["steps"] =
+        layer("raster_steps.png", "steps", l.steps,
+              "the least steps that stop the robot from a first foothold in the cell, over "
+              "every push of the atlas (capture.max_steps)");
   return dumpJson(doc, 2) + "\n";
 }
 
@@ -625,6 +691,7 @@ void writeAtlasOutputs(const std::string& dir, const AtlasRequest& req, const At
   png("raster_max_speed.png", l.max_speed);
   png("raster_directions.png", l.directions);
   png("raster_elevation.png", l.elevation);
+  if (!l.steps.cells.empty()) png("raster_steps.png", l.steps);
   files.push_back({"raster.json", rasterHeader(a.raster, l)});
   files.push_back({"atlas.ply", atlasPly(a)});
   if (!a.atlas_image.png.empty()) {
@@ -639,7 +706,7 @@ void writeAtlasOutputs(const std::string& dir, const AtlasRequest& req, const At
   OutputFile json{"atlas.json", {}, {}};
   json.write = [&](std::ostream& out) { writeAtlasJson(out, req, a); };
   files.push_back(std::move(json));
-  writeOutputSet(dir, files, {"atlas.png", "polar.png", "atlas.html"});
+  writeOutputSet(dir, files, {"atlas.png", "polar.png", "atlas.html", "raster_steps.png"});
 }
 
 }  // namespace footholds::pipeline

@@ -77,6 +77,9 @@ struct AtlasPush {
   capture::StepChoice choice;        ///< the closest and the most robust feasible candidates
   std::optional<SwingReport> swing;  ///< with a swing
   int feasible = 0;
+  /// With capture.max_steps > 1: the least steps over the push's candidates (0: none within
+  /// max_steps), the candidates' own in `candidates` (capture/steps.h).
+  int min_steps = 0;
 };
 
 /// A square grid around the CoM (world x, y), the CoM at the centre of its middle cell, row 0
@@ -94,6 +97,9 @@ struct AtlasRaster {
   /// The height of the atlas's terrain: each direction's polylines along its push line (the
   /// highest where lines meet) [m].
   std::vector<float> elevation;
+  /// With capture.max_steps > 1: the least steps that stop the robot from a first foothold in
+  /// the cell, over every push of the atlas (0: none; empty with max_steps 1).
+  std::vector<std::uint16_t> steps;
   [[nodiscard]] std::size_t index(int col, int row) const {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
            static_cast<std::size_t>(col);
@@ -132,6 +138,7 @@ struct Atlas {
   AtlasRaster raster;
   std::vector<std::string> warnings;  ///< the shared ones, then each direction's (prefixed)
   double simplify_ms = 0.0, capture_ms = 0.0, raster_ms = 0.0, report_ms = 0.0;
+  std::size_t step_pairs = 0;      ///< with max_steps > 1: the pairs of footholds examined
   Image atlas_image, polar_image;  ///< atlas.png (world top view), polar.png
 
   [[nodiscard]] const AtlasPush& push(std::size_t direction, std::size_t speed) const {

@@ -115,6 +115,43 @@ int main(int argc, char** argv) {
   std::printf(
       "\nratio: atlas / run (target <= 3x). Stage columns: the atlas's stage / one run; write: "
       "atlas.json + raster.json + atlas.ply, in memory (PNG layers not included) / one run.\n");
+  {
+    // N-step capture (capture/steps.h): a 2-step atlas of 16 directions x 10 speeds on the
+    // bundled stairs against the one-step atlas of the same pushes (a 0.25 s swing in both),
+    // both measured here.
+    const Case& c = cases.front();
+    pipeline::AtlasRequest one;
+    one.cloud = c.cloud;
+    one.com = c.com;
+    one.sensor_origin = c.origin;
+    one.directions = pipeline::evenDirections(quick ? 4 : 16);
+    for (int i = 0; i < (quick ? 3 : 10); ++i) one.speeds.push_back(0.2 + 0.2 * i);
+    one.config.report.images = false;
+    one.config.capture.swing.enabled = true;
+    one.config.capture.swing.time = 0.25;
+    pipeline::AtlasRequest two = one;
+    two.config.capture.max_steps = 2;
+    std::vector<double> t1, t2;
+    std::size_t pairs = 0;
+    int stopped[3] = {0, 0, 0};
+    for (int i = 0; i < reps; ++i) {
+      auto t0 = Clock::now();
+      const pipeline::Atlas a1 = pipeline::buildAtlas(one);
+      t1.push_back(msSince(t0));
+      t0 = Clock::now();
+      const pipeline::Atlas a2 = pipeline::buildAtlas(two);
+      t2.push_back(msSince(t0));
+      pairs = a2.step_pairs;
+      stopped[0] = stopped[1] = stopped[2] = 0;
+      for (const pipeline::AtlasPush& p : a2.pushes) ++stopped[std::min(p.min_steps, 2)];
+    }
+    std::printf(
+        "\n%s: a 2-step atlas of %zu directions x %zu speeds (swing 0.25 s) %.1f ms, the one-step "
+        "atlas %.1f ms: %.2fx (target <= 10x); %zu pairs of footholds examined; pushes stopped "
+        "in 1 step %d, in 2 %d, not within 2 %d\n",
+        c.name.c_str(), one.directions.size(), one.speeds.size(), median(t2), median(t1),
+        median(t2) / median(t1), pairs, stopped[1], stopped[2], stopped[0]);
+  }
   if (quick) return 0;
   // The commands, each process timed whole.
   std::printf("\nas commands (wall time of each process, median of %d):\n", reps);
@@ -129,8 +166,8 @@ int main(int argc, char** argv) {
     const std::string tail = com + std::string(origin) + " --no-images -q --out " +
                              "/tmp/footholds_atlas_benchmark_out >/dev/null 2>&1";
     const std::string run = cli + "run " + c.cloud + " --vel 1.2,0,0" + tail;
-    const std::string atlas = cli + "atlas " + c.cloud + " --directions 36 --speeds 0.4:2.2:0.2" +
-                              tail;
+    const std::string atlas =
+        cli + "atlas " + c.cloud + " --directions 36 --speeds 0.4:2.2:0.2" + tail;
     std::vector<double> tr, ta;
     for (int i = 0; i < reps; ++i) {
       auto t0 = Clock::now();

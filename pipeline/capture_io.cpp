@@ -252,7 +252,7 @@ CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRe
   capture::enumerateCandidates(index, problem.state, problem.options, r.candidates,
                                sw ? &*sw : nullptr);
   if (problem.options.max_steps > 1)
-    capture::planSteps(index, problem.state, problem.options, r.candidates);
+    r.step_pairs = capture::planSteps(index, problem.state, problem.options, r.candidates);
   r.choice = capture::chooseSteps(r.candidates, index, problem.state);
   if (sw) {
     SwingReport& w = r.swing.emplace();

@@ -55,6 +55,7 @@ struct CaptureReport {
   std::optional<capture::TerrainCapture> straight_path;  ///< a = 0, limits ignored
   std::optional<capture::TerrainCapture> capture_point;  ///< for request.curvature
   std::optional<capture::TargetCurvature> target;        ///< for request.target
+  std::size_t step_pairs = 0;  ///< with max_steps > 1: the pairs of footholds examined
 };
 
 CaptureReport solveCaptureProblem(const CaptureProblem& problem, const CaptureRequest& request);

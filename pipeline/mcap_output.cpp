@@ -359,7 +359,9 @@ void McapOutput::addAtlas(const AtlasRequest& req, const Atlas& a) {
   g.center = {r.origin_x + 0.5 * r.resolution * r.width, r.origin_y + 0.5 * r.resolution * r.height,
               0.0};
   g.layers = {"min_speed", "max_speed", "directions", "elevation"};
-  g.data.assign(4, std::vector<float>(static_cast<std::size_t>(r.width) * r.height));
+  const bool steps = !r.steps.empty();  // capture.max_steps > 1
+  if (steps) g.layers.push_back("steps");
+  g.data.assign(g.layers.size(), std::vector<float>(static_cast<std::size_t>(r.width) * r.height));
   for (int row = 0; row < r.height; ++row) {
     for (int col = 0; col < r.width; ++col) {
       const std::size_t from = r.index(col, row);
@@ -371,6 +373,9 @@ void McapOutput::addAtlas(const AtlasRequest& req, const Atlas& a) {
       g.data[2][to] =
           any ? static_cast<float>(r.directions[from]) : std::numeric_limits<float>::quiet_NaN();
       g.data[3][to] = r.elevation[from];
+      if (steps)
+        g.data[4][to] = r.steps[from] > 0 ? static_cast<float>(r.steps[from])
+                                          : std::numeric_limits<float>::quiet_NaN();
     }
   }
   impl_->put(kMapTopic, "grid_map_msgs/msg/GridMap", t, ros2out::gridMap(g));

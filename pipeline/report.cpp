@@ -746,23 +746,31 @@ Image polarView(const Atlas& a, const ReportOptions& opt) {
   const double reach = *std::max_element(v_hi.begin(), v_hi.end());
   // The plot: a square on the left, as high as the canvas allows; the legend and the speeds
   // chart to its right.
-  const int top = 62, side = std::max(40, std::min(opt.height - top - 36, opt.width - 460));
+  const int top = 74, side = std::max(40, std::min(opt.height - top - 30, opt.width - 460));
   const cv::Rect plot(70, top, side, side);
   const Frame f = fit(-1.08 * reach, 1.08 * reach, -1.08 * reach, 1.08 * reach, plot);
   const cv::Point2d c(f.u0, f.v0);
   std::size_t captured = 0;
+  // With capture.max_steps > 1 each push is coloured by the least steps that stop it.
+  const bool by_steps = a.capture_options.max_steps > 1;
+  const cv::Scalar kTwo(0, 140, 255), kThree(40, 210, 250);  // orange, gold (BGR)
   for (std::size_t i = 0; i < nd; ++i)
     for (std::size_t j = 0; j < ns; ++j) {
       const bool ok = a.push(i, j).feasible > 0;
       captured += ok ? 1 : 0;
+      const int steps = a.push(i, j).min_steps;
+      const cv::Scalar fill = !by_steps    ? (ok ? kRed : kMissed)
+                              : steps == 1 ? kRed
+                              : steps == 2 ? kTwo
+                              : steps == 3 ? kThree
+                                           : kMissed;
       // One pixel of white between neighbouring sectors.
       const double r0 = v_lo[j] * f.k + 1.0, r1 = v_hi[j] * f.k - 1.0;
       if (r1 <= r0) continue;
       const double inset = std::min(1.0 / r1, 0.25 * (t_hi[i] - t_lo[i]));
       const std::vector<cv::Point> poly =
           sector(c, r0, r1, angle[i] + t_lo[i] + inset, angle[i] + t_hi[i] - inset);
-      cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, ok ? kRed : kMissed,
-                   cv::LINE_AA);
+      cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, fill, cv::LINE_AA);
     }
   // The axes through the CoM, and the directions named at the rim.
   const int rim = static_cast<int>(std::lround(1.08 * reach * f.k));
@@ -813,8 +821,15 @@ Image polarView(const Atlas& a, const ReportOptions& opt) {
     cv::putText(img, text, {lx + 36, ly}, kFont, 0.5, kBlack, 1, cv::LINE_AA);
     ly += 26;
   };
-  swatch(kRed, "captured: a feasible foothold exists");
-  swatch(kMissed, "not captured: no feasible foothold");
+  if (by_steps) {
+    swatch(kRed, "stopped in one step: a feasible foothold exists");
+    swatch(kTwo, "stopped in two steps");
+    if (a.capture_options.max_steps > 2) swatch(kThree, "stopped in three steps");
+    swatch(kMissed, "not stopped within " + std::to_string(a.capture_options.max_steps) + " steps");
+  } else {
+    swatch(kRed, "captured: a feasible foothold exists");
+    swatch(kMissed, "not captured: no feasible foothold");
+  }
   for (const char* line : {"radius: push speed [m/s], a band per speed",
                            "angle: push direction, counter-clockwise from +x",
                            "(each sector: one push of the atlas)"}) {

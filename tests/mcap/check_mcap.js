@@ -316,7 +316,8 @@ async function main() {
     });
     const raster = JSON.parse(fs.readFileSync(path.join(opt.atlas, "raster.json"), "utf8"));
     const g = byTopic("/footholds/map")[0].msg;
-    check(g.layers.join() === "min_speed,max_speed,directions,elevation", `layers ${g.layers}`);
+    const names = ["min_speed", "max_speed", "directions", "elevation"].concat(raster.layers.steps ? ["steps"] : []);
+    check(g.layers.join() === names.join(), `layers ${g.layers}, expected ${names}`);
     const W = raster.width, H = raster.height, res = raster.resolution;
     check(near(g.info.resolution, res, 1e-12) && near(g.info.length_x, W * res, 1e-9) && near(g.info.length_y, H * res, 1e-9), "the grid's size");
     check(near(g.info.pose.position.x, raster.origin[0] + W * res / 2, 1e-9) && near(g.info.pose.position.y, raster.origin[1] + H * res / 2, 1e-9), "the grid's centre");

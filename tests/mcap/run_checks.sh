@@ -44,6 +44,11 @@ echo "== an atlas: every push, the raster as a grid_map"
   --no-images -q --out "$work/atlas" --mcap "$work/atlas.mcap"
 check "$work/atlas.mcap" --atlas "$work/atlas" --frame world
 
+echo "== an atlas in steps: the raster's steps layer too"
+"$cli" atlas "$stairs" --com 1.6,0.85,1.5 --speeds 1.0:1.6:0.3 --directions 4 $origin \
+  --swing-time 0.25 --max-steps 2 --no-images -q --out "$work/atlas2" --mcap "$work/atlas2.mcap"
+check "$work/atlas2.mcap" --atlas "$work/atlas2" --frame world
+
 echo "== a batch: one MCAP per run, in its folder"
 cat > "$work/manifest.csv" <<CSV
 name,cloud,com_x,com_y,com_z,vel_x,vel_y,vel_z,origin_x,origin_y,origin_z

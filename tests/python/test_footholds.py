@@ -116,6 +116,29 @@ def test_atlas_is_the_cli_document(tmp_path):
     assert without(got, "input", "timings_ms", "files") == without(want, "input", "timings_ms", "files")
 
 
+def test_atlas_in_steps_gives_a_planner_the_first_steps_of_every_push(tmp_path):
+    # With capture.max_steps (and a swing), the module's atlas is the CLI's --max-steps atlas:
+    # every push's least steps and its first footholds by the steps they need.
+    points = footholds.load_cloud(STAIRS)
+    out = tmp_path / "atlas"
+    cli("atlas", STAIRS, "--com", vec(STAIRS_STATE["com"]), "--speeds", "1.0:1.5:0.5",
+        "--directions", "4", "--sensor-origin", vec(STAIRS_STATE["sensor_origin"]), "--no-images",
+        "--swing-time", "0.25", "--max-steps", "2", "--out", str(out), "-q")
+    want = json.loads((out / "atlas.json").read_text())
+    got = footholds.atlas(points, STAIRS_STATE["com"], [1.0, 1.5], directions=4,
+                          sensor_origin=STAIRS_STATE["sensor_origin"],
+                          config={"capture": {"max_steps": 2}, "swing": {"time": 0.25}})
+    assert without(got, "input", "timings_ms", "files") == without(want, "input", "timings_ms", "files")
+    two = 0
+    for push in got["pushes"]:
+        steps = [c["steps"] for c in push["candidates"] if c["steps"] is not None]
+        assert push["summary"]["min_steps"] == (min(steps) if steps else None)
+        for n, runs in push["first_steps"].items():
+            assert sum(r["candidates"] for r in runs) == steps.count(int(n))
+        two += len(push["first_steps"]["2"])
+    assert two > 0
+
+
 def test_a_recording_message_loads_as_its_pcd():
     pcd = footholds.load_cloud(os.path.join(DATA, "ros2", "walk_cloud0.pcd"))
     for rec in ["walk_zstd.mcap", "walk_db3", "walk_lz4.mcap"]:

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -30,6 +31,110 @@ class AtlasCli : public ::testing::Test {
   footholds::testing::CliRun cli(const std::string& args) { return runFootholds(args, dir_); }
   std::string dir_;
 };
+
+TEST_F(AtlasCli, ACaptureProblemInStepsAndItsBadKeys) {
+  // The capture command reads max_steps and swing.max_step; bad values are usage errors.
+  const std::string base =
+      R"({"state": {"x": 0, "z": 0.95, "vx": 1.2, "vz": 0},
+          "terrain": [[[-1, 0], [0.45, 0], [0.45, 0.15], [0.75, 0.15], [0.75, 0.3], [1.05, 0.3],
+                       [1.05, 0.45], [1.35, 0.45], [1.35, 0.6], [1.65, 0.6]]],
+          "limits": {"com_height": [0.6, 1.1], "leg_length": [0.3, 1.3], "leg_force_g": [0, 3],
+                     "friction": 0.8, "max_slope": 30, "edge_margin": 0.03, "clearance": 0.3})";
+  auto problem = [&](const std::string& extra) {
+    const std::string path = dir_ + "/p.json";
+    std::ofstream(path) << base + extra + "}";
+    return cli("capture " + path + " --quiet --out " + dir_ + "/r.json");
+  };
+  const auto ok = problem(R"(, "max_steps": 2, "swing": {"time": 0.3, "max_step": 0.8})");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const json r = json::parse(slurp(dir_ + "/r.json"));
+  EXPECT_EQ(r["max_steps"], 2);
+  EXPECT_EQ(r["swing"]["max_step"], 0.8);
+  EXPECT_EQ(r["summary"]["steps"]["2"].get<int>() > 0, true);
+  EXPECT_TRUE(r["summary"]["min_steps"].is_null() || r["summary"]["min_steps"] == 2);
+  for (const json& c : r["candidates"]) {
+    if (c["steps"] != 2) continue;
+    EXPECT_EQ(c["next_footholds"].size(), 1u);
+    EXPECT_LE(std::fabs(c["next_footholds"][0][0].get<double>() - c["x"].get<double>()), 0.8);
+  }
+  EXPECT_EQ(problem(R"(, "max_steps": 4, "swing": {"time": 0.3})").code, 2);
+  EXPECT_EQ(problem(R"(, "max_steps": 1.5, "swing": {"time": 0.3})").code, 2);
+  EXPECT_EQ(problem(R"(, "max_steps": 2)").code, 2);
+  EXPECT_EQ(problem(R"(, "swing": {"time": 0.3, "max_step": -1})").code, 2);
+  // Without max_steps the result is as before: no steps anywhere.
+  ASSERT_EQ(problem(R"(, "swing": {"time": 0.3})").code, 0);
+  const json one = json::parse(slurp(dir_ + "/r.json"));
+  EXPECT_FALSE(one.contains("max_steps"));
+  EXPECT_FALSE(one["summary"].contains("min_steps"));
+  for (const json& c : one["candidates"]) EXPECT_FALSE(c.contains("steps"));
+}
+
+TEST_F(AtlasCli, InStepsEveryPushIsTheRunOfItsVelocityAndTheStepsLayerItsLeast) {
+  // N-step capture: push (direction 0, 1.5 m/s) of a 2-step atlas is the 2-step run of that
+  // velocity, candidate for candidate (steps, next footholds, second footholds); the push's
+  // first_steps are its candidates' runs by steps; the raster's steps layer holds, per cell,
+  // the least steps of the candidates inside it.
+  const std::string out = dir_ + "/atlas";
+  const std::string steps = " --swing-time 0.25 --swing-model lip --max-steps 2";
+  const auto r = cli("atlas " + kStairs + kPose + steps +
+                     " --directions 4 --speeds 1.0:1.5:0.5 -q --out " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json a = json::parse(slurp(out + "/atlas.json"));
+  const json& push = a["pushes"][1];
+  ASSERT_EQ(push["speed"].get<double>(), 1.5);
+  const auto rr = cli("run " + kStairs + kPose + " --vel 1.5,0,0" + steps +
+                      " --no-images -q --out " + dir_ + "/run");
+  ASSERT_EQ(rr.code, 0) << rr.err;
+  const json m = json::parse(slurp(dir_ + "/run/footholds.json"));
+  EXPECT_EQ(m["capture"]["max_steps"], 2);
+  EXPECT_EQ(m["capture"]["summary"]["min_steps"], push["summary"]["min_steps"]);
+  EXPECT_EQ(m["capture"]["summary"]["steps"], push["summary"]["steps"]);
+  ASSERT_EQ(m["capture"]["candidates"].size(), push["candidates"].size());
+  int two = 0;
+  for (std::size_t i = 0; i < push["candidates"].size(); ++i) {
+    json c = push["candidates"][i];
+    EXPECT_EQ(c, m["capture"]["candidates"][i]);
+    two += c["steps"] == 2 ? 1 : 0;
+  }
+  EXPECT_GT(two, 0) << "no first step of this push needs two steps";
+  // first_steps: every candidate with steps n lies in exactly one run of "n".
+  for (const char* n : {"1", "2"}) {
+    int in_runs = 0, want = 0;
+    for (const json& run : push["first_steps"][n]) in_runs += run["candidates"].get<int>();
+    for (const json& c : push["candidates"])
+      want += !c["steps"].is_null() && std::to_string(c["steps"].get<int>()) == n ? 1 : 0;
+    EXPECT_EQ(in_runs, want) << n;
+  }
+  // The steps layer: the least steps of the candidates (of every push) in each cell.
+  const json h = json::parse(slurp(out + "/raster.json"));
+  ASSERT_TRUE(h["layers"].contains("steps"));
+  const cv::Mat img = cv::imread(out + "/raster_steps.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(img.type(), CV_16UC1);
+  const double x0 = h["origin"][0], y0 = h["origin"][1], res = h["resolution"];
+  const int height = h["height"];
+  std::map<std::pair<int, int>, int> least;
+  for (const json& p : a["pushes"])
+    for (const json& c : p["candidates"]) {
+      if (c["steps"].is_null()) continue;
+      const int col = static_cast<int>(std::floor((c["world"][0].get<double>() - x0) / res));
+      const int row = static_cast<int>(std::floor((c["world"][1].get<double>() - y0) / res));
+      int& l = least.try_emplace({col, row}, 9).first->second;
+      l = std::min(l, c["steps"].get<int>());
+    }
+  ASSERT_FALSE(least.empty());
+  int nonzero = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) nonzero += img.at<std::uint16_t>(y, x) > 0 ? 1 : 0;
+  EXPECT_EQ(nonzero, static_cast<int>(least.size()));
+  for (const auto& [cell, l] : least)
+    EXPECT_EQ(img.at<std::uint16_t>(height - 1 - cell.second, cell.first), l);
+  // Without a swing more than one step is refused, as is a fourth.
+  EXPECT_EQ(cli("atlas " + kStairs + kPose + " --max-steps 2 --speeds 1 -q --out " + out).code, 2);
+  EXPECT_EQ(
+      cli("run " + kStairs + kPose + " --vel 1,0,0 --swing-time 0.3 --max-steps 4 -q --out " + out)
+          .code,
+      2);
+}
 
 TEST_F(AtlasCli, WithASwingEveryPushIsTheRunOfItsVelocityWithThatSwing) {
   // The same swing for atlas and run: push (direction 0, 1.0 m/s) is the run's capture,
