@@ -234,6 +234,12 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
     if (!(step.push.z > step.stance.z))
       throw Error(ErrorKind::kUsage, "replay: the CoM is not above the stance foot");
   }
+  for (const Step::Between& b : step.between) {
+    requireFinite(b.foothold.x, "a step between");
+    requireFinite(b.foothold.z, "a step between");
+    requireFinite(b.swing_time, "a step between's swing time");
+    if (!step.swing) throw Error(ErrorKind::kUsage, "replay: steps between need a swing");
+  }
   options.validate();
   const double mu = friction ? *friction : kUnboundedFriction;
   const double dt = options.time_step;
@@ -301,19 +307,20 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
     return r;
   };
 
-  if (step.swing) {
-    normal = groundNormal(terrain, step.stance);
-    anchor = step.stance;
-    State start = step.push;
+  // The swing about a stance foot from the CoM's state `from` for time T: false when it ended
+  // the replay (the outcome set by finish).
+  const char* ended = nullptr;
+  auto swingAbout = [&](Point2 stance, State start, double T) {
+    normal = groundNormal(terrain, stance);
     const bool rigid = step.model == capture::SwingModel::kPendulum;
     if (!rigid) start.vz = 0.0;  // lip: the vertical velocity is dropped
-    robot.place(step.stance, normal, start, rigid);
+    robot.place(stance, normal, start, rigid);
     robot.leg->setActuatorType(dart::dynamics::Joint::FORCE);
     rigid_length = rigid ? robot.leg->getPosition(0) : 0.0;
     anchor = robot.pivot();
     record(true);
-    const long n = static_cast<long>(std::floor(step.swing_time / dt + 1e-9));
-    const double rest = step.swing_time - static_cast<double>(n) * dt;
+    const long n = static_cast<long>(std::floor(T / dt + 1e-9));
+    const double rest = T - static_cast<double>(n) * dt;
     for (long i = 0; i <= n; ++i) {
       const double h = i < n ? dt : rest;
       if (h <= 1e-12) break;
@@ -323,12 +330,22 @@ Result replay(const capture::Terrain& terrain, double g, std::optional<double> f
       slipAndLift(&slip, &lift);
       r.stance_slip = std::max(r.stance_slip, slip);
       r.max_slip = std::max(r.max_slip, slip);
-      if (lift > options.lift_off) return finish("stance_lifted_off");
-      if (slip > kSlipAbort) return finish("stance_slipped");
-      if (robot.state().z <= robot.pivot().z + 0.05) return finish("fell");
+      if (lift > options.lift_off) return (ended = "stance_lifted_off"), false;
+      if (slip > kSlipAbort) return (ended = "stance_slipped"), false;
+      if (robot.state().z <= robot.pivot().z + 0.05) return (ended = "fell"), false;
       record(false);
     }
     r.touchdown = robot.state();
+    return true;
+  };
+  if (step.swing) {
+    if (!swingAbout(step.stance, step.push, step.swing_time)) return finish(ended);
+    // A plan's steps between: each foothold a stance foot in turn.
+    for (const Step::Between& b : step.between) {
+      if (!(r.touchdown->z > b.foothold.z + 0.05)) return finish("fell");
+      if (!swingAbout(b.foothold, *r.touchdown, b.swing_time)) return finish(ended);
+      r.touchdowns.push_back(*r.touchdown);
+    }
   }
   // The step's foot lands: the CoM's state (position and velocity) as it is.
   const State landing = r.touchdown ? *r.touchdown : step.push;

@@ -16,6 +16,9 @@
 //     candidate's swing time. The swing leg is massless, so its flight moves no mass: the foot
 //     is set down on the foothold at the swing time (its way over the terrain is the core's
 //     swing_clearance check) and the stance foot lifts off.
+//  1b. for a plan of more than one step, each step between as the swing: the foot set down on
+//     its foothold (the velocity along the new leg dropped, pendulum), the CoM moving about it
+//     for the next swing time;
 //  2. the capture: the leg on the foothold pushes with the paper's NIP law along the
 //     candidate's parabola (eq. (3) with eq. (15)): F = m L (g + z''(x) xd^2) / h, h = (z -
 //     zb) - (x - xb) z'(x), from the CoM's actual state in the engine.
@@ -47,6 +50,14 @@ struct Step {
   capture::State touchdown;  ///< the path's start (the push without a swing)
   /// The ground's normal at the foothold (its segment's); empty: the nearest segment's.
   std::optional<capture::Point2> foothold_normal;
+  /// A plan of more than one step (capture/steps.h): the steps between, in order, each a
+  /// foothold the CoM then moves about (as about the stance foot, the same model) for the next
+  /// step's swing time; `foothold`, `a`, `b` and `touchdown` are then the last step's.
+  struct Between {
+    capture::Point2 foothold;
+    double swing_time = 0.0;  ///< [s] of the swing that follows, about this foothold
+  };
+  std::vector<Between> between;
 };
 
 struct Options {
@@ -89,7 +100,10 @@ struct Result {
   /// The same for the stance leg during the swing (empty: no swing, or one of no time).
   std::optional<double> min_stance_force_g;
   std::optional<capture::State> touchdown;  ///< the engine's CoM state when the foot landed
-  std::vector<Frame> film;                  ///< every film_period, and the last state
+  /// A plan's: the engine's CoM state when each step after the first landed (the last is
+  /// `touchdown`).
+  std::vector<capture::State> touchdowns;
+  std::vector<Frame> film;  ///< every film_period, and the last state
 };
 
 /// Replays one step on `terrain` (gravity g along -z, `friction` the coefficient of every

@@ -51,12 +51,13 @@ json problemOfMap(const json& map, const std::string& source) {
     problem[key] = need(capture, key, "the map's capture");
   if (capture.contains("shooting") && !capture.at("shooting").is_null())
     problem["shooting"] = capture.at("shooting");
+  if (capture.contains("max_steps")) problem["max_steps"] = capture.at("max_steps");
   if (capture.contains("swing") && !capture.at("swing").is_null()) {
     const json& swing = capture.at("swing");
     if (!swing.is_object()) malformed(source, "capture.swing is not an object");
     json s;
-    for (const char* key :
-         {"stance", "start", "model", "time", "min_time", "max_speed", "height", "clearance"})
+    for (const char* key : {"stance", "start", "model", "time", "min_time", "max_speed", "height",
+                            "clearance", "max_step"})
       if (swing.contains(key) && !swing.at(key).is_null()) s[key] = swing.at(key);
     problem["swing"] = s;
   }
@@ -117,6 +118,8 @@ const char* selectionName(Selection s) {
       return "all_feasible";
     case Selection::kAll:
       return "all";
+    case Selection::kPlan:
+      return "plan";
   }
   return "?";
 }
@@ -164,6 +167,7 @@ VerifyInput loadVerifyInput(const std::string& path) {
   // (A swing from a CoM at rest is no swing: the core resolves none.)
   in.swing = report.swing.has_value();
   in.model = problem.options.swing.model;
+  in.options = problem.options;
   if (report.swing) in.stance = report.swing->stance;
   in.candidates.resize(report.candidates.size());
   for (std::size_t i = 0; i < report.candidates.size(); ++i) {
@@ -182,13 +186,30 @@ std::vector<long> selectCandidates(const VerifyInput& input, Selection selection
   std::vector<long> out;
   switch (selection) {
     case Selection::kCandidate:
+    case Selection::kPlan: {
+      const char* flag = selection == Selection::kPlan ? "--plan " : "--candidate ";
       if (!index || *index < 0 || *index >= n)
-        throw Error(ErrorKind::kUsage,
-                    "--candidate " + (index ? std::to_string(*index) : std::string("?")) +
-                        " is out of range: '" + input.path + "' has " + std::to_string(n) +
-                        " candidate(s)" + (n ? ", 0 to " + std::to_string(n - 1) : std::string()));
+        throw Error(ErrorKind::kUsage, flag + (index ? std::to_string(*index) : std::string("?")) +
+                                           " is out of range: '" + input.path + "' has " +
+                                           std::to_string(n) + " candidate(s)" +
+                                           (n ? ", 0 to " + std::to_string(n - 1) : std::string()));
+      const int steps = input.candidates[static_cast<std::size_t>(*index)].candidate.steps;
+      if (selection == Selection::kPlan && steps < 2)
+        throw Error(
+            ErrorKind::kUsage,
+            flag + std::to_string(*index) +
+                ": the candidate has no plan of more than "
+                "one step (" +
+                (input.options.max_steps < 2
+                     ? std::string("the input was not "
+                                   "solved with max_steps > 1")
+                     : "its steps: " + (steps == 1 ? std::string("1, "
+                                                                 "it captures alone: --candidate")
+                                                   : std::string("none within max_steps"))) +
+                ")");
       out.push_back(*index);
       break;
+    }
     case Selection::kChosen:
       if (input.chosen) out.push_back(*input.chosen);
       break;
@@ -222,6 +243,53 @@ Step stepOf(const VerifyInput& input, const VerifyCandidate& v) {
   const capture::Point2 q =
       input.terrain[static_cast<std::size_t>(c.polyline)][static_cast<std::size_t>(c.segment) + 1];
   const double len = std::hypot(q.x - p.x, q.z - p.z);
+  if (len > 0.0) s.foothold_normal = capture::Point2{-(q.z - p.z) / len, (q.x - p.x) / len};
+  return s;
+}
+
+Step planOf(const VerifyInput& input, const VerifyCandidate& v) {
+  const capture::Candidate& c = v.candidate;
+  FOOTHOLDS_REQUIRE(c.steps >= 2 && input.swing,
+                    "candidate " + std::to_string(v.index) + " has no plan of more than one step");
+  Step s = stepOf(input, v);
+  const capture::CaptureOptions& o = input.options;
+  const capture::TerrainIndex index(input.terrain);
+  // The plan's footholds: this candidate's, then its next ones; each step between is followed
+  // by the swing to the next foothold, its time by the law from that stance foot.
+  std::vector<capture::Point2> feet{{c.x, c.z}};
+  for (int k = 0; k + 1 < c.steps; ++k) feet.push_back(c.next[static_cast<std::size_t>(k)]);
+  capture::State td = c.touchdown;
+  for (std::size_t k = 0; k + 1 < feet.size(); ++k) {
+    const double T = o.swing.timeFor(feet[k + 1].x, feet[k].x);
+    s.between.push_back({feet[k], T});
+    if (k + 2 < feet.size()) {
+      const capture::Fall fall(td, feet[k], o.swing.model, o.gravity, T);
+      td = fall.at(T);
+    }
+  }
+  // The last step as the core evaluates it: a candidate from the last touchdown's stance.
+  capture::CaptureOptions last = o;
+  last.max_steps = 1;
+  last.swing.stance = feet[feet.size() - 2];
+  last.swing.start = feet[feet.size() - 2];
+  std::vector<capture::Candidate> cands;
+  capture::enumerateCandidates(index, td, last, cands);
+  const capture::Point2 end = feet.back();
+  const auto it = std::find_if(cands.begin(), cands.end(), [&](const capture::Candidate& k) {
+    return k.x == end.x && k.z == end.z && k.feasible();
+  });
+  FOOTHOLDS_REQUIRE(it != cands.end(), "candidate " + std::to_string(v.index) +
+                                           ": its plan's last step is not found again");
+  s.foothold = end;
+  s.a = it->a;
+  s.b = it->b;
+  s.touchdown = it->touchdown;
+  const capture::Point2 p =
+      input.terrain[static_cast<std::size_t>(it->polyline)][static_cast<std::size_t>(it->segment)];
+  const capture::Point2 q = input.terrain[static_cast<std::size_t>(it->polyline)]
+                                         [static_cast<std::size_t>(it->segment) + 1];
+  const double len = std::hypot(q.x - p.x, q.z - p.z);
+  s.foothold_normal.reset();
   if (len > 0.0) s.foothold_normal = capture::Point2{-(q.z - p.z) / len, (q.x - p.x) / len};
   return s;
 }
@@ -260,6 +328,19 @@ std::string verifyJson(const VerifyInput& input, Selection selection, const Opti
     e["feasible"] = c.feasible();
     e["violations"] = v.violations;
     if (input.swing) e["swing_time"] = c.swing_time;
+    if (selection == Selection::kPlan) {
+      // The plan replayed: its footholds in order (this candidate's first), and where the
+      // engine's CoM was as each later one landed.
+      json feet = json::array({{c.x, c.z}});
+      for (int k = 0; k + 1 < c.steps; ++k)
+        feet.push_back(
+            {c.next[static_cast<std::size_t>(k)].x, c.next[static_cast<std::size_t>(k)].z});
+      e["steps"] = c.steps;
+      e["plan"] = std::move(feet);
+      json tds = json::array();
+      for (const capture::State& s : res.touchdowns) tds.push_back(stateJson(s));
+      e["later_touchdowns"] = std::move(tds);
+    }
     e["captured"] = res.captured;
     e["outcome"] = res.outcome;
     e["time_to_rest"] = orNull(res.time, res.captured);

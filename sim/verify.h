@@ -35,7 +35,8 @@ struct VerifyInput {
   capture::SwingModel model = capture::SwingModel::kPendulum;
   capture::Point2 stance;
   std::vector<VerifyCandidate> candidates;
-  std::optional<long> chosen;  ///< capture.chosen's index
+  std::optional<long> chosen;       ///< capture.chosen's index
+  capture::CaptureOptions options;  ///< the problem's (a plan's steps are found again with it)
 };
 
 /// Reads RUN_DIR (its footholds.json), a footholds.map/1 file, or a capture problem file (then
@@ -43,16 +44,22 @@ struct VerifyInput {
 /// malformed, a document of another kind), usage (a problem's invalid values).
 VerifyInput loadVerifyInput(const std::string& path);
 
-enum class Selection { kChosen, kCandidate, kAllFeasible, kAll };
+enum class Selection { kChosen, kCandidate, kAllFeasible, kAll, kPlan };
 const char* selectionName(Selection s);
 
 /// The indices to replay. kCandidate: `index`, a usage Error when out of range. kChosen: the
 /// map's chosen step (none: empty). kAllFeasible: every feasible candidate. kAll: every one.
+/// kPlan: `index`, a usage Error unless its plan takes more than one step (max_steps > 1).
 std::vector<long> selectCandidates(const VerifyInput& input, Selection selection,
                                    std::optional<long> index);
 
 /// The step of candidate `c` of `input`, for replay().
 Step stepOf(const VerifyInput& input, const VerifyCandidate& c);
+/// Candidate `c`'s plan of more than one step (capture/steps.h) for replay(): its foothold and
+/// the plan's later ones but the last as steps between, the last step's capture path as the
+/// capture core finds it from the touchdown the core predicts there. @throws Error (usage)
+/// for a candidate without such a plan.
+Step planOf(const VerifyInput& input, const VerifyCandidate& c);
 
 struct Replayed {
   const VerifyCandidate* candidate = nullptr;

@@ -439,12 +439,19 @@ int runCli(int argc, const char* const* argv, std::ostream& out, std::ostream& e
   CLI::Option* v_cand =
       verify->add_option("--candidate", ve.candidate, "Replay candidate K (its index in the map)")
           ->type_name("K");
+  CLI::Option* v_plan =
+      verify
+          ->add_option("--plan", ve.plan,
+                       "Replay candidate K's plan of more than one step (a map or problem "
+                       "solved with max_steps > 1): its steps between, then the last capture")
+          ->type_name("K");
   CLI::Option* v_feas =
       verify->add_flag("--all-feasible", ve.all_feasible, "Replay every feasible candidate");
   CLI::Option* v_all = verify->add_flag(
       "--all", ve.all, "Replay every candidate (the agreement of feasible and infeasible)");
-  v_chosen->excludes(v_cand)->excludes(v_feas)->excludes(v_all);
-  v_cand->excludes(v_feas)->excludes(v_all);
+  v_chosen->excludes(v_cand)->excludes(v_feas)->excludes(v_all)->excludes(v_plan);
+  v_cand->excludes(v_feas)->excludes(v_all)->excludes(v_plan);
+  v_plan->excludes(v_feas)->excludes(v_all);
   v_feas->excludes(v_all);
   verify->add_option("--time-step", ve.time_step,
                      "The engine's time step [s] (default 0.0001; DART loses orbital energy in "

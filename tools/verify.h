@@ -12,6 +12,7 @@ namespace footholds::tools {
 struct VerifyArgs {
   std::string input, out;
   std::optional<long> candidate;  ///< --candidate K
+  std::optional<long> plan;       ///< --plan K: candidate K's plan of more than one step
   bool all_feasible = false;      ///< --all-feasible
   bool all = false;               ///< --all
   bool no_images = false;         ///< --no-images: verify.json only

@@ -25,16 +25,19 @@ void thinFilm(std::vector<sim::Frame>& film, std::size_t every) {
 int runVerify(const VerifyArgs& args, std::ostream& err) {
   if (!std::isfinite(args.time_step) || args.time_step < 1e-6 || args.time_step > 1e-2)
     throw Error(ErrorKind::kUsage, "--time-step must be in [1e-6, 0.01] s");
-  const int picked = (args.candidate ? 1 : 0) + (args.all_feasible ? 1 : 0) + (args.all ? 1 : 0);
+  const int picked = (args.candidate ? 1 : 0) + (args.all_feasible ? 1 : 0) + (args.all ? 1 : 0) +
+                     (args.plan ? 1 : 0);
   if (picked > 1)
     throw Error(ErrorKind::kUsage,
-                "--chosen, --candidate, --all-feasible and --all exclude each other");
-  const sim::Selection selection = args.candidate      ? sim::Selection::kCandidate
+                "--chosen, --candidate, --plan, --all-feasible and --all exclude each other");
+  const sim::Selection selection = args.plan           ? sim::Selection::kPlan
+                                   : args.candidate    ? sim::Selection::kCandidate
                                    : args.all_feasible ? sim::Selection::kAllFeasible
                                    : args.all          ? sim::Selection::kAll
                                                        : sim::Selection::kChosen;
   const sim::VerifyInput input = sim::loadVerifyInput(args.input);
-  const std::vector<long> picks = sim::selectCandidates(input, selection, args.candidate);
+  const std::vector<long> picks =
+      sim::selectCandidates(input, selection, args.plan ? args.plan : args.candidate);
   sim::Options options;
   options.time_step = args.time_step;
   // The engine's work, refused at once when absurd: each replay runs up to its swing time plus
@@ -54,8 +57,10 @@ int runVerify(const VerifyArgs& args, std::ostream& err) {
   replayed.reserve(picks.size());
   for (long k : picks) {
     const sim::VerifyCandidate& c = input.candidates[static_cast<std::size_t>(k)];
-    replayed.push_back({&c, sim::replay(input.terrain, input.gravity, input.friction,
-                                        sim::stepOf(input, c), options)});
+    const sim::Step step =
+        selection == sim::Selection::kPlan ? sim::planOf(input, c) : sim::stepOf(input, c);
+    replayed.push_back(
+        {&c, sim::replay(input.terrain, input.gravity, input.friction, step, options)});
     // The picture draws the first replay's frames and the others' traces: those keep a frame
     // every 50 ms (and their last), so that many replays hold little memory.
     if (replayed.size() > 1) thinFilm(replayed.back().result.film, 10);

@@ -238,6 +238,37 @@ TEST(Replay, ARigidLegThatMustPullLiftsOff) {
   }
 }
 
+// N-step capture: a push no one step stops (every candidate infeasible), stopped in two. The
+// engine replays each plan (the step between, then the capture) and the robot comes to rest;
+// its CoM lands on the second foothold where the core predicts.
+TEST(Replay, TwoStepPlansUpStairsComeToRest) {
+  const VerifyInput in = solve(problem("stairs_two_steps.json"));
+  int replayed = 0;
+  for (const VerifyCandidate& v : in.candidates) {
+    EXPECT_FALSE(v.candidate.feasible());
+    if (v.candidate.steps != 2 || replayed >= 3) continue;
+    const Step s = planOf(in, v);
+    ASSERT_EQ(s.between.size(), 1u);
+    EXPECT_EQ(s.between[0].foothold.x, v.candidate.x);
+    EXPECT_EQ(s.foothold.x, v.candidate.next[0].x);
+    const Result r = replay(in.terrain, in.gravity, in.friction, s);
+    EXPECT_TRUE(r.captured) << v.candidate.x << ": " << r.outcome;
+    EXPECT_EQ(r.outcome, "rest");
+    ASSERT_TRUE(r.touchdown.has_value());
+    EXPECT_EQ(r.touchdowns.size(), 1u);
+    EXPECT_NEAR(r.touchdown->x, s.touchdown.x, 0.01);
+    EXPECT_NEAR(r.touchdown->z, s.touchdown.z, 0.01);
+    EXPECT_NEAR(r.touchdown->vx, s.touchdown.vx, 0.05);
+    EXPECT_NEAR(r.touchdown->vz, s.touchdown.vz, 0.05);
+    ++replayed;
+  }
+  EXPECT_EQ(replayed, 3);
+  // A candidate without a plan of more than one step is refused.
+  EXPECT_THROW(planOf(in, in.candidates.front().candidate.steps == 2 ? in.candidates.back()
+                                                                     : in.candidates.front()),
+               Error);
+}
+
 TEST(Replay, RefusesWhatCannotBeSetUp) {
   const capture::Terrain flat{{{-1.0, 0.0}, {2.0, 0.0}}};
   Step s;

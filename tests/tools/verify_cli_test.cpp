@@ -106,6 +106,32 @@ TEST_F(VerifyCli, ReplaysAProblemsCandidates) {
   EXPECT_TRUE(exists(dir_ + "/w/verify.png"));
 }
 
+// --plan K: a candidate's plan of two steps up stairs, replayed whole; the first candidate of
+// the problem (no plan) is refused.
+TEST_F(VerifyCli, ReplaysATwoStepPlan) {
+  const std::string problem = kData + "/capture/stairs_two_steps.json";
+  const json cap = json::parse(runFootholds("capture " + problem + " -q", dir_).out);
+  long k = -1;
+  for (std::size_t i = 0; i < cap["candidates"].size() && k < 0; ++i)
+    if (cap["candidates"][i]["steps"] == 2) k = static_cast<long>(i);
+  ASSERT_GE(k, 0);
+  const auto r = runFootholds(
+      "verify " + problem + " --plan " + std::to_string(k) + " --no-images --out " + dir_ + "/v",
+      dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json v = json::parse(slurp(dir_ + "/v/verify.json"));
+  EXPECT_EQ(v["selection"], "plan");
+  ASSERT_EQ(v["candidates"].size(), 1u);
+  const json& c = v["candidates"][0];
+  EXPECT_EQ(c["steps"], 2);
+  EXPECT_EQ(c["plan"][1], cap["candidates"][static_cast<std::size_t>(k)]["next_footholds"][0]);
+  EXPECT_TRUE(c["captured"].get<bool>()) << c.dump();
+  EXPECT_EQ(c["later_touchdowns"].size(), 1u);
+  const auto bad = runFootholds("verify " + problem + " --plan 0 --out " + dir_ + "/w", dir_);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--plan 0"), std::string::npos) << bad.err;
+}
+
 // --all on flat ground with little friction: the candidates the core rejects only for
 // friction slide in the engine; the summary counts them.
 TEST_F(VerifyCli, AllCandidatesAgreeOnFriction) {
