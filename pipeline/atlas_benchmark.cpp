@@ -4,7 +4,9 @@
 // ratio to that run, and writing its files (atlas.json, raster, PLY) likewise. Then the same
 // as commands, as a user runs them: `footholds atlas ... --no-images` against `footholds run
 // ... --no-images`, wall time of each process (start-up, loading and writing included).
-//   atlas_benchmark [--reps N] [--quick]
+// Then a 2-step atlas (capture/steps.h) of 16 directions x 10 speeds against the one-step
+// atlas of the same pushes (--steps: that alone).
+//   atlas_benchmark [--reps N] [--quick] [--steps]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -37,14 +39,16 @@ double msSince(Clock::time_point t0) {
 int main(int argc, char** argv) {
   using namespace footholds;
   int reps = 5;
-  bool quick = false;
+  bool quick = false, steps_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) {
       reps = std::max(1, std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--quick")) {
       quick = true, reps = 1;
+    } else if (!std::strcmp(argv[i], "--steps")) {
+      steps_only = true;
     } else {
-      std::fprintf(stderr, "usage: atlas_benchmark [--reps N] [--quick]\n");
+      std::fprintf(stderr, "usage: atlas_benchmark [--reps N] [--quick] [--steps]\n");
       return 2;
     }
   }
@@ -57,19 +61,22 @@ int main(int argc, char** argv) {
                               std::string(FOOTHOLDS_REAL_DATA) + "/ori_entrance_stairs_06.pcd",
                               {1.6, 0.85, 1.5},
                               perception::Vec3{-0.029, -0.006, 0.988}}};
-  if (!quick) {
+  if (!quick && !steps_only) {
     // The 300k-point frame of run_benchmark: stairs seen by a depth camera.
     const datasets::BenchmarkFrame b =
         datasets::writeBenchmarkFrame("/tmp/footholds_atlas_benchmark_synthetic.pcd");
     cases.push_back({"synthetic", b.path, {0, 0, 1.0}, b.sensor_origin});
   }
   const int ndir = quick ? 8 : 36, nspeed = quick ? 3 : 10;
-  std::printf("atlas of %d directions x %d speeds vs one run (images off), median of %d\n\n", ndir,
-              nspeed, reps);
-  std::printf("%-11s %8s %9s %9s %7s | %6s %6s %7s %6s %6s %8s %7s %6s | %6s\n", "cloud", "points",
-              "run[ms]", "atlas[ms]", "ratio", "load", "frame", "filter", "octo", "slice",
-              "simplify", "capture", "raster", "write");
+  if (!steps_only) {
+    std::printf("atlas of %d directions x %d speeds vs one run (images off), median of %d\n\n",
+                ndir, nspeed, reps);
+    std::printf("%-11s %8s %9s %9s %7s | %6s %6s %7s %6s %6s %8s %7s %6s | %6s\n", "cloud",
+                "points", "run[ms]", "atlas[ms]", "ratio", "load", "frame", "filter", "octo",
+                "slice", "simplify", "capture", "raster", "write");
+  }
   for (const Case& c : cases) {
+    if (steps_only) break;
     pipeline::AtlasRequest areq;
     areq.cloud = c.cloud;
     areq.com = c.com;
@@ -112,9 +119,10 @@ int main(int argc, char** argv) {
         median(st[1]) / base, median(st[2]) / base, median(st[3]) / base, median(st[4]) / base,
         median(st[5]) / base, median(st[6]) / base, median(st[7]) / base, median(write) / base);
   }
-  std::printf(
-      "\nratio: atlas / run (target <= 3x). Stage columns: the atlas's stage / one run; write: "
-      "atlas.json + raster.json + atlas.ply, in memory (PNG layers not included) / one run.\n");
+  if (!steps_only)
+    std::printf(
+        "\nratio: atlas / run (target <= 3x). Stage columns: the atlas's stage / one run; write: "
+        "atlas.json + raster.json + atlas.ply, in memory (PNG layers not included) / one run.\n");
   {
     // N-step capture (capture/steps.h): a 2-step atlas of 16 directions x 10 speeds on the
     // bundled stairs against the one-step atlas of the same pushes (a 0.25 s swing in both),
@@ -152,7 +160,7 @@ int main(int argc, char** argv) {
         c.name.c_str(), one.directions.size(), one.speeds.size(), median(t2), median(t1),
         median(t2) / median(t1), pairs, stopped[1], stopped[2], stopped[0]);
   }
-  if (quick) return 0;
+  if (quick || steps_only) return 0;
   // The commands, each process timed whole.
   std::printf("\nas commands (wall time of each process, median of %d):\n", reps);
   std::printf("%-11s %9s %9s %7s\n", "cloud", "run[ms]", "atlas[ms]", "ratio");
