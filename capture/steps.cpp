@@ -43,6 +43,11 @@ class Planner {
   Outcome next(const State& s, Point2 stance, Point2 start, int depth) {
     Outcome out;
     if (s.vx == 0.0 || depth < 1) return out;
+    FOOTHOLDS_REQUIRE(pairs_ <= kMaxStepPairs,
+                      "the plans of up to " + std::to_string(opt_.max_steps) +
+                          " steps would examine more than 2e8 pairs of footholds: set "
+                          "swing.max_step (the longest step), a coarser capture.resolution, or "
+                          "fewer capture.max_steps");
     CaptureOptions o = opt_;
     o.max_steps = 1;
     o.swing.enabled = true;
@@ -62,7 +67,10 @@ class Planner {
     } else {
       std::vector<Candidate>& buf = buffers_[static_cast<std::size_t>(depth)];
       enumerateCandidates(t_, s, o, buf, &*rs);
-      pairs_ += buf.size();
+      // Every grid point ahead was looked at for this next step.
+      for (const TerrainSegment& seg : t_.segments())
+        if (!seg.vertical)
+          pairs_ += static_cast<std::size_t>(gridRange(f.x0, f.sigma, o.resolution, seg).size());
       double best = std::numeric_limits<double>::infinity();
       for (const Candidate& c : buf) {
         if (!c.feasible()) continue;

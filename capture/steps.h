@@ -21,12 +21,19 @@
 
 namespace footholds::capture {
 
+/// The most pairs of footholds (a step, and a grid point looked at for the next step) one
+/// problem's plans may examine: beyond it the search is refused (a usage Error naming
+/// swing.max_step and capture.resolution) after a few seconds, not run for minutes. Three
+/// steps over a long terrain without a step length limit reach it.
+inline constexpr std::size_t kMaxStepPairs = 200'000'000;
+
 /// Fills each candidate's `steps`, `next`, `second_lo` and `second_hi` (enumerate.h) for a
 /// problem with opt.max_steps > 1: a feasible candidate takes 1 step; an infeasible one that
 /// can be stepped on takes the least steps of the plans that start with it, 0 when none
 /// within max_steps. One-step results are never changed. `candidates` are
-/// enumerateCandidates(terrain, s, opt). Returns the pairs of footholds examined (a step and
-/// a next step). @throws Error (usage) for invalid options.
+/// enumerateCandidates(terrain, s, opt). Returns the pairs of footholds examined (a step, and a
+/// grid point looked at for the next step). @throws Error (usage) for invalid options, or a
+/// search beyond kMaxStepPairs.
 std::size_t planSteps(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
                       std::vector<Candidate>& candidates);
 

@@ -206,6 +206,12 @@ void solvePushes(Atlas& a) {
                                            "capture.resolution");
       p.candidates = rep.candidates;
       a.step_pairs += rep.step_pairs;
+      if (a.step_pairs > kMaxAtlasStepPairs)
+        throw Error(ErrorKind::kUsage,
+                    "the atlas's plans of up to " + std::to_string(a.capture_options.max_steps) +
+                        " steps would examine more than 1e9 pairs of footholds: set "
+                        "swing.max_step, a coarser capture.resolution, or fewer directions, "
+                        "speeds or capture.max_steps");
       p.straight_path = rep.straight_path;
       p.choice = rep.choice;
       p.swing = rep.swing;

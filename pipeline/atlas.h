@@ -177,6 +177,11 @@ void writeAtlasJson(std::ostream& out, const AtlasRequest& request, const Atlas&
 /// 150 MB of candidates, written one push at a time.
 inline constexpr std::size_t kMaxAtlasCandidates = 2'000'000;
 
+/// The most pairs of footholds the plans of all an atlas's pushes may examine with
+/// capture.max_steps > 1 (capture/steps.h; each push at most capture::kMaxStepPairs): about
+/// 20 s of work.
+inline constexpr std::size_t kMaxAtlasStepPairs = 1'000'000'000;
+
 /// The raster header (footholds.raster/1, pretty JSON) for layer files named raster_<layer>.png.
 std::string rasterJson(const Atlas& atlas);
 

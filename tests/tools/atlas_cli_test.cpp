@@ -61,6 +61,18 @@ TEST_F(AtlasCli, ACaptureProblemInStepsAndItsBadKeys) {
   EXPECT_EQ(problem(R"(, "max_steps": 1.5, "swing": {"time": 0.3})").code, 2);
   EXPECT_EQ(problem(R"(, "max_steps": 2)").code, 2);
   EXPECT_EQ(problem(R"(, "swing": {"time": 0.3, "max_step": -1})").code, 2);
+  // Three steps over 31 m of ground without a step length limit or a leg length: refused after
+  // a bounded search (capture::kMaxStepPairs), naming what bounds it.
+  {
+    const std::string path = dir_ + "/long.json";
+    std::ofstream(path) << R"({"state": {"x": 0, "z": 0.95, "vx": 4.0, "vz": 0},
+        "terrain": [[[-1, 0], [30, 0]]], "max_steps": 3, "limits": {"com_height": [0.94, 0.95]},
+        "swing": {"model": "lip", "time": 0.3}})";
+    const auto r = cli("capture " + path + " --quiet --out " + dir_ + "/long_r.json");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("swing.max_step"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(dir_ + "/long_r.json"));
+  }
   // Without max_steps the result is as before: no steps anywhere.
   ASSERT_EQ(problem(R"(, "swing": {"time": 0.3})").code, 0);
   const json one = json::parse(slurp(dir_ + "/r.json"));
