@@ -66,6 +66,23 @@ bool clearanceHolds(const Context& c, double a, double xb, double margin) {
   });
 }
 
+}  // namespace
+
+std::uint32_t footholdViolations(const Limits& L, double tan_max_slope, const TerrainSegment& seg,
+                                 Point2 base) {
+  std::uint32_t v = 0;
+  if (L.max_slope && std::fabs(seg.slope()) > tan_max_slope) v |= kSlope;
+  if (L.edge_margin) {
+    // Measured from where each end may really be: its position less its uncertainty.
+    const double e1 = std::hypot(base.x - seg.p1.x, base.z - seg.p1.z) - seg.u1;
+    const double e2 = std::hypot(base.x - seg.p2.x, base.z - seg.p2.z) - seg.u2;
+    if (std::min(e1, e2) < *L.edge_margin) v |= kEdge;
+  }
+  return v;
+}
+
+namespace {
+
 std::uint32_t violationsOf(const Context& c, const TerrainSegment& seg, double d, Point2 base,
                            double a, double gamma) {
   const Limits& L = c.limits;
@@ -80,13 +97,7 @@ std::uint32_t violationsOf(const Context& c, const TerrainSegment& seg, double d
   const CapturedMotion m{a, 2.0 * a * d + c.f.b, gamma, d};
   if (L.leg_force_g && !legForceWithin(m, *L.leg_force_g)) v |= kLegForce;
   if (L.friction && !(frictionRatio(m, c.f.sigma * s_world) <= *L.friction)) v |= kFriction;
-  if (L.max_slope && std::fabs(s_world) > c.tan_max_slope) v |= kSlope;
-  if (L.edge_margin) {
-    // Measured from where each end may really be: its position less its uncertainty.
-    const double e1 = std::hypot(base.x - seg.p1.x, base.z - seg.p1.z) - seg.u1;
-    const double e2 = std::hypot(base.x - seg.p2.x, base.z - seg.p2.z) - seg.u2;
-    if (std::min(e1, e2) < *L.edge_margin) v |= kEdge;
-  }
+  v |= footholdViolations(L, c.tan_max_slope, seg, base);
   if (L.clearance && !clearanceHolds(c, a, base.x, *L.clearance)) v |= kClearance;
   return v;
 }

@@ -67,6 +67,11 @@ struct Candidate {
   std::array<Point2, 2> next{};
   double second_lo = 0.0, second_hi = 0.0;
   [[nodiscard]] bool feasible() const { return violations == 0; }
+  /// The height of its capture path, paper eq. (15), at `at` (from its start, `touchdown`).
+  [[nodiscard]] double pathZ(double at) const {
+    const double u = at - touchdown.x;
+    return (a * u + b) * u + touchdown.z;
+  }
 };
 
 inline constexpr double kMaxCoordinate = 1e6;  ///< [m] positions, terrain coordinates
@@ -115,6 +120,12 @@ std::optional<ResolvedSwing> resolveSwing(const TerrainIndex& terrain, const Sta
 /// used rather than resolved again.
 void enumerateCandidates(const TerrainIndex& terrain, const State& s, const CaptureOptions& opt,
                          std::vector<Candidate>& out, const ResolvedSwing* swing = nullptr);
+
+/// The foothold's own checks, whatever the motion onto it: its segment's slope (`tan_max_slope`:
+/// tan of limits.max_slope, +inf when unchecked) and its distance to the segment's ends less
+/// their uncertainty (limits.edge_margin). The kSlope and kEdge bits.
+std::uint32_t footholdViolations(const Limits& limits, double tan_max_slope,
+                                 const TerrainSegment& segment, Point2 base);
 
 /// The violations of a capture at (xb, zb) on `segment` with path coefficient a: the checks of
 /// feasibility.h. Requires a valid capture (vx != 0, D > 0, H > 0, gamma > 0).

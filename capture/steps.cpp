@@ -152,12 +152,7 @@ class Planner {
   /// slope and edge margin, the leg's length at touchdown.
   bool between(const TerrainSegment& seg, Point2 p, const State& td) const {
     const Limits& L = opt_.limits;
-    if (L.max_slope && std::fabs(seg.slope()) > tan_max_slope_) return false;
-    if (L.edge_margin) {
-      const double e1 = std::hypot(p.x - seg.p1.x, p.z - seg.p1.z) - seg.u1;
-      const double e2 = std::hypot(p.x - seg.p2.x, p.z - seg.p2.z) - seg.u2;
-      if (std::min(e1, e2) < *L.edge_margin) return false;
-    }
+    if (footholdViolations(L, tan_max_slope_, seg, p) != 0) return false;
     if (L.leg_length && !L.leg_length->contains(std::hypot(p.x - td.x, td.z - p.z))) return false;
     return true;
   }

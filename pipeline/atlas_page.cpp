@@ -16,6 +16,7 @@
 #include "pipeline/json_util.h"
 #include "pipeline/png.h"
 #include "pipeline/report.h"
+#include "pipeline/view_points.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -73,26 +74,6 @@ View viewOf(const Atlas& a) {
   return v;
 }
 
-/// Calls f(x, y, z) for each finite point the atlas's views show: the world cloud's (read a
-/// chunk at a time), else the cloud as loaded, else the map's occupied voxel centres.
-template <class F>
-void forEachPoint(const perception::PerceptionResult& p, F&& f) {
-  const std::optional<perception::PointCloud>& c = p.world ? p.world : p.input;
-  auto visit = [&f](const perception::Point3f* pts, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i)
-      if (std::isfinite(pts[i].x) && std::isfinite(pts[i].y) && std::isfinite(pts[i].z))
-        f(pts[i].x, pts[i].y, pts[i].z);
-  };
-  if (c) {
-    std::vector<perception::Point3f> chunk(4096);
-    for (std::size_t from = 0, n; (n = c->copy(from, chunk.size(), chunk.data())) > 0; from += n)
-      visit(chunk.data(), n);
-  } else if (p.map) {
-    const std::vector<perception::Point3f> centres = p.map->occupiedCenters();
-    visit(centres.data(), centres.size());
-  }
-}
-
 /// The mapped area under the top view: the highest point of each cell of a grid over the view
 /// (at most 500 cells a side, 5 mm at the finest), grey by height as atlas.png draws it
 /// (lighter higher, between the 2nd and 98th percentiles of the cells' tops), transparent
@@ -103,7 +84,8 @@ json heightMap(const perception::PerceptionResult& p, const View& v) {
   const int h = std::max(1, static_cast<int>(std::ceil((v.y1 - v.y0) / cell)));
   const float kNone = -std::numeric_limits<float>::infinity();
   std::vector<float> top(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), kNone);
-  forEachPoint(p, [&](float x, float y, float z) {
+  forEachViewPoint(p, [&](const perception::Point3f& q) {
+    const float x = q.x, y = q.y, z = q.z;
     const double u = std::floor((x - v.x0) / cell), r = std::floor((v.y1 - y) / cell);
     if (!(u >= 0.0 && r >= 0.0 && u < w && r < h)) return;
     float& t = top[static_cast<std::size_t>(r) * static_cast<std::size_t>(w) +

@@ -92,8 +92,8 @@ std::vector<std::pair<double, double>> comPath(const capture::Candidate& c) {
   const capture::State& t = c.touchdown;
   std::vector<std::pair<double, double>> pts;
   for (int j = 0; j <= kPathSamples; ++j) {
-    const double x = t.x + (c.x - t.x) * j / kPathSamples, u = x - t.x;
-    pts.emplace_back(x, (c.a * u + c.b) * u + t.z);
+    const double x = t.x + (c.x - t.x) * j / kPathSamples;
+    pts.emplace_back(x, c.pathZ(x));
   }
   return pts;
 }

@@ -21,6 +21,7 @@
 #include "pipeline/plot.h"
 #include "pipeline/png.h"
 #include "pipeline/report_backend.h"
+#include "pipeline/view_points.h"
 
 namespace footholds::pipeline {
 namespace {
@@ -53,8 +54,8 @@ std::vector<cv::Point> capturePath(const capture::Candidate& c, const F& f) {
   const capture::State& t = c.touchdown;
   std::vector<cv::Point> pts;
   for (int j = 0; j <= 60; ++j) {
-    const double x = t.x + (c.x - t.x) * j / 60.0, u = x - t.x;
-    pts.push_back(f.px(x, (c.a * u + c.b) * u + t.z));
+    const double x = t.x + (c.x - t.x) * j / 60.0;
+    pts.push_back(f.px(x, c.pathZ(x)));
   }
   return pts;
 }
@@ -90,30 +91,6 @@ void legend(cv::Mat& img, const cv::Rect& plot, const std::vector<Entry>& items)
     if (e.kind == Entry::kDashed)
       dashedLine(img, {p.x - 10, p.y}, {p.x + 10, p.y}, e.colour, 2, 5, 4);
     cv::putText(img, e.label, {p.x + 22, p.y + 5}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
-  }
-}
-
-/// The cloud a top view shows: in the world frame, as the push line and the footholds drawn
-/// over it (the cloud as loaded only when no world cloud was made).
-const std::optional<perception::PointCloud>& viewCloud(const perception::PerceptionResult& p) {
-  return p.world ? p.world : p.input;
-}
-
-/// Calls f(point) for each finite point of the views: the world cloud's, read a chunk at a
-/// time (a large cloud is not copied), else the map's occupied voxel centres.
-template <class F>
-void forEachViewPoint(const perception::PerceptionResult& p, F&& f) {
-  auto visit = [&f](const perception::Point3f* pts, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i)
-      if (std::isfinite(pts[i].x) && std::isfinite(pts[i].y) && std::isfinite(pts[i].z)) f(pts[i]);
-  };
-  if (const std::optional<perception::PointCloud>& c = viewCloud(p)) {
-    std::vector<perception::Point3f> chunk(4096);
-    for (std::size_t from = 0, n; (n = c->copy(from, chunk.size(), chunk.data())) > 0; from += n)
-      visit(chunk.data(), n);
-  } else if (p.map) {
-    const std::vector<perception::Point3f> centres = p.map->occupiedCenters();
-    visit(centres.data(), centres.size());
   }
 }
 
