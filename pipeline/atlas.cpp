@@ -133,9 +133,9 @@ void rasterize(Atlas& a) {
   r.max_speed.assign(n, kNaN);
   r.elevation.assign(n, kNaN);
   r.directions.assign(n, 0);
-  const bool steps = a.capture_options.max_steps > 1;
-  r.steps.assign(steps ? n : 0, 0);
-  if (steps)
+  const bool by_steps = a.capture_options.max_steps > 1;
+  r.steps.assign(by_steps ? n : 0, 0);
+  if (by_steps)
     for (const AtlasPush& p : a.pushes) {
       const AtlasDirection& d = a.directions[static_cast<std::size_t>(p.direction)];
       for (const capture::Candidate& c : p.candidates) {
